@@ -1,0 +1,1 @@
+"""Desktop GUI of RiverFlow: menu, toolbar, dependency check, About box."""

@@ -1,0 +1,1 @@
+"""Processing provider ``riverflow``: one thin module per toolbox step."""

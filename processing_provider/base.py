@@ -1,0 +1,134 @@
+"""What every RiverFlow algorithm shares.
+
+Subclasses implement ``initAlgorithm`` and :meth:`RiverFlowAlgorithm.run`
+(instead of ``processAlgorithm``). The base class:
+
+* checks the Python packages the step needs in ``canExecute`` and names the
+  install command;
+* turns engine errors (:class:`~..engine.errors.RiverFlowError`) into
+  ``QgsProcessingException`` with the same text, and a cancel into a clear
+  message (the engine has already removed anything half-written);
+* gives :meth:`progress` to hand to the engine.
+
+Imports of numpy / cv2 / torch happen inside ``run``, never at module level.
+"""
+
+import os
+
+from qgis.core import QgsProcessingAlgorithm, QgsProcessingException
+from qgis.PyQt.QtGui import QIcon
+
+from ..engine.dependencies import CORE, install_hint, missing
+from ..engine.errors import Cancelled, RiverFlowError
+from ..engine.progress import Progress
+
+PLUGIN_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
+STYLES_DIR = os.path.join(PLUGIN_DIR, "resources", "styles")
+
+GROUPS = {
+    "georeference": "1 Georeferencing",
+    "reference": "2 Reference flow",
+    "learning": "3 MF-RAFT learning",
+    "velocity": "4 Velocity",
+    "validation": "5 Validation",
+    "discharge": "6 Discharge",
+    "survey": "0 Synthetic survey",
+}
+
+
+class RiverFlowAlgorithm(QgsProcessingAlgorithm):
+    #: group key in GROUPS
+    group_key = "velocity"
+    #: import names the step needs beyond numpy / GDAL / OpenCV
+    extra_requirements = ()
+
+    def createInstance(self):
+        return type(self)()
+
+    def group(self):
+        return GROUPS[self.group_key]
+
+    def groupId(self):
+        return self.group_key
+
+    def icon(self):
+        return QIcon(ICON_PATH)
+
+    def svgIconPath(self):
+        return ICON_PATH
+
+    def helpUrl(self):
+        return ""
+
+    def canExecute(self):
+        lacking = missing(tuple(CORE) + tuple(self.extra_requirements))
+        if lacking:
+            return False, install_hint(lacking)
+        return True, ""
+
+    def progress(self, feedback):
+        """An engine :class:`Progress` that drives ``feedback``."""
+        if feedback is None:
+            return Progress()
+        return Progress(lambda pct, msg: feedback.setProgress(pct),
+                        feedback.isCanceled, feedback.pushInfo)
+
+    def processAlgorithm(self, parameters, context, feedback):
+        ok, why = self.canExecute()
+        if not ok:
+            raise QgsProcessingException(why)
+        try:
+            return self.run(parameters, context, feedback)
+        except Cancelled:
+            raise QgsProcessingException("Cancelled by the user; no output was written.")
+        except RiverFlowError as err:
+            raise QgsProcessingException(str(err))
+
+    def run(self, parameters, context, feedback):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+def style_path(name):
+    """Path of a QML style shipped in resources/styles."""
+    return os.path.join(STYLES_DIR, name)
+
+
+def apply_style_on_load(context, output_path, qml_name, display_name=None):
+    """Style an output that QGIS will load when the run finishes.
+
+    QGIS registers destination outputs for loading itself (dialog runs, models
+    with "load" ticked); we attach a post-processor that applies the shipped
+    QML. Headless runs (qgis_process) load nothing, and nothing happens.
+    """
+    if context is None or not context.willLoadLayerOnCompletion(output_path):
+        return
+    details = context.layerToLoadOnCompletionDetails(output_path)
+    if display_name:
+        details.name = display_name
+    details.setPostProcessor(_StylePostProcessor.create(style_path(qml_name)))
+
+
+try:
+    from qgis.core import QgsProcessingLayerPostProcessorInterface
+
+    class _StylePostProcessor(QgsProcessingLayerPostProcessorInterface):
+        # QGIS keeps only a raw pointer to post-processors: hold references.
+        _alive = []
+
+        def __init__(self, qml):
+            super().__init__()
+            self.qml = qml
+
+        def postProcessLayer(self, layer, context, feedback):  # noqa: N802 (QGIS API)
+            if layer is not None and os.path.exists(self.qml):
+                layer.loadNamedStyle(self.qml)
+                layer.triggerRepaint()
+
+        @classmethod
+        def create(cls, qml):
+            obj = cls(qml)
+            cls._alive.append(obj)
+            return obj
+except ImportError:  # pragma: no cover
+    _StylePostProcessor = None

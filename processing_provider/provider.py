@@ -1,0 +1,74 @@
+"""The ``riverflow`` Processing provider (toolbox, modeler, qgis_process)."""
+
+import importlib
+import os
+
+from qgis.core import QgsApplication, QgsMessageLog, QgsProcessingProvider, Qgis
+from qgis.PyQt.QtGui import QIcon
+
+PLUGIN_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
+
+#: (module in this package, class): the toolbox steps, in pipeline order.
+ALGORITHMS = [
+    ("georeference_video", "GeoreferenceVideoAlgorithm"),
+    ("synthetic_survey", "SyntheticSurveyAlgorithm"),
+    ("mesh_to_raster", "MeshToRasterAlgorithm"),
+    ("points_to_raster", "PointsToRasterAlgorithm"),
+    ("extract_patches", "ExtractPatchesAlgorithm"),
+    ("train_model", "TrainModelAlgorithm"),
+    ("estimate_velocity", "EstimateVelocityAlgorithm"),
+    ("validate_field", "ValidateFieldAlgorithm"),
+    ("compare_rasters", "CompareRastersAlgorithm"),
+    ("discharge", "DischargeAlgorithm"),
+]
+
+
+class RiverFlowProvider(QgsProcessingProvider):
+    def id(self):
+        return "riverflow"
+
+    def name(self):
+        return "RiverFlow (UAV river velocimetry)"
+
+    def longName(self):
+        return "RiverFlow: UAV river surface velocimetry with MF-RAFT"
+
+    def icon(self):
+        return QIcon(ICON_PATH)
+
+    def svgIconPath(self):
+        return ICON_PATH
+
+    def loadAlgorithms(self):
+        for module_name, class_name in ALGORITHMS:
+            try:
+                module = importlib.import_module(f"{__package__}.{module_name}")
+            except ImportError as err:
+                # A step whose module cannot load must not take the other steps
+                # down with it; the log says which and why.
+                QgsMessageLog.logMessage(f"RiverFlow: step {module_name} unavailable: {err}",
+                                         "RiverFlow", Qgis.Warning)
+                continue
+            self.addAlgorithm(getattr(module, class_name)())
+        self._load_models()
+
+    def _load_models(self):
+        """The graphical models shipped in resources/models, listed in the toolbox."""
+        try:
+            from .shipped_models import shipped_model_algorithms
+        except ImportError:
+            return
+        for alg in shipped_model_algorithms():
+            self.addAlgorithm(alg)
+
+
+def register_provider():
+    """Add the provider to the registry once; returns it."""
+    registry = QgsApplication.processingRegistry()
+    existing = registry.providerById("riverflow")
+    if existing is not None:
+        return existing
+    provider = RiverFlowProvider()
+    registry.addProvider(provider)
+    return provider

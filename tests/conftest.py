@@ -1,0 +1,85 @@
+"""Test set-up: the checkout is imported as the package ``riverflow``.
+
+The repository root is the plugin folder, whose name in a checkout is
+arbitrary; QGIS installs it as ``riverflow``. We link it under that name into
+a private folder and put that on ``sys.path`` (and on ``QGIS_PLUGINPATH`` for
+``qgis_process`` tests), so tests import exactly what QGIS loads.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PKGROOT = os.path.join(tempfile.gettempdir(), f"riverflow-pkgroot-{os.getuid()}-{abs(hash(REPO)) % 10**8}")
+
+
+def _link_package():
+    os.makedirs(PKGROOT, exist_ok=True)
+    link = os.path.join(PKGROOT, "riverflow")
+    if os.path.islink(link) and os.readlink(link) != REPO:
+        os.remove(link)
+    if not os.path.lexists(link):
+        os.symlink(REPO, link)
+    if PKGROOT not in sys.path:
+        sys.path.insert(0, PKGROOT)
+
+
+_link_package()
+
+
+@pytest.fixture(scope="session")
+def riverflow_provider(qgis_processing):
+    """The riverflow provider registered in the test QGIS (once per session)."""
+    from riverflow.processing_provider.provider import register_provider
+
+    return register_provider()
+
+
+@pytest.fixture
+def run_alg(riverflow_provider):
+    """Run ``riverflow:<name>`` in-process like the toolbox does; returns the results dict."""
+    import processing
+    from qgis.core import QgsProcessingContext, QgsProcessingFeedback, QgsProject
+
+    def run(alg_id, params, feedback=None):
+        context = QgsProcessingContext()
+        context.setProject(QgsProject.instance())
+        return processing.run(alg_id, params, context=context, feedback=feedback or QgsProcessingFeedback())
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def qgis_process_env(tmp_path_factory):
+    """Environment in which ``qgis_process.bin`` sees this checkout as plugin 'riverflow'."""
+    home = tmp_path_factory.mktemp("qgis_process_home")
+    plugins = home / "plugins"
+    plugins.mkdir()
+    os.symlink(REPO, plugins / "riverflow")
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", QGIS_PLUGINPATH=str(plugins),
+               QGIS_CUSTOM_CONFIG_PATH=str(home / "profile"))
+    subprocess.run(["qgis_process.bin", "plugins", "enable", "riverflow"], env=env, cwd=str(home),
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120, check=False)
+    return env
+
+
+@pytest.fixture
+def qgis_process(qgis_process_env):
+    """Run ``qgis_process.bin run <alg> --json`` with parameters; returns the parsed JSON."""
+
+    def run(alg_id, params, timeout=600):
+        args = ["qgis_process.bin", "--json", "run", alg_id, "--"]
+        args += [f"{k}={v}" for k, v in params.items()]
+        proc = subprocess.run(args, env=qgis_process_env, capture_output=True, text=True, timeout=timeout)
+        out = proc.stdout
+        start = out.find("{")
+        if proc.returncode != 0 or start < 0:
+            raise AssertionError(f"qgis_process failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+        return json.loads(out[start:])
+
+    return run
