@@ -44,7 +44,7 @@ class RiverFlowProvider(QgsProcessingProvider):
         for module_name, class_name in ALGORITHMS:
             try:
                 module = importlib.import_module(f"{__package__}.{module_name}")
-            except ImportError as err:
+            except Exception as err:  # noqa: BLE001 (any failure of one step)
                 # A step whose module cannot load must not take the other steps
                 # down with it; the log says which and why.
                 QgsMessageLog.logMessage(f"RiverFlow: step {module_name} unavailable: {err}",
