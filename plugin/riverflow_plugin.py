@@ -67,7 +67,6 @@ class RiverFlowPlugin:
         icon = QIcon(ICON_PATH)
         window = self.iface.mainWindow()
         self.menu = QMenu("&RiverFlow", window)
-        self.menu.setIcon(icon)
         for label, alg_id in MENU:
             if label is None:
                 self.menu.addSeparator()

@@ -1,0 +1,408 @@
+"""FEM mesh and velocity file formats: SMS 2DM + ASCII DAT, Selafin, COMSOL text.
+
+Writers produce files that QGIS opens through MDAL (2DM, DAT, Selafin) or that
+``riverflow:pointstoraster`` reads (COMSOL text exports). Readers return plain
+numpy arrays, so the rasteriser never needs QGIS.
+
+Index conventions in memory: ``nodes`` (N, 2|3) map coordinates, ``faces``
+(M, 3|4) 0-based node indices; quads are listed counter-clockwise or
+clockwise, either works. On disk 2DM and Selafin are 1-based.
+
+Every writer goes through :func:`.atomic.atomic_path`: a failed write leaves
+nothing at the destination.
+"""
+
+import dataclasses
+import os
+import re
+import struct
+
+import numpy as np
+
+from .atomic import atomic_path
+from .errors import RiverFlowError
+
+
+def _as_nodes(nodes):
+    nodes = np.asarray(nodes, dtype=np.float64)
+    if nodes.ndim != 2 or nodes.shape[1] not in (2, 3):
+        raise ValueError(f"nodes must be (N, 2) or (N, 3), got {nodes.shape}")
+    return nodes
+
+
+def _as_faces(faces, n_nodes, allowed=(3, 4)):
+    faces = np.asarray(faces)
+    if faces.ndim != 2 or faces.shape[1] not in allowed:
+        raise ValueError(f"faces must be (M, {' or '.join(map(str, allowed))}), got {faces.shape}")
+    if not np.issubdtype(faces.dtype, np.integer):
+        if not np.all(faces == np.round(faces)):
+            raise ValueError("faces must hold integer node indices")
+    faces = faces.astype(np.int64)
+    valid = faces >= 0
+    if faces.size and (faces[valid].max(initial=0) >= n_nodes):
+        raise ValueError(f"faces refer to node {faces[valid].max()} but there are only {n_nodes} nodes")
+    return faces
+
+
+# --------------------------------------------------------------------------
+# SMS 2DM
+# --------------------------------------------------------------------------
+
+def write_2dm(path, nodes, faces, crs_wkt=None, name=None):
+    """Write an SMS 2DM mesh (``MESH2D``; ``E3T`` / ``E4Q`` elements; ``ND`` nodes).
+
+    ``faces`` may be (M, 3), (M, 4), or (M, 4) with -1 in the last column for
+    triangles in a mixed mesh. With ``crs_wkt`` a ``.prj`` is written beside
+    the mesh (MDAL reads it as the layer CRS). Returns ``path``.
+    """
+    nodes = _as_nodes(nodes)
+    faces = _as_faces(faces, len(nodes))
+    z = nodes[:, 2] if nodes.shape[1] == 3 else np.zeros(len(nodes))
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="ascii", newline="\n") as out:
+            out.write("MESH2D\n")
+            if name:
+                out.write(f'MESHNAME "{name}"\n')
+            ids = np.arange(1, len(faces) + 1)
+            one_based = faces + 1
+            # 2DM elements end with a material id; 1 for all.
+            if faces.shape[1] == 3 or np.all(faces[:, 3] >= 0):
+                card = "E3T" if faces.shape[1] == 3 else "E4Q"
+                np.savetxt(out, np.column_stack([ids, one_based, np.ones(len(faces), np.int64)]),
+                           fmt=card + " %d" * (faces.shape[1] + 2))
+            else:
+                for i in range(len(faces)):
+                    f = one_based[i]
+                    if faces[i, 3] < 0:
+                        out.write(f"E3T {ids[i]} {f[0]} {f[1]} {f[2]} 1\n")
+                    else:
+                        out.write(f"E4Q {ids[i]} {f[0]} {f[1]} {f[2]} {f[3]} 1\n")
+            # 17 significant digits: coordinates survive the text round trip bit for bit.
+            np.savetxt(out, np.column_stack([np.arange(1, len(nodes) + 1), nodes[:, :2], z]),
+                       fmt="ND %d %.17g %.17g %.17g")
+    if crs_wkt:
+        prj = os.path.splitext(path)[0] + ".prj"
+        with atomic_path(prj) as tmp:
+            with open(tmp, "w", encoding="utf-8") as out:
+                out.write(crs_wkt)
+    return path
+
+
+def read_2dm(path):
+    """Read an SMS 2DM mesh: ``(nodes (N, 3), faces (M, 4) with -1 for triangles)``.
+
+    Node ids may have gaps; faces are returned as 0-based indices into ``nodes``.
+    """
+    if not os.path.exists(path):
+        raise RiverFlowError(f"Mesh file not found: {path}")
+    node_ids, coords, elems = [], [], []
+    with open(path, encoding="utf-8", errors="replace") as inp:
+        first = inp.readline().strip()
+        if not first.startswith("MESH2D"):
+            raise RiverFlowError(f"{path} is not an SMS 2DM mesh (first line should be MESH2D, got '{first[:40]}').")
+        for line in inp:
+            parts = line.split()
+            if not parts:
+                continue
+            card = parts[0]
+            if card == "ND":
+                node_ids.append(int(parts[1]))
+                coords.append([float(parts[2]), float(parts[3]), float(parts[4]) if len(parts) > 4 else 0.0])
+            elif card == "E3T":
+                elems.append([int(parts[2]), int(parts[3]), int(parts[4]), 0])
+            elif card == "E4Q":
+                elems.append([int(parts[2]), int(parts[3]), int(parts[4]), int(parts[5])])
+    if not coords:
+        raise RiverFlowError(f"{path} holds no nodes (ND lines).")
+    node_ids = np.asarray(node_ids)
+    lookup = np.full(node_ids.max() + 1, -1, dtype=np.int64)
+    lookup[node_ids] = np.arange(len(node_ids))
+    elems = np.asarray(elems, dtype=np.int64).reshape(-1, 4)
+    faces = np.where(elems > 0, lookup[np.clip(elems, 0, None)], -1)
+    if np.any(faces[:, :3] < 0):
+        raise RiverFlowError(f"{path}: an element refers to a node id that has no ND line.")
+    return np.asarray(coords, dtype=np.float64), faces
+
+
+# --------------------------------------------------------------------------
+# ASCII DAT (SMS / MDAL "new format")
+# --------------------------------------------------------------------------
+
+def write_dat_vector(path, name, times, values, n_faces=None, time_units="seconds"):
+    """Write an ASCII DAT vector dataset (``BEGVEC``, one ``TS`` block a time step).
+
+    ``values`` (T, N, 2) node-centred ``(u, v)``; ``times`` (T,) in
+    ``time_units`` (MDAL reads seconds / minutes / hours). ``n_faces``, when
+    given, is written as the ``NC`` card (MDAL checks it against the mesh).
+    Attach it to the 2DM in QGIS with ``dataProvider().addDataset(path)``.
+    """
+    values = np.asarray(values, dtype=np.float64)
+    times = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    if values.ndim == 2:
+        values = values[None]
+    if values.ndim != 3 or values.shape[2] != 2:
+        raise ValueError(f"values must be (T, N, 2), got {values.shape}")
+    if len(times) != values.shape[0]:
+        raise ValueError(f"{len(times)} times for {values.shape[0]} time steps")
+    if '"' in name:
+        raise ValueError("dataset name must not contain double quotes")
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="ascii", newline="\n") as out:
+            out.write('DATASET\nOBJTYPE "mesh2d"\nBEGVEC\n')
+            out.write(f"ND {values.shape[1]}\n")
+            if n_faces is not None:
+                out.write(f"NC {int(n_faces)}\n")
+            out.write(f'NAME "{name}"\n')
+            out.write(f"TIMEUNITS {time_units}\n")
+            for t, step in zip(times, values):
+                # status flag 0: no per-element active flags follow
+                out.write(f"TS 0 {t:.17g}\n")
+                np.savetxt(out, step, fmt="%.17g")
+            out.write("ENDDS\n")
+    return path
+
+
+# --------------------------------------------------------------------------
+# Selafin / SERAFIN (TELEMAC)
+# --------------------------------------------------------------------------
+
+def _fortran_record(out, payload):
+    # Fortran sequential unformatted: big-endian byte count before and after.
+    n = struct.pack(">i", len(payload))
+    out.write(n)
+    out.write(payload)
+    out.write(n)
+
+
+def write_selafin(path, nodes, triangles, variables, times, title="", double_precision=False):
+    """Write a binary Selafin (SERAFIN) file: big-endian Fortran records.
+
+    ``variables``: ordered mapping name -> (T, N) node values; names are
+    padded to 16 characters (units column left blank). ``VELOCITY U`` /
+    ``VELOCITY V`` make MDAL show one vector dataset group ``velocity``.
+    The integer part of the lower-left node is stored as the mesh origin
+    (IPARAM 3 and 4), so single-precision coordinates keep millimetres even
+    in UTM.
+    """
+    nodes = _as_nodes(nodes)
+    triangles = _as_faces(triangles, len(nodes), allowed=(3,))
+    times = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    names = list(variables)
+    arrays = []
+    for key in names:
+        arr = np.asarray(variables[key], dtype=np.float64)
+        if arr.ndim == 1:
+            arr = arr[None]
+        if arr.shape != (len(times), len(nodes)):
+            raise ValueError(f"variable {key}: shape {arr.shape}, expected {(len(times), len(nodes))}")
+        arrays.append(arr)
+    real = ">f8" if double_precision else ">f4"
+    origin = np.floor(nodes[:, :2].min(axis=0)) if len(nodes) else np.zeros(2)
+    if np.any(np.abs(origin) > 2**31 - 1):
+        origin = np.zeros(2)
+    kind = "SERAFIND" if double_precision else "SERAFIN "
+    head = (title[:72]).ljust(72) + kind
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as out:
+            _fortran_record(out, head.encode("ascii", "replace"))
+            _fortran_record(out, struct.pack(">ii", len(names), 0))
+            for key in names:
+                _fortran_record(out, key[:16].ljust(16).encode("ascii", "replace") + b" " * 16)
+            iparam = np.zeros(10, dtype=">i4")
+            iparam[0] = 1
+            iparam[2], iparam[3] = int(origin[0]), int(origin[1])
+            _fortran_record(out, iparam.tobytes())
+            _fortran_record(out, struct.pack(">iiii", len(triangles), len(nodes), 3, 1))
+            _fortran_record(out, (triangles + 1).astype(">i4").tobytes())
+            _fortran_record(out, np.zeros(len(nodes), dtype=">i4").tobytes())  # IPOBO
+            _fortran_record(out, (nodes[:, 0] - origin[0]).astype(real).tobytes())
+            _fortran_record(out, (nodes[:, 1] - origin[1]).astype(real).tobytes())
+            for k, t in enumerate(times):
+                _fortran_record(out, np.array([t], dtype=real).tobytes())
+                for arr in arrays:
+                    _fortran_record(out, arr[k].astype(real).tobytes())
+    return path
+
+
+@dataclasses.dataclass
+class SelafinMesh:
+    title: str
+    nodes: np.ndarray          # (N, 2)
+    triangles: np.ndarray      # (M, 3) 0-based
+    variables: dict            # name -> (T, N)
+    times: np.ndarray          # (T,)
+
+
+def read_selafin(path):
+    """Read a Selafin file written by :func:`write_selafin` or TELEMAC (2D, triangles)."""
+    if not os.path.exists(path):
+        raise RiverFlowError(f"Selafin file not found: {path}")
+    with open(path, "rb") as inp:
+        data = inp.read()
+    pos = [0]
+
+    def record():
+        (n,) = struct.unpack_from(">i", data, pos[0])
+        payload = data[pos[0] + 4: pos[0] + 4 + n]
+        (n2,) = struct.unpack_from(">i", data, pos[0] + 4 + n)
+        if n2 != n or len(payload) != n:
+            raise RiverFlowError(f"{path} is not a valid Selafin file (broken Fortran record at byte {pos[0]}).")
+        pos[0] += n + 8
+        return payload
+
+    try:
+        head = record().decode("ascii", "replace")
+        real = ">f8" if head[72:80].strip() == "SERAFIND" else ">f4"
+        nbv1, _ = struct.unpack(">ii", record())
+        names = [record()[:16].decode("ascii", "replace").strip() for _ in range(nbv1)]
+        iparam = np.frombuffer(record(), dtype=">i4")
+        if iparam[9] == 1:
+            record()
+        nelem, npoin, ndp, _ = struct.unpack(">iiii", record())
+        if ndp != 3:
+            raise RiverFlowError(f"{path} has {ndp} nodes per element; only 2D triangle Selafin files are supported.")
+        ikle = np.frombuffer(record(), dtype=">i4").astype(np.int64).reshape(nelem, ndp) - 1
+        record()  # IPOBO
+        x = np.frombuffer(record(), dtype=real).astype(np.float64) + iparam[2]
+        y = np.frombuffer(record(), dtype=real).astype(np.float64) + iparam[3]
+        series = {name: [] for name in names}
+        times = []
+        while pos[0] < len(data):
+            times.append(float(np.frombuffer(record(), dtype=real)[0]))
+            for name in names:
+                series[name].append(np.frombuffer(record(), dtype=real).astype(np.float64))
+    except struct.error as err:
+        raise RiverFlowError(f"{path} is truncated or not a Selafin file ({err}).") from err
+    return SelafinMesh(head[:72].strip(), np.column_stack([x, y]), ikle,
+                       {k: np.asarray(v).reshape(len(times), npoin) for k, v in series.items()},
+                       np.asarray(times))
+
+
+# --------------------------------------------------------------------------
+# COMSOL text exports
+# --------------------------------------------------------------------------
+
+def write_comsol_text(path, nodes_xy, u, v, header_lines=()):
+    """Write a COMSOL "spreadsheet" export: ``%`` header lines, then ``x y u v`` rows.
+
+    ``header_lines`` are written after ``%`` (e.g. ``"Model: river.mph"``);
+    a final ``% x y u v`` line names the columns, as COMSOL does.
+    """
+    xy = np.asarray(nodes_xy, dtype=np.float64)[:, :2]
+    u = np.asarray(u, dtype=np.float64).ravel()
+    v = np.asarray(v, dtype=np.float64).ravel()
+    if not (len(xy) == len(u) == len(v)):
+        raise ValueError(f"{len(xy)} points, {len(u)} u and {len(v)} v values")
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="\n") as out:
+            for line in header_lines:
+                out.write(f"% {line}\n")
+            out.write("% x y u v\n")
+            np.savetxt(out, np.column_stack([xy, u, v]), fmt="%.17g")
+    return path
+
+
+@dataclasses.dataclass
+class ComsolExport:
+    """What a COMSOL text export holds.
+
+    ``columns``: names of the value columns after x, y (from the last ``%``
+    header line when it names them, else ``c3, c4, ...``); ``values`` (N, k).
+    ``triangles`` (M, 3) 0-based when the export is sectionwise with an
+    ``%Elements`` block, else ``None``.
+    """
+
+    xy: np.ndarray
+    columns: list
+    values: np.ndarray
+    triangles: object = None
+    header: list = dataclasses.field(default_factory=list)
+
+    def column(self, *candidates):
+        """Values of the first column whose name matches one of ``candidates`` (case-insensitive)."""
+        lowered = [c.lower() for c in self.columns]
+        for cand in candidates:
+            if cand.lower() in lowered:
+                return self.values[:, lowered.index(cand.lower())]
+        return None
+
+
+_SECTION = re.compile(r"^%\s*(nodes|coordinates|data|elements)\b", re.IGNORECASE)
+
+
+def _column_names(header_line, n_cols):
+    # COMSOL names columns in its last header line, e.g. "% x y u (m/s) v (m/s)"
+    # or "% X  Y  spf.U @ t=0"; strip units in brackets and expression prefixes.
+    text = re.sub(r"\([^)]*\)|\[[^\]]*\]", " ", header_line.lstrip("%"))
+    tokens = [t for t in re.split(r"[\s,;]+", text) if t and t != "@" and not t.startswith("t=")]
+    if len(tokens) == n_cols:
+        return [t.split(".")[-1] for t in tokens]
+    return None
+
+
+def read_comsol_text(path):
+    """Read a COMSOL text export: spreadsheet (``x y u v`` rows) or sectionwise.
+
+    Sectionwise files have ``% Coordinates`` / ``% Nodes``, ``% Data`` and
+    ``% Elements`` blocks; their triangles (1-based in the file) are returned
+    as given, so the rasteriser interpolates on COMSOL's own mesh.
+    """
+    if not os.path.exists(path):
+        raise RiverFlowError(f"COMSOL export not found: {path}")
+    header, rows, sections = [], [], {}
+    current = None
+    with open(path, encoding="utf-8", errors="replace") as inp:
+        for raw in inp:
+            line = raw.strip()
+            if not line:
+                continue
+            if line.startswith("%"):
+                match = _SECTION.match(line)
+                if match:
+                    current = match.group(1).lower()
+                    current = "nodes" if current == "coordinates" else current
+                    sections.setdefault(current, [])
+                else:
+                    header.append(line)
+                continue
+            try:
+                numbers = [float(t) for t in re.split(r"[\s,;]+", line) if t]
+            except ValueError:
+                raise RiverFlowError(
+                    f"{path}: cannot read the line '{line[:60]}' as numbers. COMSOL exports hold "
+                    "'%' header lines followed by numeric rows 'x y u v'.") from None
+            (sections[current] if current else rows).append(numbers)
+    if sections:
+        if "nodes" not in sections or "data" not in sections:
+            raise RiverFlowError(
+                f"{path} looks sectionwise but lacks a %Nodes/%Coordinates or a %Data block "
+                f"(found: {', '.join('%' + s for s in sections)}). Export with coordinates and data.")
+        xy = np.asarray(sections["nodes"], dtype=np.float64)[:, :2]
+        data = np.asarray(sections["data"], dtype=np.float64)
+        if data.ndim == 1 or len(data) != len(xy):
+            # Data written as one column per expression, blocks of N rows: reshape.
+            flat = np.concatenate([np.ravel(r) for r in sections["data"]])
+            if flat.size % len(xy):
+                raise RiverFlowError(f"{path}: the %Data block has {flat.size} values for {len(xy)} nodes.")
+            data = flat.reshape(-1, len(xy)).T
+        triangles = None
+        if sections.get("elements"):
+            elems = np.asarray(sections["elements"], dtype=np.float64)
+            if elems.shape[1] != 3:
+                raise RiverFlowError(f"{path}: %Elements rows have {elems.shape[1]} nodes; triangles (3) expected.")
+            triangles = elems.astype(np.int64) - 1
+            if triangles.min() < 0 or triangles.max() >= len(xy):
+                raise RiverFlowError(f"{path}: %Elements refer to nodes outside 1..{len(xy)}.")
+        names = _column_names(header[-1], data.shape[1]) if header else None
+        return ComsolExport(xy, names or [f"c{i + 3}" for i in range(data.shape[1])], data, triangles, header)
+    if not rows:
+        raise RiverFlowError(f"{path} holds no numeric rows.")
+    widths = {len(r) for r in rows}
+    if len(widths) != 1:
+        raise RiverFlowError(f"{path}: rows have different numbers of columns ({sorted(widths)}).")
+    table = np.asarray(rows, dtype=np.float64)
+    if table.shape[1] < 3:
+        raise RiverFlowError(f"{path}: {table.shape[1]} columns; at least x, y and one value are needed.")
+    names = _column_names(header[-1], table.shape[1]) if header else None
+    columns = names[2:] if names else [f"c{i + 3}" for i in range(table.shape[1] - 2)]
+    return ComsolExport(table[:, :2], columns, table[:, 2:], None, header)

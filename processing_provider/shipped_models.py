@@ -1,0 +1,46 @@
+"""Graphical models shipped in resources/models, listed in the riverflow toolbox.
+
+Each ``.model3`` file opens in the QGIS modeler as any model does. We wrap it
+so that its toolbox id is a stable ``riverflow:<file name>`` (e.g.
+``riverflow:survey_to_velocity``) for ``qgis_process`` and scripts, while the
+toolbox shows the model's human name ("Survey to velocity").
+"""
+
+import glob
+import os
+
+from qgis.core import QgsProcessingModelAlgorithm
+
+MODELS_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "resources", "models")
+
+
+class ShippedModel(QgsProcessingModelAlgorithm):
+    def __init__(self, path):
+        super().__init__()
+        self._path = path
+        self._id = os.path.splitext(os.path.basename(path))[0]
+        if not self.fromFile(path):
+            raise ValueError(f"cannot read model {path}")
+        self._display = QgsProcessingModelAlgorithm.displayName(self)
+
+    def name(self):
+        return self._id
+
+    def displayName(self):
+        return self._display
+
+    def group(self):
+        return "Workflows (models)"
+
+    def groupId(self):
+        return "workflows"
+
+    def createInstance(self):
+        return ShippedModel(self._path)
+
+
+def shipped_model_algorithms():
+    out = []
+    for path in sorted(glob.glob(os.path.join(MODELS_DIR, "*.model3"))):
+        out.append(ShippedModel(path))
+    return out
