@@ -273,7 +273,7 @@ class FrameStackWriter:
     """
 
     def __init__(self, path, grid, frame_count, fps, channels=1, source="", dtype=np.uint8,
-                 frame_times=None, size_limit=DEFAULT_SIZE_LIMIT, extra_metadata=None):
+                 frame_times=None, size_limit=DEFAULT_SIZE_LIMIT, extra_metadata=None, compress_level=1):
         if channels not in (1, 3):
             raise ValueError("channels must be 1 (gray) or 3 (RGB)")
         if frame_count < 1:
@@ -287,6 +287,9 @@ class FrameStackWriter:
         self.dtype = np.dtype(dtype)
         self.frame_times = frame_times
         self.extra_metadata = dict(extra_metadata or {})
+        # Level 1: frames are written as fast as a video decodes; higher levels
+        # gain ~10% in size at 5x the time (benchmarks/results/georeference.md).
+        self.compress_level = compress_level
         n_bytes = grid.width * grid.height * channels * self.frame_count * self.dtype.itemsize
         check_output_size(n_bytes, path, size_limit, what="frame stack")
         self._bigtiff = n_bytes > 3.5 * 1024**3
@@ -300,7 +303,7 @@ class FrameStackWriter:
         self._tmp = self._ctx.__enter__()
         gdal_type = {np.dtype(np.uint8): gdal.GDT_Byte, np.dtype(np.uint16): gdal.GDT_UInt16,
                      np.dtype(np.float32): gdal.GDT_Float32}[self.dtype]
-        opts = creation_options(bigtiff=self._bigtiff) + ["INTERLEAVE=BAND"]
+        opts = self._options()
         if self.dtype == np.float32:
             opts = [o for o in opts if not o.startswith("PREDICTOR")] + ["PREDICTOR=3"]
         self._ds = gdal.GetDriverByName("GTiff").Create(
@@ -310,6 +313,13 @@ class FrameStackWriter:
         if self.grid.crs_wkt:
             self._ds.SetProjection(self.grid.crs_wkt)
         return self
+
+    def _options(self):
+        opts = creation_options(bigtiff=self._bigtiff) + ["INTERLEAVE=BAND", "NUM_THREADS=ALL_CPUS"]
+        if self.compress_level is not None:
+            opts.append(f"ZSTD_LEVEL={self.compress_level}" if "COMPRESS=ZSTD" in opts
+                        else f"ZLEVEL={self.compress_level}")
+        return opts
 
     def write(self, frame, time_s=None):
         """Append one frame: (h, w) gray or (h, w, 3) RGB, in the stack's dtype."""
@@ -360,8 +370,7 @@ class FrameStackWriter:
         gdal, _ = _gdal()
         bands = list(range(1, frames * self.channels + 1))
         tmp2 = self._tmp + ".shrunk.tif"
-        gdal.Translate(tmp2, self._tmp, bandList=bands,
-                       creationOptions=creation_options(bigtiff=self._bigtiff) + ["INTERLEAVE=BAND"])
+        gdal.Translate(tmp2, self._tmp, bandList=bands, creationOptions=self._options())
         os.replace(tmp2, self._tmp)
 
 

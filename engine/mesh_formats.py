@@ -327,7 +327,9 @@ class ComsolExport:
         return None
 
 
-_SECTION = re.compile(r"^%\s*(nodes|coordinates|data|elements)\b", re.IGNORECASE)
+# Sectionwise block headers ("% Coordinates", "% Elements (triangles)", "% Data (u (m/s))"); the
+# spreadsheet header's "% Nodes: 231" / "% Elements: 400" counts carry a colon and are no blocks.
+_SECTION = re.compile(r"^%\s*(nodes|coordinates|data|elements)\b(?!\s*:)", re.IGNORECASE)
 
 
 def _column_names(header_line, n_cols):

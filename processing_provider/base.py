@@ -1,7 +1,9 @@
 """What every RiverFlow algorithm shares.
 
-Subclasses implement ``initAlgorithm`` and :meth:`RiverFlowAlgorithm.run`
-(instead of ``processAlgorithm``). The base class:
+Subclasses implement ``initAlgorithm`` and :meth:`RiverFlowAlgorithm.run_step`
+(instead of ``processAlgorithm``; not ``run``, which is QGIS's own
+``QgsProcessingAlgorithm.run`` used by ``processing.run`` and models). The
+base class:
 
 * checks the Python packages the step needs in ``canExecute`` and names the
   install command;
@@ -79,13 +81,16 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
         if not ok:
             raise QgsProcessingException(why)
         try:
-            return self.run(parameters, context, feedback)
+            return self.run_step(parameters, context, feedback)
         except Cancelled:
             raise QgsProcessingException("Cancelled by the user; no output was written.")
         except RiverFlowError as err:
             raise QgsProcessingException(str(err))
 
-    def run(self, parameters, context, feedback):  # pragma: no cover - abstract
+    def run_step(self, parameters, context, feedback):  # pragma: no cover - abstract
+        # TRANSITIONAL (removed once every step implements run_step)
+        if type(self).run is not QgsProcessingAlgorithm.run:
+            return self.run(parameters, context, feedback)
         raise NotImplementedError
 
 

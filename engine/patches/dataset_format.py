@@ -62,12 +62,13 @@ def instance_file(instance_id):
     return f"{INSTANCES_DIR}/{int(instance_id):06d}.npz"
 
 
-def write_instance(dataset_dir, instance_id, frames, flow, valid):
+def write_instance(dataset_dir, instance_id, frames, flow, valid, compress=False):
     """Write one instance; returns its file name relative to ``dataset_dir``.
 
     Shapes and dtypes are checked here so that a trainer never meets a
     malformed file: frames uint8 (N, P, P[, 3]), flow float32 (2, P, P),
-    valid uint8 (P, P).
+    valid uint8 (P, P). ``compress`` uses ``numpy.savez_compressed`` (smaller,
+    slower to read); :func:`numpy.load` reads both the same way.
     """
     frames = np.asarray(frames)
     flow = np.asarray(flow, dtype=np.float32)
@@ -88,7 +89,7 @@ def write_instance(dataset_dir, instance_id, frames, flow, valid):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     # A file object keeps numpy from appending a second ".npz".
     with open(path, "wb") as fh:
-        np.savez(fh, frames=frames, flow=flow, valid=valid)
+        (np.savez_compressed if compress else np.savez)(fh, frames=frames, flow=flow, valid=valid)
     return rel
 
 

@@ -1,0 +1,294 @@
+"""Linear interpolation of a FEM velocity field onto a raster grid.
+
+The paper supervises MF-RAFT with SWE-FE velocity vectors linked to the
+georeferenced imagery (sections 2.2, 2.5); the FE solution is linear inside
+each triangle (linear shape functions), so barycentric interpolation of the
+node values reproduces it exactly. Cells whose centre lies outside every face
+stay NaN: nothing is extrapolated beyond the mesh.
+
+The scan is vectorised per block of raster rows: every triangle that touches
+the block expands into the cell centres of its bounding box (clipped to the
+block), barycentric coordinates are evaluated for all of them at once, and
+the cells inside are written. Memory is bounded by ``block_cells`` (cells per
+block) and ``batch_cells`` (candidate cells evaluated at once), not by the
+size of the mesh or of the grid.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from ..errors import RiverFlowError
+from ..progress import NO_PROGRESS
+
+#: Barycentric tolerance: a cell centre on an edge (to rounding) belongs to the face.
+INSIDE_TOLERANCE = 1e-9
+
+DEFAULT_BLOCK_CELLS = 4_000_000
+DEFAULT_BATCH_CELLS = 2_000_000
+
+
+@dataclasses.dataclass
+class Triangulation:
+    """Triangles ready for the scan: (M, 3) node indices plus the face each came from.
+
+    ``source_face`` maps each triangle to its face in the original mesh (quads
+    give two triangles), for face-centred data. ``dropped_degenerate`` counts
+    zero-area faces left out.
+    """
+
+    triangles: np.ndarray
+    source_face: np.ndarray
+    dropped_degenerate: int = 0
+
+
+def triangulate_faces(nodes_xy, faces):
+    """Split faces into triangles; drop zero-area ones.
+
+    ``faces`` (M, 3) or (M, 4); in a (M, 4) array a negative 4th index marks a
+    triangle. Quads are split along the diagonal 0-2, as QGIS's triangular
+    mesh does; a field linear over the quad is reproduced exactly either way.
+    """
+    xy = np.asarray(nodes_xy, dtype=np.float64)[:, :2]
+    faces = np.asarray(faces, dtype=np.int64)
+    if faces.ndim != 2 or faces.shape[1] not in (3, 4):
+        raise RiverFlowError(f"Faces must have 3 or 4 nodes each; got an array of shape {faces.shape}.")
+    if faces.size and (faces[:, :3].min() < 0 or faces.max() >= len(xy)):
+        raise RiverFlowError(f"The mesh faces refer to nodes outside 0..{len(xy) - 1}: the mesh file is corrupt.")
+    ids = np.arange(len(faces))
+    tris = [faces[:, :3]]
+    src = [ids]
+    if faces.shape[1] == 4:
+        quad = faces[:, 3] >= 0
+        tris.append(faces[quad][:, [0, 2, 3]])
+        src.append(ids[quad])
+    tris = np.concatenate(tris)
+    src = np.concatenate(src)
+    p0, p1, p2 = xy[tris[:, 0]], xy[tris[:, 1]], xy[tris[:, 2]]
+    area2 = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p2[:, 0] - p0[:, 0]) * (p1[:, 1] - p0[:, 1])
+    # relative to the squared edge length: a sliver with a 1e-12 aspect ratio is degenerate too
+    scale = np.maximum.reduce([np.sum((p1 - p0) ** 2, 1), np.sum((p2 - p1) ** 2, 1), np.sum((p0 - p2) ** 2, 1)])
+    good = np.abs(area2) > 1e-12 * scale
+    good &= np.isfinite(area2)
+    return Triangulation(tris[good], src[good], int((~good).sum()))
+
+
+def check_overlap(grid, nodes_xy, what="The mesh"):
+    """Refuse a grid that does not overlap the nodes' extent, naming both extents."""
+    xy = np.asarray(nodes_xy, dtype=np.float64)
+    xmin, ymin = np.nanmin(xy[:, 0]), np.nanmin(xy[:, 1])
+    xmax, ymax = np.nanmax(xy[:, 0]), np.nanmax(xy[:, 1])
+    gx0, gy0, gx1, gy1 = grid.extent
+    if xmax < gx0 or xmin > gx1 or ymax < gy0 or ymin > gy1:
+        raise RiverFlowError(
+            f"{what} ({xmin:.3f}, {ymin:.3f}) - ({xmax:.3f}, {ymax:.3f}) does not overlap the output grid "
+            f"({gx0:.3f}, {gy0:.3f}) - ({gx1:.3f}, {gy1:.3f}) in the grid CRS. Check that REFERENCE / EXTENT "
+            "covers the river reach and that the mesh CRS is set correctly.")
+
+
+class _TriangleTable:
+    """Per-triangle plane coefficients, row spans geometry and cell-row ranges, sorted by first row."""
+
+    def __init__(self, grid, xy, triangles):
+        p0, p1, p2 = xy[triangles[:, 0]], xy[triangles[:, 1]], xy[triangles[:, 2]]
+        xs = np.stack([p0[:, 0], p1[:, 0], p2[:, 0]], 1)
+        ys = np.stack([p0[:, 1], p1[:, 1], p2[:, 1]], 1)
+        # Cell rows whose centre line can cross the triangle (centre row r at y0 - (r + .5) res).
+        r0 = np.maximum(np.ceil((grid.y0 - ys.max(1)) / grid.res - 0.5 - INSIDE_TOLERANCE), 0)
+        r1 = np.minimum(np.floor((grid.y0 - ys.min(1)) / grid.res - 0.5 + INSIDE_TOLERANCE), grid.height - 1)
+        c0 = np.ceil((xs.min(1) - grid.x0) / grid.res - 0.5 - INSIDE_TOLERANCE)
+        c1 = np.floor((xs.max(1) - grid.x0) / grid.res - 0.5 + INSIDE_TOLERANCE)
+        keep = (r1 >= r0) & (c1 >= np.maximum(c0, 0)) & (np.minimum(c1, grid.width - 1) >= c0)
+        keep_index = np.flatnonzero(keep)
+        keep_index = keep_index[np.argsort(r0[keep_index], kind="stable")]
+        self.keep_index = keep_index
+        self.r0 = r0[keep_index].astype(np.int64)
+        self.r1 = r1[keep_index].astype(np.int64)
+        self.r1_running_max = np.maximum.accumulate(self.r1) if len(self.r1) else self.r1
+        tris = triangles[keep_index]
+        xs, ys = xs[keep_index], ys[keep_index]
+        self.triangles = tris
+        # Barycentric l1, l2 of a point q: solve [p1-p0, p2-p0] [l1 l2]^T = q - p0,
+        # relative to p0 so that UTM-sized coordinates lose no digits.
+        self.origin = np.stack([xs[:, 0], ys[:, 0]], 1)
+        a, b = xs[:, 1] - xs[:, 0], xs[:, 2] - xs[:, 0]
+        c, d = ys[:, 1] - ys[:, 0], ys[:, 2] - ys[:, 0]
+        det = a * d - b * c
+        self.inv = np.stack([d / det, -b / det, -c / det, a / det], axis=1)
+        # Vertices ordered top (largest y; tie: smallest x), mid, bottom: every edge
+        # then runs from its upper end, the same way in both faces that share it.
+        order = _top_mid_bottom(xs, ys)
+        rows = np.arange(len(tris))[:, None]
+        sx, sy = xs[rows, order], ys[rows, order]
+        self.top = np.stack([sx[:, 0], sy[:, 0]], 1)
+        self.mid = np.stack([sx[:, 1], sy[:, 1]], 1)
+        self.slope_long = _slope(sx[:, 0], sy[:, 0], sx[:, 2], sy[:, 2])
+        self.slope_top_mid = _slope(sx[:, 0], sy[:, 0], sx[:, 1], sy[:, 1])
+        self.slope_mid_bottom = _slope(sx[:, 1], sy[:, 1], sx[:, 2], sy[:, 2])
+
+    def in_rows(self, row0, row1):
+        """Indices of triangles whose cell rows meet [row0, row1)."""
+        # r0 is sorted: triangles starting below the block are a suffix cut off.
+        end = np.searchsorted(self.r0, row1, side="left")
+        # r1_running_max is sorted too: the prefix that ended above the block is skipped.
+        start = np.searchsorted(self.r1_running_max[:end], row0, side="left") if end else 0
+        idx = np.arange(start, end)
+        return idx[self.r1[idx] >= row0]
+
+
+def _top_mid_bottom(xs, ys):
+    """Per row of (M, 3) vertex coordinates: indices sorted by y descending, then x ascending."""
+    key = np.argsort(xs, axis=1, kind="stable")
+    ys_by_x = np.take_along_axis(ys, key, 1)
+    order = np.argsort(-ys_by_x, axis=1, kind="stable")
+    return np.take_along_axis(key, order, 1)
+
+
+def _slope(xa, ya, xb, yb):
+    """dx/dy of the edge from the upper end a to the lower end b; 0 for horizontal edges."""
+    dy = yb - ya
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(dy != 0, (xb - xa) / np.where(dy != 0, dy, 1.0), 0.0)
+
+
+def _row_spans(grid, table, tri, rows):
+    """First and last column of the cell centres inside triangle ``tri`` on each row ``rows``.
+
+    The row's centre line meets the triangle in one segment between the long
+    edge (top to bottom vertex) and one of the two short edges. Each edge is
+    evaluated from its upper end with its own slope, so two faces sharing an
+    edge compute the same crossing to the bit and no cell between them is lost.
+    """
+    y = grid.y0 - (rows + 0.5) * grid.res
+    xt, yt = table.top[tri, 0], table.top[tri, 1]
+    xm, ym = table.mid[tri, 0], table.mid[tri, 1]
+    x_long = xt + (y - yt) * table.slope_long[tri]
+    x_short = np.where(y > ym, xt + (y - yt) * table.slope_top_mid[tri], xm + (y - ym) * table.slope_mid_bottom[tri])
+    xl = np.minimum(x_long, x_short)
+    xr = np.maximum(x_long, x_short)
+    # centre col c at x0 + (c + .5) res; INSIDE_TOLERANCE keeps centres exactly on an edge
+    c0 = np.ceil((xl - grid.x0) / grid.res - 0.5 - INSIDE_TOLERANCE)
+    c1 = np.floor((xr - grid.x0) / grid.res - 0.5 + INSIDE_TOLERANCE)
+    np.maximum(c0, 0, out=c0)
+    np.minimum(c1, grid.width - 1, out=c1)
+    return c0.astype(np.int64), c1.astype(np.int64)
+
+
+def scan_block(grid, table, idx, row0, row1, values, out, batch_cells=DEFAULT_BATCH_CELLS,
+               per_triangle=False):
+    """Interpolate the triangles ``idx`` of ``table`` into ``out`` (k, row1-row0, width).
+
+    ``values``: (N, k) node values, or with ``per_triangle`` (T, k) one value
+    per triangle of ``table`` (constant over the face). Inside a triangle the
+    linear (barycentric) interpolant is a plane, so along a row it is
+    ``alpha + beta * col``: the scan expands row spans, not candidate cells.
+    """
+    if not len(idx):
+        return
+    k = values.shape[1]
+    # Plane of each triangle and component: value(x, y) = v0 + gx (x - x0') + gy (y - y0').
+    if per_triangle:
+        v0 = values[idx]
+        gx = np.zeros_like(v0)
+        gy = np.zeros_like(v0)
+    else:
+        nodes = table.triangles[idx]
+        v0 = values[nodes[:, 0]]
+        d1 = values[nodes[:, 1]] - v0
+        d2 = values[nodes[:, 2]] - v0
+        inv = table.inv[idx]
+        gx = inv[:, 0, None] * d1 + inv[:, 2, None] * d2
+        gy = inv[:, 1, None] * d1 + inv[:, 3, None] * d2
+    r0 = np.maximum(table.r0[idx], row0)
+    r1 = np.minimum(table.r1[idx], row1 - 1)
+    nrows = np.maximum(r1 - r0 + 1, 0)
+    n_pairs = int(nrows.sum())
+    if n_pairs == 0:
+        return
+    local = np.repeat(np.arange(len(idx)), nrows)
+    rows = r0[local] + (np.arange(n_pairs) - np.repeat(np.cumsum(nrows) - nrows, nrows))
+    c0, c1 = _row_spans(grid, table, idx[local], rows)
+    counts = c1 - c0 + 1
+    keep = counts > 0
+    local, rows, c0, counts = local[keep], rows[keep], c0[keep], counts[keep]
+    if not len(counts):
+        return
+    tri = idx[local]
+    # Value at the span's first cell and its change per column.
+    dx = grid.x0 + (c0 + 0.5) * grid.res - table.origin[tri, 0]
+    dy = grid.y0 - (rows + 0.5) * grid.res - table.origin[tri, 1]
+    alpha = v0[local] + gx[local] * dx[:, None] + gy[local] * dy[:, None]
+    beta = gx[local] * grid.res
+    flat_out = out.reshape(k, -1)
+    base = (rows - row0) * grid.width + c0
+    cum = np.cumsum(counts)
+    cuts = np.searchsorted(cum, np.arange(batch_cells, cum[-1], batch_cells), side="right")
+    bounds = np.unique(np.concatenate([[0], cuts, [len(counts)]]))
+    for s, e in zip(bounds[:-1], bounds[1:]):
+        cnt = counts[s:e]
+        total = int(cnt.sum())
+        if total == 0:
+            continue
+        start = np.cumsum(cnt) - cnt
+        position = np.arange(total, dtype=np.float64)
+        target = np.repeat(base[s:e] - start, cnt)
+        target += position.astype(np.int64)
+        for band in range(k):
+            # alpha + beta * (position - start): folded so that one repeat per term remains
+            vals = np.repeat(beta[s:e, band], cnt)
+            vals *= position
+            vals += np.repeat(alpha[s:e, band] - beta[s:e, band] * start, cnt)
+            flat_out[band, target] = vals
+
+
+def interpolate_on_grid(grid, nodes_xy, faces, values, location="vertices", block_sink=None,
+                        progress=NO_PROGRESS, block_cells=DEFAULT_BLOCK_CELLS, batch_cells=DEFAULT_BATCH_CELLS,
+                        dtype=np.float32):
+    """Linear interpolation of mesh data onto ``grid``, block of rows by block.
+
+    ``values``: (N, k) node values (``location="vertices"``) or (M, k) face
+    values (``location="faces"``, constant inside each face). NaN values stay
+    NaN. ``block_sink(row0, block)`` receives each (k, rows, width) block in
+    order; without it the full (k, height, width) array is returned.
+    Raises :class:`RiverFlowError` on a grid that misses the mesh.
+    """
+    xy = np.asarray(nodes_xy, dtype=np.float64)[:, :2]
+    values = np.asarray(values, dtype=np.float64)
+    if values.ndim == 1:
+        values = values[:, None]
+    tri = triangulate_faces(xy, faces)
+    if location == "vertices":
+        if len(values) != len(xy):
+            raise RiverFlowError(f"{len(values)} node values for {len(xy)} nodes: the dataset does not belong "
+                                 "to this mesh.")
+    elif location == "faces":
+        n_faces = len(np.asarray(faces))
+        if len(values) != n_faces:
+            raise RiverFlowError(f"{len(values)} face values for {n_faces} faces: the dataset does not belong "
+                                 "to this mesh.")
+    else:
+        raise ValueError(f"location must be 'vertices' or 'faces', not {location!r}")
+    if not len(tri.triangles):
+        raise RiverFlowError("The mesh has no face with a non-zero area: every face is degenerate "
+                             "(collinear or repeated nodes). Check the mesh file.")
+    if tri.dropped_degenerate:
+        progress.info(f"{tri.dropped_degenerate} degenerate (zero-area) face(s) left out of the interpolation.")
+    check_overlap(grid, xy[np.unique(tri.triangles)])
+    table = _TriangleTable(grid, xy, tri.triangles)
+    per_triangle = location == "faces"
+    tri_values = values[tri.source_face[table.keep_index]] if per_triangle else values
+    k = values.shape[1]
+    block_rows = int(max(1, min(grid.height, block_cells // max(grid.width, 1))))
+    full = None if block_sink is not None else np.full((k,) + grid.shape, np.nan, dtype=dtype)
+    for row0 in range(0, grid.height, block_rows):
+        progress.update(row0 / grid.height, "interpolating")
+        row1 = min(grid.height, row0 + block_rows)
+        block = np.full((k, row1 - row0, grid.width), np.nan, dtype=dtype)
+        idx = table.in_rows(row0, row1)
+        scan_block(grid, table, idx, row0, row1, tri_values, block, batch_cells, per_triangle)
+        if block_sink is not None:
+            block_sink(row0, block)
+        else:
+            full[:, row0:row1] = block
+    progress.update(1.0)
+    return full

@@ -1,0 +1,168 @@
+"""Steady, divergence-free surface velocity from a stream function.
+
+``u = d psi / d y``, ``v = - d psi / d x`` (map east / north) is
+divergence-free for any smooth ``psi``; we build ``psi`` so that
+
+* across the channel ``psi = Q G(zeta)``, ``G(zeta) = (zeta - zeta^5/5 + 4/5) / (8/5)``:
+  constant on each bank (no flow through it), ``G' = (1 - zeta^4) / 1.6``
+  vanishes at the banks and peaks on the thalweg (``zeta = 0``), so the
+  surface speed is ~0 at the banks and ``1.25 Q / W`` over the thalweg, with
+  ``Q / W`` the section mean;
+* an emergent boulder of radius ``a`` centred at ``B`` replaces ``psi`` by
+  ``psi_B + (psi - psi_B) g(r)``, ``g = 1 - exp(-((r - a) / L)^2)`` for
+  ``r > a`` and 0 inside: ``psi`` is constant inside (zero velocity) and
+  ``g' (a) = 0`` (no slip on the rock). ``L`` grows downstream
+  (``wake_stretch``), which leaves a slow wake behind the rock;
+* a submerged boulder pulls ``psi`` part-way towards ``psi_B``
+  (``psi + alpha (psi_B - psi) exp(-(r / L)^2)``): the surface slows by about
+  ``alpha`` over the crest and behind it, and speeds up beside it.
+
+Velocities are central differences of the analytic ``psi`` with a 1 mm step
+(truncation error ~1e-7 relative), so every consumer (truth raster, mesh
+nodes, tracer advection) sees the same field.
+"""
+
+import math
+
+import numpy as np
+
+from .reach import Boulder
+
+FD_STEP = 1e-3  # m
+
+
+def _logistic(t):
+    return 0.5 * (1.0 + np.tanh(0.5 * t))
+
+
+class SurfaceFlow:
+    def __init__(self, reach):
+        self.reach = reach
+        p = reach.params
+        self.discharge_per_depth = p.mean_speed * p.width   # "Q" of psi, m2/s
+        self._perturbations = []  # (boulder, psi_B, tangent (2,), L0, alpha)
+
+    # --- stream function ----------------------------------------------------
+    def base_psi(self, X, Y):
+        z = self.reach.zeta(X, Y)
+        return self.discharge_per_depth * (z - z ** 5 / 5.0 + 0.8) / 1.6
+
+    def psi(self, X, Y):
+        X = np.asarray(X, dtype=np.float64)
+        Y = np.asarray(Y, dtype=np.float64)
+        psi = self.base_psi(X, Y)
+        for b, psi_b, t, length, alpha in self._perturbations:
+            psi = self._apply(psi, X, Y, b, psi_b, t, length, alpha)
+        return psi
+
+    def _apply(self, psi, X, Y, b, psi_b, t, length, alpha):
+        S = self.reach.params.wake_stretch
+        dx = X - b.x
+        dy = Y - b.y
+        along = dx * t[0] + dy * t[1]
+        L = length * (1.0 + (S - 1.0) * _logistic(4.0 * along / b.radius - 3.0))
+        r = np.sqrt(dx * dx + dy * dy)
+        if b.emergent:
+            s = np.clip(r - b.radius, 0.0, None) / L
+            g = 1.0 - np.exp(-s * s)
+            return psi_b + (psi - psi_b) * g
+        bump = np.exp(-(r / L) ** 2)
+        return psi + alpha * (psi_b - psi) * bump
+
+    def _influence(self, X, Y, b, t, length):
+        """Largest relative weight the perturbation still has at these points."""
+        S = self.reach.params.wake_stretch
+        dx = X - b.x
+        dy = Y - b.y
+        along = dx * t[0] + dy * t[1]
+        L = length * (1.0 + (S - 1.0) * _logistic(4.0 * along / b.radius - 3.0))
+        r = np.sqrt(dx * dx + dy * dy)
+        s = (np.clip(r - b.radius, 0.0, None) if b.emergent else r) / L
+        return float(np.max(np.exp(-s * s))) if np.size(s) else 0.0
+
+    # --- velocity -------------------------------------------------------------
+    def velocity(self, X, Y):
+        """(u, v) in m/s at map points (east, north), zero on land and inside emergent boulders."""
+        X = np.asarray(X, dtype=np.float64)
+        Y = np.asarray(Y, dtype=np.float64)
+        h = FD_STEP
+        u = (self.psi(X, Y + h) - self.psi(X, Y - h)) / (2 * h)
+        v = -(self.psi(X + h, Y) - self.psi(X - h, Y)) / (2 * h)
+        dry = ~self.reach.in_channel(X, Y) | self.reach.in_emergent_boulder(X, Y)
+        return np.where(dry, 0.0, u), np.where(dry, 0.0, v)
+
+    def advect(self, X, Y, dt, substeps=1):
+        """Positions after ``dt`` seconds, classical RK4 (``substeps`` steps)."""
+        X = np.asarray(X, dtype=np.float64)
+        Y = np.asarray(Y, dtype=np.float64)
+        h = dt / substeps
+        for _ in range(substeps):
+            k1 = self.velocity(X, Y)
+            k2 = self.velocity(X + 0.5 * h * k1[0], Y + 0.5 * h * k1[1])
+            k3 = self.velocity(X + 0.5 * h * k2[0], Y + 0.5 * h * k2[1])
+            k4 = self.velocity(X + h * k3[0], Y + h * k3[1])
+            X = X + h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            Y = Y + h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        return X, Y
+
+    # --- boulders -------------------------------------------------------------
+    def place_boulders(self, rng, visible_half_length, progress_info=None):
+        """Random boulders in the visible part of the reach, kept clear of the banks and of each other.
+
+        A boulder's perturbation must have died out (weight < 1e-5) at the
+        banks and at every other boulder, or the banks would leak and the
+        rocks would not be still; candidates that violate this are redrawn.
+        """
+        p = self.reach.params
+        reach = self.reach
+        wanted = [True] * p.emergent_boulders + [False] * p.submerged_boulders
+        right, left, _ = reach.bank_lines(step=0.1)
+        banks = np.vstack([right, left])
+        placed = []
+        for emergent in wanted:
+            for _ in range(400):
+                a = float(rng.uniform(*p.boulder_radius))
+                x = float(rng.uniform(-0.6, 0.6) * visible_half_length)
+                eta = float(rng.uniform(-0.4, 0.4))
+                y = float(reach.centreline(x) + eta * 0.5 * reach.width(x))
+                X, Y = reach.to_map(x, y)
+                b = Boulder(float(X), float(Y), a, emergent,
+                            strength=0.0 if emergent else float(rng.uniform(0.3, 0.6)),
+                            crest_depth=0.0 if emergent else float(rng.uniform(0.05, 0.2)))
+                length = 0.9 * a if emergent else 1.1 * a
+                u, v = self.velocity(np.array([b.x]), np.array([b.y]))
+                norm = math.hypot(u[0], v[0]) or 1.0
+                t = np.array([u[0] / norm, v[0] / norm])
+                if self._influence(banks[:, 0], banks[:, 1], b, t, length) > 1e-5:
+                    continue
+                ok = True
+                for ob, _, ot, olen, _ in placed:
+                    ring = reach.boulder_ring(ob)
+                    ring_new = reach.boulder_ring(b)
+                    if (self._influence(ring[:, 0], ring[:, 1], b, t, length) > 1e-5 or
+                            self._influence(ring_new[:, 0], ring_new[:, 1], ob, ot, olen) > 1e-5 or
+                            math.hypot(ob.x - b.x, ob.y - b.y) < 3 * (ob.radius + a)):
+                        ok = False
+                        break
+                if not ok:
+                    continue
+                psi_b = float(self.psi(np.array([b.x]), np.array([b.y]))[0])
+                entry = (b, psi_b, t, length, b.strength)
+                placed.append(entry)
+                self._perturbations.append(entry)
+                reach.boulders.append(b)
+                break
+            else:
+                if progress_info:
+                    progress_info("Could not fit every boulder in this reach without touching a bank; "
+                                  "the survey has fewer boulders than the preset asks for.")
+        return reach.boulders
+
+    # --- statistics -----------------------------------------------------------
+    def divergence(self, X, Y, h):
+        """Central-difference divergence of the velocity at step ``h`` (m), 1/s."""
+        ue, _ = self.velocity(X + h, Y)
+        uw, _ = self.velocity(X - h, Y)
+        _, vn = self.velocity(X, Y + h)
+        _, vs = self.velocity(X, Y - h)
+        return (ue - uw) / (2 * h) + (vn - vs) / (2 * h)

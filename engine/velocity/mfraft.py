@@ -1,0 +1,82 @@
+"""MF-RAFT and 2-frame RAFT through ``models.inference``.
+
+``models.inference`` (the network package) provides
+``load_model(path, device) -> (model, metadata)``, ``predict_flow(model,
+frames (N, H, W) 0..255, iterations, device) -> (2, H, W)`` in px per frame
+step, ``default_model_path()`` and ``select_device(name)``. MF-RAFT feeds
+the whole window (the Fuse-GRU fuses the per-frame features before the
+correlation volume, paper Fig. 3); RAFT (2 frames) is the same network family
+fed two frames at a time, the window's field being the mean over its pairs.
+"""
+
+import os
+
+import numpy as np
+
+from ..errors import MissingDependencyError, RiverFlowError
+
+
+def inference_module():
+    """``models.inference``, or a clear error naming what is missing."""
+    try:
+        import torch  # noqa: F401
+    except Exception as err:  # noqa: BLE001
+        raise MissingDependencyError(
+            "MF-RAFT and RAFT need PyTorch, which this Python cannot import "
+            f"({err}). Install python3-torch (Debian/Ubuntu) or 'pip install torch' into QGIS's Python, "
+            "or choose METHOD LSPIV, Farneback or DIS.") from err
+    from ...models import inference
+
+    return inference
+
+
+class NetworkFlow:
+    """A loaded network, called on one window of frames."""
+
+    def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False):
+        self.inference = inference_module()
+        if iterations < 1:
+            raise RiverFlowError(f"ITERATIONS is {iterations}; give 1 or more refinement iterations (12 as trained).")
+        self.iterations = int(iterations)
+        self.pairwise = pairwise
+        try:
+            self.device = self.inference.select_device(device)
+        except RiverFlowError:
+            raise
+        except Exception as err:  # noqa: BLE001 (torch raises many kinds)
+            raise RiverFlowError(f"DEVICE '{device}' cannot be used here ({err}). Choose auto or cpu.") from err
+        path = model_path or self.inference.default_model_path()
+        if not path or not os.path.isfile(path):
+            if model_path:
+                raise RiverFlowError(f"MODEL file not found: {model_path}. Choose an existing .pt file written by "
+                                     "riverflow:trainmodel, or leave MODEL empty for the bundled weights.")
+            raise RiverFlowError(f"The bundled MF-RAFT weights are missing ({path}). Reinstall the plugin, or "
+                                 "give a MODEL file written by riverflow:trainmodel.")
+        self.path = path
+        try:
+            self.model, self.metadata = self.inference.load_model(path, device=self.device)
+        except RiverFlowError:
+            raise
+        except Exception as err:  # noqa: BLE001 (a foreign file can fail in any way inside torch.load)
+            raise RiverFlowError(
+                f"MODEL {path} is not RiverFlow MF-RAFT weights ({type(err).__name__}: {err}). Choose a .pt "
+                "file written by riverflow:trainmodel, or leave MODEL empty for the bundled weights.") from err
+        metadata = self.metadata if isinstance(self.metadata, dict) else {}
+        try:
+            self.sequence_length = int(metadata["sequence_length"])
+        except (KeyError, TypeError, ValueError) as err:
+            raise RiverFlowError(
+                f"MODEL {path} does not state the sequence length it was trained for (metadata: "
+                f"{sorted(metadata)}). Re-export it with riverflow:trainmodel.") from err
+
+    def __call__(self, frames):
+        frames = np.asarray(frames, dtype=np.float32)
+        if not self.pairwise:
+            return np.asarray(self.inference.predict_flow(self.model, frames, self.iterations, self.device),
+                              dtype=np.float32)
+        acc = None
+        for k in range(len(frames) - 1):
+            flow = np.asarray(self.inference.predict_flow(self.model, frames[k:k + 2], self.iterations,
+                                                          self.device), dtype=np.float32)
+            acc = flow if acc is None else acc + flow
+        return acc / (len(frames) - 1)

@@ -1,0 +1,236 @@
+"""``estimate_velocity``: frame stack in, velocity raster (m/s) out.
+
+Work is organised tile by tile (memory bounded by the tile size), and inside
+a tile window by window; progress moves per window and cancel stops within a
+tile. Per tile the windows are combined by their median (``windows``), the
+tiles are blended (``tiling``), and pixels become m/s by Eq. 10.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..errors import RiverFlowError
+from ..geotiff import FrameStack, write_velocity_raster
+from ..progress import NO_PROGRESS
+from . import classical, lspiv, preprocess
+from .tiling import TileBlender, plan_tiles
+from .vectors import vector_points
+from .water_mask import check_overlap
+from .windows import combine_windows, frames_needed, pixels_to_velocity, time_step, time_windows
+
+#: METHOD enum of the toolbox, in INTERFACE order, and the engine names
+METHOD_LABELS = ("MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS")
+METHODS = ("mf-raft", "raft", "lspiv", "farneback", "dis")
+DEVICES = ("auto", "cpu", "cuda")
+
+#: the network's input size (paper sec. 3.1: 512 x 512 patches)
+DEFAULT_TILE_SIZE = 512
+DEFAULT_TILE_OVERLAP = 64
+
+
+@dataclasses.dataclass
+class VelocityResult:
+    output_path: str
+    method: str
+    windows: int
+    sequence_length: int
+    frame_stride: int
+    fps: float
+    dt: float
+    resolution: float
+    tiles: int
+    valid_pixels: int
+    median_speed: float
+    vectors: dict
+    crs_wkt: str
+
+
+def method_name(method):
+    """Engine name of a METHOD given as enum index, label or name."""
+    if isinstance(method, (int, np.integer)):
+        if not 0 <= method < len(METHODS):
+            raise RiverFlowError(f"METHOD {method} is not one of 0..{len(METHODS) - 1} ({', '.join(METHOD_LABELS)}).")
+        return METHODS[method]
+    key = str(method).strip().lower()
+    for name, label in zip(METHODS, METHOD_LABELS):
+        if key in (name, label.lower()):
+            return name
+    raise RiverFlowError(f"METHOD '{method}' is unknown; choose one of {', '.join(METHOD_LABELS)}.")
+
+
+def _stack_nodata(path, bands):
+    from osgeo import gdal
+
+    gdal.UseExceptions()
+    ds = gdal.Open(path)
+    values = {ds.GetRasterBand(b).GetNoDataValue() for b in range(1, min(bands, ds.RasterCount) + 1)}
+    values.discard(None)
+    return values.pop() if len(values) == 1 else None
+
+
+def _read_frames(stack, frames, tile, nodata):
+    """Gray frames (N, h, w) of ``tile`` and the pixels that are nodata in any of them."""
+    out = np.empty((len(frames), tile.rows, tile.cols), dtype=np.float32)
+    invalid = np.zeros((tile.rows, tile.cols), dtype=bool)
+    for i, k in enumerate(frames):
+        raw = stack.read_frame(int(k), tile.window)
+        if nodata is not None:
+            invalid |= np.all(raw == nodata, axis=-1) if raw.ndim == 3 else (raw == nodata)
+        if raw.ndim == 3:
+            raw = 0.299 * raw[..., 0] + 0.587 * raw[..., 1] + 0.114 * raw[..., 2]
+        out[i] = raw
+    return out, invalid
+
+
+def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, model_path=None, frame_stride=5,
+                      sequence_length=None, iterations=12, mask=None, device="auto", fps=None,
+                      background="median", contrast=True, piv_window=32, piv_overlap=50, piv_search=16,
+                      tile_size=None, tile_overlap=DEFAULT_TILE_OVERLAP, window_step=0, vector_spacing=0.5,
+                      progress=NO_PROGRESS):
+    """Estimate the time-averaged surface velocity of a frame stack.
+
+    ``mask``: boolean array on the stack grid (True = water) or None.
+    ``fps``: overrides the stack's ``RIVERFLOW_FPS`` (required when it lacks one).
+    ``sequence_length``: None/0 = the model's (MF-RAFT) or 2 (other methods).
+    Writes ``output_path`` (bands u, v, speed, speed_std, valid_fraction) and
+    returns a :class:`VelocityResult` whose ``vectors`` hold the arrow points.
+    """
+    method = method_name(method)
+    if background not in preprocess.BACKGROUNDS:
+        raise RiverFlowError(f"SUBTRACT_BACKGROUND '{background}' is unknown; choose none, mean or median.")
+    if device not in DEVICES:
+        raise RiverFlowError(f"DEVICE '{device}' is unknown; choose auto, cpu or cuda.")
+    if not output_path:
+        raise RiverFlowError("No OUTPUT raster given.")
+    stack = FrameStack(frame_stack_path)
+    try:
+        return _estimate(stack, method, output_path, model_path, int(frame_stride), sequence_length,
+                         int(iterations), mask, device, fps, background, contrast, piv_window, piv_overlap,
+                         piv_search, tile_size, tile_overlap, window_step, vector_spacing, progress)
+    finally:
+        stack.close()
+
+
+def _estimate(stack, method, output_path, model_path, stride, sequence_length, iterations, mask, device, fps,
+              background, contrast, piv_window, piv_overlap, piv_search, tile_size, tile_overlap, window_step,
+              vector_spacing, progress):
+    grid = stack.grid
+    if fps is not None and fps > 0:
+        if stack.fps and abs(stack.fps - fps) > 1e-6 * fps:
+            progress.info(f"FPS {fps:g} given; it overrides the stack's RIVERFLOW_FPS {stack.fps:g}.")
+    elif stack.fps:
+        fps = stack.fps
+    else:
+        raise RiverFlowError(
+            f"The frame stack {stack.path} does not record its frame rate (no RIVERFLOW_FPS metadata), so pixel "
+            "displacements cannot be turned into m/s. Give FPS: the frames per second of the stack (the video's "
+            "frame rate divided by the FRAME_STEP used when georeferencing).")
+    dt = time_step(stride, fps)
+    if mask is not None:
+        mask = np.asarray(mask, dtype=bool)
+        check_overlap(mask, grid)
+
+    network = None
+    if method in ("mf-raft", "raft"):
+        from .mfraft import NetworkFlow
+
+        network = NetworkFlow(model_path, device, iterations, pairwise=(method == "raft"))
+        model_n = network.sequence_length
+        if method == "raft":
+            n = int(sequence_length) if sequence_length else 2
+        else:
+            n = int(sequence_length) if sequence_length else model_n
+            if n != model_n:
+                progress.info(f"SEQUENCE_LENGTH {n} differs from the {model_n} frames the model was trained on; "
+                              "accuracy may suffer.")
+        flow_of = network
+    else:
+        n = int(sequence_length) if sequence_length else 2
+        if method == "lspiv":
+            def flow_of(frames):
+                return lspiv.correlate_window(frames, piv_window, piv_overlap, piv_search)
+        elif method == "farneback":
+            flow_of = classical.farneback_window
+        else:
+            flow_of = classical.dis_window
+
+    windows = time_windows(stack.frame_count, n, stride, window_step)
+    progress.info(f"{len(windows)} window(s) of {n} frames, stride {stride} ({frames_needed(n, stride)} stack "
+                  f"frames each), dT = {dt:.4f} s, R = {grid.res:g} m/px.")
+    tile_size = int(tile_size) if tile_size else DEFAULT_TILE_SIZE
+    tiles = plan_tiles(grid.shape, tile_size, tile_overlap, mask)
+    if method == "lspiv":
+        need = int(piv_window) + 2 * int(piv_search)
+        if min(tiles[0].rows, tiles[0].cols) < need:
+            raise RiverFlowError(
+                f"The frame stack ({grid.width} x {grid.height} px) or TILE_SIZE is smaller than one LSPIV "
+                f"interrogation area ({need} px = PIV_WINDOW + 2 x PIV_SEARCH). Use a smaller PIV_WINDOW / PIV_SEARCH.")
+    nodata = _stack_nodata(stack.path, stack.channels)
+    bg_frames = preprocess.background_frames(stack.frame_count) if background != "none" else None
+    if bg_frames is not None and stack.frame_count < preprocess.BACKGROUND_MIN_FRAMES:
+        progress.info(f"Warning: SUBTRACT_BACKGROUND={background} on only {stack.frame_count} frames. The temporal "
+                      f"{background} of so short a stack still holds the moving surface pattern and biases the "
+                      "speeds; use a longer stack, or SUBTRACT_BACKGROUND=none.")
+
+    blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
+    total = max(1, len(tiles) * (len(windows) + (1 if bg_frames is not None else 0)))
+    done = 0
+    for tile in tiles:
+        tile_mask = mask[tile.slices] if mask is not None else None
+        bg = None
+        if bg_frames is not None:
+            frames, _ = _read_frames(stack, bg_frames, tile, None)
+            bg = preprocess.temporal_background(frames, background)
+            del frames
+            done += 1
+            progress.update(done / total, "temporal background")
+        flows = np.full((len(windows), 2, tile.rows, tile.cols), np.nan, dtype=np.float32)
+        for i, frames_idx in enumerate(windows):
+            frames, invalid = _read_frames(stack, frames_idx, tile, nodata)
+            prepared = preprocess.prepare_window(frames, bg, contrast, invalid if invalid.any() else None)
+            flow = np.asarray(flow_of(prepared), dtype=np.float32)
+            if flow.shape != (2, tile.rows, tile.cols):
+                raise RiverFlowError(f"The {method} flow has shape {flow.shape}, expected (2, {tile.rows}, "
+                                     f"{tile.cols}); the model does not fit this RiverFlow version.")
+            flow[:, invalid] = np.nan
+            if tile_mask is not None:
+                flow[:, ~tile_mask] = np.nan
+            flows[i] = flow
+            done += 1
+            progress.update(done / total, f"tile {tiles.index(tile) + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
+        dx, dy, std, valid = combine_windows(flows)
+        del flows
+        blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
+
+    dx, dy = blender.result("dx"), blender.result("dy")
+    u, v = pixels_to_velocity(dx, dy, grid.res, dt)
+    speed_std = blender.result("std") * grid.res / dt
+    valid_fraction = blender.result("valid")
+    water = np.isfinite(u) & np.isfinite(v)
+    if mask is not None:
+        water &= mask
+    u[~water] = np.nan
+    v[~water] = np.nan
+    speed_std[~water] = np.nan
+    valid_fraction = np.where(water, valid_fraction, np.nan)
+    metadata = {"RIVERFLOW_METHOD": METHOD_LABELS[METHODS.index(method)], "RIVERFLOW_FRAME_STRIDE": stride,
+                "RIVERFLOW_SEQUENCE_LENGTH": n, "RIVERFLOW_WINDOWS": len(windows), "RIVERFLOW_FPS": repr(float(fps)),
+                "RIVERFLOW_DT": repr(dt), "RIVERFLOW_RESOLUTION": repr(grid.res),
+                "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(contrast)),
+                "RIVERFLOW_FRAMES_SOURCE": stack.path}
+    if network is not None:
+        metadata.update({"RIVERFLOW_MODEL": network.path, "RIVERFLOW_ITERATIONS": iterations})
+    if method == "lspiv":
+        metadata.update({"RIVERFLOW_PIV_WINDOW": piv_window, "RIVERFLOW_PIV_OVERLAP": piv_overlap,
+                         "RIVERFLOW_PIV_SEARCH": piv_search})
+    progress.update(1.0, "writing")
+    write_velocity_raster(output_path, grid, u, v,
+                          extra_bands={"speed_std": speed_std, "valid_fraction": valid_fraction},
+                          metadata=metadata)
+    vectors = vector_points(grid, u, v, speed_std, valid_fraction, vector_spacing)
+    speed = np.hypot(u, v)
+    return VelocityResult(output_path, method, len(windows), n, stride, float(fps), dt, grid.res, len(tiles),
+                          int(water.sum()), float(np.nanmedian(speed)) if water.any() else math.nan, vectors,
+                          grid.crs_wkt)

@@ -1,0 +1,85 @@
+"""MF-RAFT on numpy frames: what the velocity engine calls for one window of frames."""
+
+import os
+
+import numpy as np
+
+from ..engine.errors import RiverFlowError
+from .weights import BUNDLED_WEIGHTS
+
+
+def default_model_path():
+    """The weights shipped with the plugin (models/mfraft_bundled.safetensors)."""
+    return BUNDLED_WEIGHTS
+
+
+def select_device(device="auto"):
+    """A ``torch.device`` for "auto" (CUDA when available, else CPU), "cpu" or "cuda" / "cuda:<k>".
+
+    On CPU torch uses every core of this machine (``torch.set_num_threads``).
+    """
+    import torch
+
+    name = "auto" if device is None else str(device).strip().lower()
+    if name == "auto":
+        name = "cuda" if torch.cuda.is_available() else "cpu"
+    if name.startswith("cuda"):
+        if not torch.cuda.is_available():
+            why = ("this PyTorch was built without CUDA" if not torch.backends.cuda.is_built()
+                   else "no CUDA GPU is visible (driver missing, or CUDA_VISIBLE_DEVICES hides it)")
+            raise RiverFlowError(f"DEVICE is 'cuda' but {why}. Choose DEVICE 'cpu' or 'auto', or install a "
+                                 "CUDA build of PyTorch and the NVIDIA driver.")
+        index = name.split(":", 1)[1] if ":" in name else "0"
+        if not index.isdigit() or int(index) >= torch.cuda.device_count():
+            raise RiverFlowError(f"DEVICE {device!r}: this machine has {torch.cuda.device_count()} CUDA "
+                                 "device(s). Choose 'cuda' or 'cuda:<index>' with a valid index.")
+        return torch.device(f"cuda:{index}")
+    if name != "cpu":
+        raise RiverFlowError(f"DEVICE {device!r} is unknown. Choose 'auto', 'cpu' or 'cuda'.")
+    torch.set_num_threads(max(1, os.cpu_count() or 1))
+    return torch.device("cpu")
+
+
+def frames_to_tensor(frames):
+    """numpy (N, H, W) gray or (N, H, W, 3) RGB, 0..255 -> float tensor (1, N, C, H, W)."""
+    import torch
+
+    arr = np.asarray(frames)
+    if arr.ndim == 3:
+        arr = arr[:, None]
+    elif arr.ndim == 4 and arr.shape[-1] in (1, 3):
+        arr = np.moveaxis(arr, -1, 1)
+    else:
+        raise RiverFlowError(f"Frames for MF-RAFT must be (N, height, width) gray or (N, height, width, 3) RGB, "
+                             f"got an array of shape {arr.shape}.")
+    if arr.shape[0] < 2:
+        raise RiverFlowError(f"MF-RAFT needs at least 2 frames, got {arr.shape[0]}. Use a longer SEQUENCE_LENGTH "
+                             "or a frame stack with more frames.")
+    if arr.dtype.kind == "f" and not np.isfinite(arr).all():
+        raise RiverFlowError("Frames for MF-RAFT contain NaN or infinite values; fill nodata before estimation.")
+    return torch.from_numpy(np.ascontiguousarray(arr, dtype=np.float32)).unsqueeze(0)
+
+
+def predict_flow(model, frames, iterations=12, device=None, flow_init=None):
+    """Flow of one window: numpy float32 (2, H, W) = [dx, dy], px per frame step, dx right, dy down.
+
+    ``frames``: (N, H, W) or (N, H, W, 3), uint8 or float in 0..255,
+    consecutive entries one frame step (stride) apart. ``device``: None (the
+    model's own), or a name for :func:`select_device`. ``flow_init``: optional
+    (2, H, W) first guess in the same units.
+    """
+    import torch
+
+    if device is None:
+        device = next(model.parameters()).device
+    elif not isinstance(device, torch.device):
+        device = select_device(device)
+    model.to(device)
+    model.eval()
+    x = frames_to_tensor(frames).to(device)
+    init = None
+    if flow_init is not None:
+        init = torch.from_numpy(np.asarray(flow_init, dtype=np.float32)).unsqueeze(0).to(device)
+    with torch.no_grad():
+        flow = model(x, iterations=int(iterations), flow_init=init, all_iterations=False)[-1]
+    return flow[0].cpu().numpy().astype(np.float32)

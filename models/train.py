@@ -1,0 +1,79 @@
+"""Command line for MF-RAFT training, the same engine as riverflow:trainmodel.
+
+    /usr/bin/python3 -m riverflow.models.train --train DIR[,DIR] --val DIR --output model.safetensors \\
+        [--log log.csv] [--epochs 10] [--batch-size 4] [--config small] ...
+
+Data-parallel over several processes / GPUs / machines with torchrun, e.g.
+two CPU processes on one machine (gloo)::
+
+    /usr/bin/python3 -m torch.distributed.run --nproc_per_node 2 -m riverflow.models.train ...
+
+(the ``riverflow`` package must be importable: run from the folder that
+holds the plugin folder, or set PYTHONPATH). Only rank 0 writes files; every
+rank prints ``rank <r> weights sha256 <digest>`` at the end, so that the
+identity of the replicas can be checked.
+"""
+
+import argparse
+import os
+import sys
+
+from ..engine.errors import Cancelled, RiverFlowError
+from ..engine.progress import Progress, printing_progress
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="python3 -m riverflow.models.train", description=__doc__.split("\n\n")[0])
+    p.add_argument("--train", required=True, help="training patch dataset folder(s), comma separated")
+    p.add_argument("--val", default="", help="validation patch dataset folder(s), comma separated")
+    p.add_argument("--output", required=True, help="output weights file (.safetensors)")
+    p.add_argument("--log", default=None, help="per-epoch CSV (default: <output stem>.log.csv); PNG beside it")
+    p.add_argument("--epochs", type=int, default=10)
+    p.add_argument("--batch-size", type=int, default=4, help="per process")
+    p.add_argument("--lr", type=float, default=1e-4)
+    p.add_argument("--iterations", type=int, default=12)
+    p.add_argument("--gamma", type=float, default=0.8)
+    p.add_argument("--sequence-length", type=int, default=10)
+    p.add_argument("--config", default="small",
+                   help="MF-RAFT configuration: small, full, or a JSON file holding a configuration dict")
+    p.add_argument("--device", default="auto", help="auto, cpu or cuda")
+    p.add_argument("--init-model", default=None, help="weights to fine-tune (.safetensors)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--crop-size", type=int, default=None, help="train on random square crops of this many px")
+    p.add_argument("--no-augment", action="store_true", help="switch domain randomisation off")
+    p.add_argument("--steps-per-epoch", type=int, default=None, help="at most this many batches per epoch")
+    p.add_argument("--no-resume", action="store_true", help="ignore an existing checkpoint and start over")
+    p.add_argument("--workers", type=int, default=0, help="DataLoader worker processes per rank")
+    return p
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    log = args.log or os.path.splitext(args.output)[0] + ".log.csv"
+    rank = int(os.environ.get("RANK", "0"))
+    progress = printing_progress() if rank == 0 else Progress()
+    from .training import train
+
+    config = args.config
+    if config.lower().endswith(".json"):
+        import json
+
+        with open(config, encoding="utf-8") as f:
+            config = json.load(f)
+    try:
+        result = train(args.train, args.val, args.output, log, args.epochs, args.batch_size, lr=args.lr,
+                       iterations=args.iterations, gamma=args.gamma, sequence_length=args.sequence_length,
+                       config=config, device=args.device, init_model=args.init_model, seed=args.seed,
+                       progress=progress, crop_size=args.crop_size, augment=not args.no_augment,
+                       steps_per_epoch=args.steps_per_epoch, resume=not args.no_resume, workers=args.workers)
+    except (RiverFlowError, Cancelled) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(f"rank {result['rank']} weights sha256 {result['digest']}", flush=True)
+    if rank == 0:
+        print(f"wrote {result['output_model']} and {result['output_log']}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

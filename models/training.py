@@ -1,0 +1,437 @@
+"""Training MF-RAFT (paper section 3.1): one engine for riverflow:trainmodel and the command line.
+
+Recipe: masked sequence loss with gamma = 0.8 over ``iterations`` updates
+(loss.py), AdamW at a fixed learning rate of 1e-4, gradient clipping at a
+global norm of 1.0; validation loss = masked L1 of the final (upsampled)
+prediction, as the paper reports it; EPE, AAE, FL of the final prediction.
+
+Outputs (only rank 0 writes, every file atomically):
+
+* ``<output_model stem>.checkpoint.safetensors`` beside the output model,
+  after every epoch: weights, AdamW state, the log so far. A run with the
+  same ``output_model`` resumes after the last completed epoch (a stopped or
+  cancelled run loses at most one epoch); raise ``epochs`` to train on;
+  delete the checkpoint (or ``resume=False``) to start over;
+* when all epochs are done: ``output_log``, CSV with one row per epoch
+  (LOG_COLUMNS), a PNG of the curves beside it (``<stem>.png``, like the
+  paper's Figure 7), and ``output_model``, weights + metadata (weights.py).
+  A failed or cancelled run writes none of these (the progress log shows
+  each epoch's numbers as it ends).
+
+Data-parallel: started by ``torchrun`` (WORLD_SIZE > 1 in the environment),
+each process trains on its DistributedSampler share, DistributedDataParallel
+averages the gradients (NCCL on GPUs, gloo on CPUs), so every rank holds the
+same weights after each step.
+
+Reproducibility: the seed fixes the initial weights, the shuffling of each
+epoch (seed + epoch) and every augmentation draw (seed, epoch, item), so a
+resumed run follows the same path as one that never stopped.
+"""
+
+import csv
+import hashlib
+import json
+import math
+import os
+import random
+import time
+
+import numpy as np
+
+from ..engine.atomic import atomic_path
+from ..engine.errors import RiverFlowError
+from ..engine.progress import Progress
+
+LOG_COLUMNS = ("epoch", "train_loss", "val_loss", "train_epe", "val_epe", "train_aae", "val_aae",
+               "train_fl", "val_fl", "seconds")
+
+#: AdamW weight decay (RAFT's training recipe)
+WEIGHT_DECAY = 1e-4
+#: global gradient-norm clip (section 3.1)
+GRAD_CLIP = 1.0
+
+
+def checkpoint_path(output_model):
+    stem, _ = os.path.splitext(os.path.abspath(output_model))
+    return stem + ".checkpoint.safetensors"
+
+
+def curves_path(output_log):
+    stem, _ = os.path.splitext(os.path.abspath(output_log))
+    return stem + ".png"
+
+
+class _Distributed:
+    """The torch.distributed set-up when run under torchrun; a no-op single process otherwise."""
+
+    def __init__(self, device_name):
+        import torch
+
+        self.world_size = int(os.environ.get("WORLD_SIZE", "1"))
+        self.rank = int(os.environ.get("RANK", "0"))
+        self.local_rank = int(os.environ.get("LOCAL_RANK", "0"))
+        self.enabled = self.world_size > 1
+        from .inference import select_device
+
+        device = select_device(device_name)
+        if self.enabled:
+            import torch.distributed as dist
+
+            if device.type == "cuda":
+                device = torch.device(f"cuda:{self.local_rank % torch.cuda.device_count()}")
+                torch.cuda.set_device(device)
+            else:
+                # share the cores between the processes of this machine
+                local = int(os.environ.get("LOCAL_WORLD_SIZE", self.world_size))
+                torch.set_num_threads(max(1, (os.cpu_count() or 1) // max(local, 1)))
+            if not dist.is_initialized():
+                dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
+        self.device = device
+
+    @property
+    def is_main(self):
+        return self.rank == 0
+
+    def sum(self, values):
+        """Element-wise sum of a list of floats over all ranks."""
+        if not self.enabled:
+            return list(values)
+        import torch
+        import torch.distributed as dist
+
+        t = torch.tensor(list(values), dtype=torch.float64,
+                         device=self.device if self.device.type == "cuda" else "cpu")
+        dist.all_reduce(t)
+        return t.cpu().tolist()
+
+    def barrier(self):
+        if self.enabled:
+            import torch.distributed as dist
+
+            dist.barrier()
+
+    def close(self):
+        if self.enabled:
+            import torch.distributed as dist
+
+            if dist.is_initialized():
+                dist.destroy_process_group()
+
+
+def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr=1e-4, iterations=12, gamma=0.8,
+          sequence_length=10, config="small", device="auto", init_model=None, seed=0, progress=None,
+          crop_size=None, augment=True, steps_per_epoch=None, resume=True, workers=0):
+    """Train MF-RAFT on patch datasets; returns dict(log rows, final metrics, output paths, digest).
+
+    ``train_dirs`` / ``val_dirs``: folders (comma separated string or list);
+    ``val_dirs`` may be empty (the validation columns are then NaN).
+    ``config``: a name of ``mfraft.CONFIGS`` or a dict, ignored when
+    ``init_model`` (fine-tuning) gives the configuration. ``crop_size``: train
+    on random square crops of this many px (validation on centre crops).
+    ``steps_per_epoch``: at most this many batches per epoch (a random
+    subset), to fit a time budget.
+    """
+    import torch
+
+    from .dataset import PatchDataset
+    from .loss import add_sums, flow_error_sums, flow_metrics, masked_l1, sequence_loss
+    from .mfraft import build_mfraft, config_for, parameter_count
+    from .weights import check_state_matches, read_model_file, save_model
+
+    progress = progress or Progress()
+    epochs, batch_size, iterations = int(epochs), int(batch_size), int(iterations)
+    for name, value, least in (("EPOCHS", epochs, 1), ("BATCH_SIZE", batch_size, 1), ("ITERATIONS", iterations, 1)):
+        if value < least:
+            raise RiverFlowError(f"{name} must be at least {least}, got {value}.")
+    if not lr > 0:
+        raise RiverFlowError(f"LEARNING_RATE must be positive, got {lr}.")
+    if not 0 < gamma <= 1:
+        raise RiverFlowError(f"GAMMA must lie in (0, 1], got {gamma} (the paper uses 0.8).")
+
+    dist = _Distributed(device)
+    try:
+        _seed_everything(seed)
+        # --- the network
+        if init_model:
+            state, _, init_meta = read_model_file(init_model)
+            model = build_mfraft(init_meta["config"])
+            check_state_matches(model, state, f"INIT_MODEL {init_model}")
+            model.load_state_dict(state)
+            progress.info(f"Fine-tuning {init_model} (configuration {init_meta.get('config_name')}).")
+        else:
+            model = build_mfraft(config_for(config))
+        model.to(dist.device)
+        channels = model.config["in_channels"]
+
+        # --- the data
+        train_set = PatchDataset(train_dirs, sequence_length, channels, crop_size, augment=augment, seed=seed)
+        has_val = bool(val_dirs.strip(" ,")) if isinstance(val_dirs, str) else bool(val_dirs)
+        val_set = PatchDataset(val_dirs, sequence_length, channels, crop_size, augment=False, seed=seed) \
+            if has_val else None
+        sequence_length = sequence_length or train_set.descriptions[0]["sequence_length"]
+        loaders = _Loaders(train_set, val_set, batch_size, seed, dist, steps_per_epoch, workers)
+
+        optimizer = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=WEIGHT_DECAY)
+        recipe = {"epochs": epochs, "batch_size": batch_size, "world_size": dist.world_size, "lr": lr,
+                  "optimizer": "AdamW", "weight_decay": WEIGHT_DECAY, "grad_clip": GRAD_CLIP,
+                  "iterations": iterations, "gamma": gamma, "sequence_length": int(sequence_length),
+                  "crop_size": crop_size, "augment": bool(augment), "steps_per_epoch": steps_per_epoch,
+                  "seed": seed, "init_model": os.path.basename(init_model) if init_model else None,
+                  "device": dist.device.type, "torch": torch.__version__}
+        training_data = {"train": train_set.descriptions, "validation": val_set.descriptions if val_set else []}
+
+        # --- resume
+        rows, start_epoch = [], 0
+        ckpt = checkpoint_path(output_model)
+        if resume and os.path.isfile(ckpt):
+            rows, start_epoch = _resume(ckpt, model, optimizer, sequence_length, check_state_matches,
+                                        read_model_file, dist.device)
+            progress.info(f"Resuming from {ckpt} after epoch {start_epoch} of {epochs}.")
+
+        if dist.enabled:
+            from torch.nn.parallel import DistributedDataParallel
+
+            net = DistributedDataParallel(model, device_ids=[dist.device] if dist.device.type == "cuda" else None)
+        else:
+            net = model
+        if dist.is_main:
+            progress.info(f"MF-RAFT {parameter_count(model):,} parameters, "
+                          f"{len(train_set)} training instances, {len(val_set) if val_set else 0} validation, "
+                          f"{dist.world_size} process(es) on {dist.device}.")
+
+        todo = max(epochs - start_epoch, 1)
+        for epoch in range(start_epoch, epochs):
+            began = time.time()
+            epoch_progress = progress.sub((epoch - start_epoch) / todo, (epoch - start_epoch + 1) / todo)
+            # train
+            net.train()
+            loss_sum, batches, sums = 0.0, 0, {}
+            batches_total = loaders.train_batches(epoch)
+            for b, batch in enumerate(loaders.train(epoch)):
+                frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
+                predictions = net(frames, iterations=iterations)
+                loss = sequence_loss(predictions, flow, valid, gamma)
+                if not math.isfinite(float(loss)):
+                    raise RiverFlowError(f"The training loss became {float(loss)} in epoch {epoch + 1}. Lower "
+                                         "LEARNING_RATE, or check the dataset's flow targets.")
+                optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(model.parameters(), GRAD_CLIP)
+                optimizer.step()
+                loss_sum += float(loss)
+                batches += 1
+                add_sums(sums, flow_error_sums(predictions[-1].detach(), flow, valid))
+                epoch_progress.update(0.9 * (b + 1) / max(batches_total, 1),
+                                      f"epoch {epoch + 1}/{epochs} batch {b + 1}/{batches_total}")
+            train_loss, train_count, *train_sums = dist.sum(
+                [loss_sum, batches, sums.get("count", 0.0), sums.get("epe", 0.0), sums.get("aae_deg", 0.0),
+                 sums.get("outliers", 0.0)])
+            train_metrics = flow_metrics(dict(zip(("count", "epe", "aae_deg", "outliers"), train_sums)))
+            train_loss = train_loss / max(train_count, 1)
+            # validate
+            val_loss, val_metrics = math.nan, {"epe": math.nan, "aae": math.nan, "fl": math.nan}
+            if val_set is not None:
+                net.eval()
+                vloss, vbatches, vsums = 0.0, 0, {}
+                with torch.no_grad():
+                    for batch in loaders.validation():
+                        frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
+                        final = model(frames, iterations=iterations, all_iterations=False)[-1]
+                        vloss += float(masked_l1(final, flow, valid))
+                        vbatches += 1
+                        add_sums(vsums, flow_error_sums(final, flow, valid))
+                        epoch_progress.check_cancelled()
+                vloss, vbatches, *vs = dist.sum([vloss, vbatches, vsums.get("count", 0.0), vsums.get("epe", 0.0),
+                                                 vsums.get("aae_deg", 0.0), vsums.get("outliers", 0.0)])
+                val_loss = vloss / max(vbatches, 1)
+                val_metrics = flow_metrics(dict(zip(("count", "epe", "aae_deg", "outliers"), vs)))
+            row = {"epoch": epoch + 1, "train_loss": train_loss, "val_loss": val_loss,
+                   "train_epe": train_metrics["epe"], "val_epe": val_metrics["epe"],
+                   "train_aae": train_metrics["aae"], "val_aae": val_metrics["aae"],
+                   "train_fl": train_metrics["fl"], "val_fl": val_metrics["fl"],
+                   "seconds": round(time.time() - began, 3)}
+            rows.append(row)
+            if dist.is_main:
+                _save_checkpoint(ckpt, model, optimizer, sequence_length, rows, save_model, recipe, training_data)
+                progress.info(f"epoch {epoch + 1}/{epochs}: train loss {train_loss:.4f} EPE {train_metrics['epe']:.3f} px"
+                              f" | validation loss {val_loss:.4f} EPE {val_metrics['epe']:.3f} px "
+                              f"AAE {val_metrics['aae']:.2f} deg FL {val_metrics['fl']:.2f} % "
+                              f"({row['seconds']:.0f} s)")
+            dist.barrier()
+            epoch_progress.update(1.0)
+
+        digest = state_digest(model)
+        final = rows[-1] if rows else {}
+        metrics = {k: final[k] for k in LOG_COLUMNS if k in final}
+        if dist.is_main:
+            write_log(output_log, rows)
+            plot_curves(curves_path(output_log), rows)
+            save_model(output_model, model, sequence_length, training_data=training_data, recipe=recipe,
+                       metrics=metrics)
+        dist.barrier()
+        progress.update(1.0)
+        return {"rows": rows, "metrics": metrics, "output_model": os.path.abspath(output_model),
+                "output_log": os.path.abspath(output_log), "curves": curves_path(output_log),
+                "checkpoint": ckpt, "digest": digest, "rank": dist.rank, "world_size": dist.world_size}
+    finally:
+        dist.close()
+
+
+class _Loaders:
+    """Train / validation DataLoaders with per-epoch shuffling (DistributedSampler under torchrun)."""
+
+    def __init__(self, train_set, val_set, batch_size, seed, dist, steps_per_epoch, workers):
+        self.train_set, self.val_set = train_set, val_set
+        self.batch_size, self.seed, self.dist = batch_size, seed, dist
+        self.steps_per_epoch = int(steps_per_epoch) if steps_per_epoch else None
+        self.workers = int(workers)
+
+    def _indices(self, epoch):
+        import torch
+
+        g = torch.Generator()
+        g.manual_seed(self.seed + epoch)
+        order = torch.randperm(len(self.train_set), generator=g).tolist()
+        if self.steps_per_epoch:
+            need = self.steps_per_epoch * self.batch_size * self.dist.world_size
+            while len(order) < need:  # fewer instances than the budget: go round again
+                order += torch.randperm(len(self.train_set), generator=g).tolist()
+            order = order[:need]
+        # every rank takes the same number of items (the shorter ones repeat their first), as DistributedSampler
+        world, rank = self.dist.world_size, self.dist.rank
+        per_rank = -(-len(order) // world)
+        order += order[:per_rank * world - len(order)]
+        return order[rank::world]
+
+    def train_batches(self, epoch):
+        return -(-len(self._indices(epoch)) // self.batch_size)
+
+    def train(self, epoch):
+        import torch
+
+        self.train_set.set_epoch(epoch)
+        from .dataset import collate
+
+        return torch.utils.data.DataLoader(self.train_set, batch_size=self.batch_size,
+                                           sampler=self._indices(epoch), collate_fn=collate,
+                                           num_workers=self.workers, drop_last=False)
+
+    def validation(self):
+        import torch
+
+        from .dataset import collate
+
+        world, rank = self.dist.world_size, self.dist.rank
+        indices = list(range(rank, len(self.val_set), world))  # no padding: each item counted once
+        return torch.utils.data.DataLoader(self.val_set, batch_size=self.batch_size, sampler=indices,
+                                           collate_fn=collate, num_workers=self.workers)
+
+
+def _seed_everything(seed):
+    import torch
+
+    random.seed(seed)
+    np.random.seed(seed % 2 ** 32)
+    torch.manual_seed(seed)
+
+
+def state_digest(model):
+    """SHA-256 of every weight and buffer (sorted by name): equal digests = bit-identical models."""
+    h = hashlib.sha256()
+    for name, value in sorted(model.state_dict().items()):
+        h.update(name.encode())
+        h.update(value.detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+# --- checkpoints -----------------------------------------------------------
+
+def _save_checkpoint(path, model, optimizer, sequence_length, rows, save_model, recipe, training_data):
+    tensors, scalars = {}, {}
+    for index, state in optimizer.state_dict()["state"].items():
+        for key, value in state.items():
+            name = f"optimizer.{index}.{key}"
+            if hasattr(value, "detach"):
+                tensors[name] = value.detach().cpu()
+            else:
+                scalars[name] = value
+    save_model(path, model, sequence_length, training_data=training_data, recipe=recipe,
+               extra={"checkpoint_rows": rows, "optimizer_scalars": scalars, "epoch": len(rows)},
+               extra_tensors=tensors)
+
+
+def _resume(path, model, optimizer, sequence_length, check_state_matches, read_model_file, device):
+    import torch
+
+    state, others, meta = read_model_file(path)
+    if json.dumps(meta["config"], sort_keys=True) != json.dumps(model.config, sort_keys=True):
+        differ = sorted(k for k in set(meta["config"]) | set(model.config)
+                        if meta["config"].get(k) != model.config.get(k))
+        raise RiverFlowError(f"The checkpoint {path} was trained with another MF-RAFT configuration "
+                             f"(differs in {', '.join(differ)}). Choose another OUTPUT_MODEL, or delete the "
+                             "checkpoint to start over.")
+    check_state_matches(model, state, f"Checkpoint {path}")
+    if int(meta.get("sequence_length", 0)) != int(sequence_length):
+        raise RiverFlowError(f"The checkpoint {path} was trained with SEQUENCE_LENGTH {meta.get('sequence_length')}, "
+                             f"this run asks for {sequence_length}. Use the same SEQUENCE_LENGTH to resume, or "
+                             "delete the checkpoint to start over.")
+    model.load_state_dict(state)
+    scalars = json.loads(meta.get("optimizer_scalars", "{}"))
+    opt_state = {}
+    for name, value in list(others.items()) + list(scalars.items()):
+        if not name.startswith("optimizer."):
+            continue
+        _, index, key = name.split(".", 2)
+        opt_state.setdefault(int(index), {})[key] = value.to(device) if hasattr(value, "to") and key != "step" \
+            else value
+    template = optimizer.state_dict()
+    optimizer.load_state_dict({"state": opt_state, "param_groups": template["param_groups"]})
+    rows = json.loads(meta.get("checkpoint_rows", "[]"))
+    return rows, len(rows)
+
+
+# --- the log ---------------------------------------------------------------
+
+def write_log(path, rows):
+    """The per-epoch CSV (LOG_COLUMNS), atomically."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as out:
+            writer = csv.DictWriter(out, fieldnames=LOG_COLUMNS)
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: _fmt(row.get(k)) for k in LOG_COLUMNS})
+
+
+def read_log(path):
+    with open(path, newline="", encoding="utf-8") as f:
+        return [{k: (int(v) if k == "epoch" else float(v)) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def _fmt(value):
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.6g}"
+    return value
+
+
+def plot_curves(path, rows):
+    """PNG of EPE, AAE, loss and FL per epoch, train solid and validation dashed (the paper's Figure 7)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    epochs = [r["epoch"] for r in rows]
+    fig = Figure(figsize=(10, 7), dpi=100)
+    panels = (("epe", "(a) Endpoint error EPE [px]"), ("aae", "(b) Average angular error AAE [deg]"),
+              ("loss", "(c) Loss"), ("fl", "(d) Outliers FL [%] (EPE > 3 px and > 5 %)"))
+    for i, (key, title) in enumerate(panels):
+        ax = fig.add_subplot(2, 2, i + 1)
+        ax.plot(epochs, [r[f"train_{key}"] for r in rows], "-o", color="tab:blue", ms=3, label="train")
+        ax.plot(epochs, [r[f"val_{key}"] for r in rows], "--o", color="tab:orange", ms=3, label="validation")
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("epoch")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")

@@ -1,0 +1,187 @@
+"""riverflow:estimatevelocity: surface velocity from a frame stack (INTERFACE.md)."""
+
+from qgis.core import (QgsFeature, QgsProcessingAlgorithm, QgsFeatureRequest, QgsFeatureSink, QgsField, QgsFields,
+                       QgsGeometry, QgsPointXY, QgsProcessing, QgsProcessingException,
+                       QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
+                       QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
+                       QgsProcessingParameterFile, QgsProcessingParameterNumber,
+                       QgsProcessingParameterRasterDestination, QgsProcessingParameterRasterLayer,
+                       QgsCoordinateReferenceSystem, QgsWkbTypes)
+from qgis.PyQt.QtCore import QVariant
+
+from .base import RiverFlowAlgorithm, apply_style_on_load
+
+METHOD_LABELS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
+DEVICES = ["auto", "cpu", "cuda"]
+BACKGROUNDS = ["none", "mean", "median"]
+
+
+class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
+    group_key = "velocity"
+    #: torch only for the network methods: checked in run() once METHOD is known
+    extra_requirements = ("scipy",)
+
+    def name(self):
+        return "estimatevelocity"
+
+    def displayName(self):
+        return "Estimate surface velocity"
+
+    def shortHelpString(self):
+        return (
+            "Surface velocity (m/s) of the water from a georeferenced frame stack "
+            "(riverflow:georeferencevideo), by MF-RAFT (paper: multi-frame RAFT with Fuse-GRU) or a classical "
+            "method, time-averaged over every window of the stack.<br>"
+            "<b>Frame stack</b>: north-up GeoTIFF, one band per frame (or three, RGB), with RIVERFLOW_FPS.<br>"
+            "<b>Method</b>: MF-RAFT (bundled weights or MODEL; one field per window of SEQUENCE_LENGTH frames); "
+            "RAFT (2 frames): the same network on frame pairs; LSPIV: FFT cross-correlation of interrogation "
+            "windows with Gaussian sub-pixel peak, peak-ratio and normalised median outlier tests; Farneback and "
+            "DIS (OpenCV dense optical flow).<br>"
+            "<b>Model</b>: MF-RAFT weights (.pt) from riverflow:trainmodel; empty = bundled weights.<br>"
+            "<b>Frame stride</b> (stack frames, default 5): spacing of the frames of a window; "
+            "dT = stride / fps seconds. Longer strides suit slow flows, shorter ones fast turbulent flows "
+            "(paper Table 4).<br>"
+            "<b>Sequence length</b> (frames, 0 = the model's, 2 for the other methods): frames per window. One "
+            "window spans 1 + (N-1) x stride stack frames; windows follow each other through the stack.<br>"
+            "<b>Iterations</b> (12): recurrent refinement steps of the network.<br>"
+            "<b>Water mask</b> (polygons, optional): velocities only inside; tiles without water are skipped.<br>"
+            "<b>Device</b>: auto = CUDA when PyTorch sees a GPU, else CPU with all cores.<br>"
+            "<b>Velocity raster</b>: band 1 u (east, m/s), 2 v (north, m/s), 3 speed (m/s), 4 speed_std (m/s, "
+            "spread of the speed over windows, nodata with one window), 5 valid_fraction (share of windows "
+            "that gave a value, 0..1); nodata -9999 outside the water and data. u = dx R / dT, v = -dy R / dT "
+            "(paper Eq. 3 / Eq. 10; R = stack resolution in m/px).<br>"
+            "<b>Velocity vectors</b>: points every VECTOR_SPACING metres (default 0.5) inside the water with u, v, "
+            "speed (m/s), direction (degrees clockwise from north, towards), speed_std, valid_fraction; loaded "
+            "as arrows whose length and colour show speed.<br>"
+            "<b>FPS</b> (frames/s, 0 = the stack's RIVERFLOW_FPS): required when the stack does not record it.<br>"
+            "<b>PIV window</b> (px, 32), <b>PIV overlap</b> (%, 50), <b>PIV search margin</b> (px, 16; largest "
+            "displacement per stride LSPIV can find): LSPIV only.<br>"
+            "<b>Subtract background</b> (median): remove the temporal median / mean of the stack, i.e. the static "
+            "river bed seen through clear water and fixed glare, which otherwise pull velocities towards zero. "
+            "It needs a stack long enough for the surface pattern to move well beyond its own size; on very "
+            "short stacks choose none.<br>"
+            "<b>Contrast normalisation</b> (on): local mean / standard deviation normalisation of each frame.<br>"
+            "<b>Tile size</b> (px, 512 = the network input) and <b>tile overlap</b> (px, 64): rasters are "
+            "processed in overlapping tiles blended with smooth weights; memory grows with the tile size, not "
+            "with the raster.")
+
+    def initAlgorithm(self, config=None):
+        self.addParameter(QgsProcessingParameterRasterLayer("FRAMES", "Frame stack"))
+        self.addParameter(QgsProcessingParameterEnum("METHOD", "Method", options=METHOD_LABELS, defaultValue=0))
+        self.addParameter(QgsProcessingParameterFile("MODEL", "MF-RAFT model (empty = bundled weights)",
+                                                     optional=True))
+        self.addParameter(QgsProcessingParameterNumber("FRAME_STRIDE", "Frame stride (stack frames)",
+                                                       QgsProcessingParameterNumber.Integer, 5, minValue=1))
+        self.addParameter(QgsProcessingParameterNumber(
+            "SEQUENCE_LENGTH", "Sequence length (frames per window, 0 = from the model / method)",
+            QgsProcessingParameterNumber.Integer, 0, minValue=0))
+        self.addParameter(QgsProcessingParameterNumber("ITERATIONS", "Refinement iterations",
+                                                       QgsProcessingParameterNumber.Integer, 12, minValue=1))
+        self.addParameter(QgsProcessingParameterFeatureSource("MASK", "Water mask",
+                                                              [QgsProcessing.TypeVectorPolygon], optional=True))
+        self.addParameter(QgsProcessingParameterEnum("DEVICE", "Device", options=DEVICES, defaultValue=0))
+        self.addParameter(QgsProcessingParameterRasterDestination("OUTPUT", "Velocity raster"))
+        self.addParameter(QgsProcessingParameterFeatureSink("OUTPUT_VECTORS", "Velocity vectors",
+                                                            QgsProcessing.TypeVectorPoint, optional=True))
+        self.addParameter(QgsProcessingParameterNumber("VECTOR_SPACING", "Vector spacing (m)",
+                                                       QgsProcessingParameterNumber.Double, 0.5, minValue=1e-6))
+        self.addParameter(QgsProcessingParameterNumber("FPS", "Frames per second of the stack (0 = from the stack)",
+                                                       QgsProcessingParameterNumber.Double, 0.0, minValue=0.0))
+        self.addParameter(QgsProcessingParameterNumber("PIV_WINDOW", "LSPIV interrogation window (px)",
+                                                       QgsProcessingParameterNumber.Integer, 32, minValue=8))
+        self.addParameter(QgsProcessingParameterNumber("PIV_OVERLAP", "LSPIV window overlap (%)",
+                                                       QgsProcessingParameterNumber.Integer, 50, minValue=0,
+                                                       maxValue=99))
+        self.addParameter(QgsProcessingParameterNumber("PIV_SEARCH", "LSPIV search margin (px)",
+                                                       QgsProcessingParameterNumber.Integer, 16, minValue=2))
+        self.addParameter(QgsProcessingParameterEnum("SUBTRACT_BACKGROUND", "Subtract temporal background",
+                                                     options=BACKGROUNDS, defaultValue=2))
+        self.addParameter(QgsProcessingParameterBoolean("CONTRAST_NORMALISATION", "Local contrast normalisation",
+                                                        defaultValue=True))
+        self.addParameter(QgsProcessingParameterNumber("TILE_SIZE", "Tile size (px)",
+                                                       QgsProcessingParameterNumber.Integer, 512, minValue=16))
+        self.addParameter(QgsProcessingParameterNumber("TILE_OVERLAP", "Tile overlap (px)",
+                                                       QgsProcessingParameterNumber.Integer, 64, minValue=0))
+
+    def extra_requirements_for(self, method):
+        return ("scipy",) + (("torch",) if method < 2 else ())
+
+    def run(self, parameters, context, feedback, *qgis_run_args):
+        # base.py names the hook run(), which shadows QgsProcessingAlgorithm.run(parameters, context,
+        # feedback, configuration, catchExceptions) that processing.run() calls: hand that call back
+        # to QGIS, which comes here again through processAlgorithm().
+        if qgis_run_args:
+            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
+        return self._estimate(parameters, context, feedback)
+
+    def _estimate(self, parameters, context, feedback):
+        from ..engine.dependencies import install_hint, missing
+        from ..engine.velocity.run import estimate_velocity
+        from ..engine.velocity.water_mask import rasterize_polygons
+        from ..engine.geotiff import read_grid
+
+        layer = self.parameterAsRasterLayer(parameters, "FRAMES", context)
+        if layer is None:
+            raise QgsProcessingException("FRAMES: choose a frame stack raster (from riverflow:georeferencevideo).")
+        method = self.parameterAsEnum(parameters, "METHOD", context)
+        lacking = missing(self.extra_requirements_for(method))
+        if lacking:
+            raise QgsProcessingException(install_hint(lacking) + " Or choose METHOD LSPIV, Farneback or DIS."
+                                         if "torch" in lacking else install_hint(lacking))
+        frames_path = layer.source().split("|")[0]
+        grid = read_grid(frames_path)
+        stack_crs = layer.crs()
+
+        mask = None
+        source = self.parameterAsSource(parameters, "MASK", context)
+        if source is not None:
+            request = QgsFeatureRequest()
+            if stack_crs.isValid():
+                request.setDestinationCrs(stack_crs, context.transformContext())
+            wkts = [f.geometry().asWkt() for f in source.getFeatures(request) if f.hasGeometry()]
+            mask = rasterize_polygons(grid, wkts)
+
+        output = self.parameterAsOutputLayer(parameters, "OUTPUT", context)
+        fps = self.parameterAsDouble(parameters, "FPS", context)
+        result = estimate_velocity(
+            frames_path, method, output,
+            model_path=self.parameterAsFile(parameters, "MODEL", context) or None,
+            frame_stride=self.parameterAsInt(parameters, "FRAME_STRIDE", context),
+            sequence_length=self.parameterAsInt(parameters, "SEQUENCE_LENGTH", context) or None,
+            iterations=self.parameterAsInt(parameters, "ITERATIONS", context),
+            mask=mask,
+            device=DEVICES[self.parameterAsEnum(parameters, "DEVICE", context)],
+            fps=fps if fps > 0 else None,
+            background=BACKGROUNDS[self.parameterAsEnum(parameters, "SUBTRACT_BACKGROUND", context)],
+            contrast=self.parameterAsBool(parameters, "CONTRAST_NORMALISATION", context),
+            piv_window=self.parameterAsInt(parameters, "PIV_WINDOW", context),
+            piv_overlap=self.parameterAsInt(parameters, "PIV_OVERLAP", context),
+            piv_search=self.parameterAsInt(parameters, "PIV_SEARCH", context),
+            tile_size=self.parameterAsInt(parameters, "TILE_SIZE", context),
+            tile_overlap=self.parameterAsInt(parameters, "TILE_OVERLAP", context),
+            vector_spacing=self.parameterAsDouble(parameters, "VECTOR_SPACING", context),
+            progress=self.progress(feedback))
+        feedback.pushInfo(f"{result.windows} window(s), {result.tiles} tile(s), {result.valid_pixels} water pixels, "
+                          f"median speed {result.median_speed:.3f} m/s.")
+        apply_style_on_load(context, output, "velocity_speed.qml", "Surface speed")
+        results = {"OUTPUT": output, "WINDOWS": result.windows, "DT": result.dt,
+                   "MEDIAN_SPEED": result.median_speed}
+
+        # the sink is created only now that all computation has succeeded: nothing half-written
+        if True:
+            fields = QgsFields()
+            for name in ("u", "v", "speed", "direction", "speed_std", "valid_fraction"):
+                fields.append(QgsField(name, QVariant.Double))
+            crs = stack_crs if stack_crs.isValid() else QgsCoordinateReferenceSystem(result.crs_wkt)
+            sink, dest = self.parameterAsSink(parameters, "OUTPUT_VECTORS", context, fields, QgsWkbTypes.Point, crs)
+            if sink is not None:
+                vec = result.vectors
+                for i in range(len(vec["x"])):
+                    feat = QgsFeature(fields)
+                    feat.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(float(vec["x"][i]), float(vec["y"][i]))))
+                    feat.setAttributes([None if vec[n][i] != vec[n][i] else float(vec[n][i])
+                                        for n in ("u", "v", "speed", "direction", "speed_std", "valid_fraction")])
+                    sink.addFeature(feat, QgsFeatureSink.FastInsert)
+                results["OUTPUT_VECTORS"] = dest
+                apply_style_on_load(context, dest, "velocity_arrows.qml", "Velocity vectors")
+        return results

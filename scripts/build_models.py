@@ -1,0 +1,257 @@
+#!/usr/bin/env python3
+"""Write the shipped graphical models (resources/models/*.model3) with the QGIS API.
+
+The models are ordinary QGIS models: they open in the modeler, and the
+provider lists them as ``riverflow:<file name>``. Building them in code keeps
+every child wired to the real parameter names of the algorithms (this script
+refuses to write a model whose child parameters do not exist).
+
+    QT_QPA_PLATFORM=offscreen /usr/bin/python3 scripts/build_models.py
+"""
+
+import os
+import sys
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OUT_DIR = os.path.join(REPO, "resources", "models")
+METHODS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
+
+
+def main():
+    from qgis.core import QgsApplication
+
+    app = QgsApplication([], False)
+    app.initQgis()
+    sys.path.insert(0, "/usr/share/qgis/python/plugins")
+    from processing.core.Processing import Processing
+
+    Processing.initialize()
+    pkgroot = os.path.join("/tmp", "riverflow-build-models")
+    os.makedirs(pkgroot, exist_ok=True)
+    link = os.path.join(pkgroot, "riverflow")
+    if not os.path.lexists(link):
+        os.symlink(REPO, link)
+    sys.path.insert(0, pkgroot)
+    from riverflow.processing_provider.provider import RiverFlowProvider
+
+    provider = RiverFlowProvider()
+    provider.loadAlgorithms = lambda: None  # algorithms only, not the models being rebuilt
+    QgsApplication.processingRegistry().addProvider(provider)
+    for module_name, class_name in __import__(
+            "riverflow.processing_provider.provider", fromlist=["ALGORITHMS"]).ALGORITHMS:
+        mod = __import__(f"riverflow.processing_provider.{module_name}", fromlist=[class_name])
+        provider.addAlgorithm(getattr(mod, class_name)())
+
+    os.makedirs(OUT_DIR, exist_ok=True)
+    for name, build in (("survey_to_velocity", survey_to_velocity),
+                        ("survey_to_validated_velocity", survey_to_validated_velocity),
+                        ("survey_to_training_patches", survey_to_training_patches)):
+        model = build()
+        check(model)
+        path = os.path.join(OUT_DIR, name + ".model3")
+        if not model.toFile(path):
+            raise SystemExit(f"could not write {path}")
+        print("wrote", path)
+    app.exitQgis()
+
+
+# -- building blocks ---------------------------------------------------------
+
+def _q():
+    import qgis.core as q
+
+    return q
+
+
+def add_input(model, param, x, y):
+    q = _q()
+    from qgis.PyQt.QtCore import QPointF
+
+    comp = q.QgsProcessingModelParameter(param.name())
+    comp.setPosition(QPointF(x, y))
+    model.addModelParameter(param, comp)
+    return param.name()
+
+
+def src_param(name):
+    return [_q().QgsProcessingModelChildParameterSource.fromModelParameter(name)]
+
+
+def src_child(child_id, output):
+    return [_q().QgsProcessingModelChildParameterSource.fromChildOutput(child_id, output)]
+
+
+def src_static(value):
+    return [_q().QgsProcessingModelChildParameterSource.fromStaticValue(value)]
+
+
+def add_child(model, alg_id, child_id, description, sources, outputs, x, y, depends=()):
+    """``sources``: {PARAM: [sources]}; ``outputs``: {child output name: model output label}."""
+    q = _q()
+    from qgis.PyQt.QtCore import QPointF
+
+    child = q.QgsProcessingModelChildAlgorithm(alg_id)
+    child.setChildId(child_id)
+    child.setDescription(description)
+    child.setPosition(QPointF(x, y))
+    for param, srcs in sources.items():
+        child.addParameterSources(param, srcs)
+    model_outputs = {}
+    for i, (out_name, label) in enumerate(outputs.items()):
+        mo = q.QgsProcessingModelOutput(label)
+        mo.setChildOutputName(out_name)
+        mo.setChildId(child_id)
+        mo.setPosition(QPointF(x + 200, y + 40 * (i + 1)))
+        model_outputs[label] = mo
+    child.setModelOutputs(model_outputs)
+    if depends:
+        child.setDependencies([q.QgsProcessingModelChildDependency(d) for d in depends]
+                              if hasattr(q, "QgsProcessingModelChildDependency") else list(depends))
+    model.addChildAlgorithm(child)
+    return child_id
+
+
+def check(model):
+    """Every child's parameter names must exist on its algorithm."""
+    q = _q()
+    registry = q.QgsApplication.processingRegistry()
+    for child_id, child in model.childAlgorithms().items():
+        alg = registry.algorithmById(child.algorithmId())
+        if alg is None:
+            raise SystemExit(f"{child_id}: algorithm {child.algorithmId()} not found")
+        names = {p.name() for p in alg.parameterDefinitions()}
+        for param in child.parameterSources():
+            if param not in names:
+                raise SystemExit(f"{child_id}: {child.algorithmId()} has no parameter {param}")
+        for mo in child.modelOutputs().values():
+            if mo.childOutputName() not in names:
+                raise SystemExit(f"{child_id}: {child.algorithmId()} has no output {mo.childOutputName()}")
+    ok, errors = model.validate() if hasattr(model, "validate") else (True, [])
+    if not ok:
+        raise SystemExit(f"model {model.name()} does not validate: {errors}")
+
+
+def survey_inputs(model):
+    """Inputs shared by the survey models: video, GCPs, camera, geometry."""
+    q = _q()
+    P = q.QgsProcessingParameterFile
+    add_input(model, P("video", "UAV video (mp4/mov/avi/mkv) or first image of a sequence",
+                       behavior=P.File), 50, 50)
+    add_input(model, P("gcps", "Ground control points (.points or CSV x,y,z,col,row)", behavior=P.File), 50, 110)
+    cam = P("camera", "Camera calibration JSON (optional)", behavior=P.File, optional=True)
+    add_input(model, cam, 50, 170)
+    add_input(model, q.QgsProcessingParameterNumber("water_level", "Water-surface elevation (m, optional: oblique views)",
+                                                     q.QgsProcessingParameterNumber.Double, optional=True), 50, 230)
+    add_input(model, q.QgsProcessingParameterNumber("resolution", "Ground resolution (m/px)",
+                                                     q.QgsProcessingParameterNumber.Double, 0.01, minValue=0.0005), 50, 290)
+    add_input(model, q.QgsProcessingParameterExtent("extent", "Ortho extent (optional: the GCP area)", optional=True), 50, 350)
+    add_input(model, q.QgsProcessingParameterNumber("end_frame", "Last frame (-1 = all)",
+                                                     q.QgsProcessingParameterNumber.Integer, -1, minValue=-1), 50, 410)
+
+
+def georeference_child(model):
+    return add_child(
+        model, "riverflow:georeferencevideo", "georeference", "Georeference UAV video",
+        {"INPUT": src_param("video"), "GCPS": src_param("gcps"), "CAMERA": src_param("camera"),
+         "WATER_LEVEL": src_param("water_level"), "RESOLUTION": src_param("resolution"),
+         "EXTENT": src_param("extent"), "END_FRAME": src_param("end_frame")},
+        {"OUTPUT": "Frame stack", "OUTPUT_GCPS": "GCP residuals", "OUTPUT_FOOTPRINT": "Ortho footprint"},
+        350, 100)
+
+
+def velocity_inputs(model):
+    q = _q()
+    add_input(model, q.QgsProcessingParameterEnum("method", "Velocity method", options=METHODS, defaultValue=0), 50, 470)
+    add_input(model, q.QgsProcessingParameterNumber("frame_stride", "Frame stride (stack frames between compared frames)",
+                                                     q.QgsProcessingParameterNumber.Integer, 5, minValue=1), 50, 530)
+    add_input(model, q.QgsProcessingParameterVectorLayer("water_mask", "Water area polygons (optional)",
+                                                          [q.QgsProcessing.TypeVectorPolygon], optional=True), 50, 590)
+
+
+def velocity_child(model):
+    return add_child(
+        model, "riverflow:estimatevelocity", "velocity", "Estimate surface velocity",
+        {"FRAMES": src_child("georeference", "OUTPUT"), "METHOD": src_param("method"),
+         "FRAME_STRIDE": src_param("frame_stride"), "MASK": src_param("water_mask")},
+        {"OUTPUT": "Velocity raster", "OUTPUT_VECTORS": "Velocity arrows"},
+        650, 200)
+
+
+def survey_to_velocity():
+    q = _q()
+    model = q.QgsProcessingModelAlgorithm("Survey to velocity", "Workflows")
+    survey_inputs(model)
+    velocity_inputs(model)
+    georeference_child(model)
+    velocity_child(model)
+    model.setHelpContent({
+        "ALG_DESC": "UAV video + GCPs + camera calibration -> orthorectified frame stack -> surface "
+                    "velocity raster (m/s) and arrows. Uses the bundled MF-RAFT weights by default.",
+        "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"})
+    return model
+
+
+def survey_to_validated_velocity():
+    q = _q()
+    model = q.QgsProcessingModelAlgorithm("Survey to validated velocity", "Workflows")
+    survey_inputs(model)
+    velocity_inputs(model)
+    add_input(model, q.QgsProcessingParameterMeshLayer("mesh", "FEM mesh with a velocity dataset"), 50, 650)
+    add_input(model, q.QgsProcessingParameterFile("mesh_dataset", "Extra mesh dataset file (optional, e.g. .dat)",
+                                                   behavior=q.QgsProcessingParameterFile.File, optional=True), 50, 710)
+    add_input(model, q.QgsProcessingParameterVectorLayer("field_points", "Field measurement points",
+                                                          [q.QgsProcessing.TypeVectorPoint]), 50, 770)
+    add_input(model, q.QgsProcessingParameterField("speed_field", "Measured speed field (m/s)", "speed",
+                                                    "field_points", q.QgsProcessingParameterField.Numeric), 50, 830)
+    add_input(model, q.QgsProcessingParameterField("direction_field", "Measured direction field (azimuth deg)",
+                                                    "direction", "field_points",
+                                                    q.QgsProcessingParameterField.Numeric), 50, 890)
+    georeference_child(model)
+    velocity_child(model)
+    add_child(model, "riverflow:meshtoraster", "fem", "Rasterize FEM velocity field",
+              {"INPUT": src_param("mesh"), "DATASET_FILE": src_param("mesh_dataset"),
+               "REFERENCE": src_child("georeference", "OUTPUT"), "MASK": src_param("water_mask")},
+              {"OUTPUT": "FEM velocity raster"}, 650, 400)
+    add_child(model, "riverflow:validatefield", "validate", "Validate against field measurements",
+              {"MEASUREMENTS": src_param("field_points"), "SPEED_FIELD": src_param("speed_field"),
+               "DIRECTION_FIELD": src_param("direction_field"),
+               "PREDICTION": src_child("velocity", "OUTPUT"), "REFERENCE": src_child("fem", "OUTPUT")},
+              {"OUTPUT": "Field points with errors", "OUTPUT_REPORT": "Validation report",
+               "OUTPUT_TABLE": "Validation table"}, 950, 300)
+    model.setHelpContent({
+        "ALG_DESC": "The paper's full evaluation: frame stack, MF-RAFT velocity, the FEM model on the same "
+                    "grid, and the three-way comparison with field measurements (Table 6) in an HTML report.",
+        "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"})
+    return model
+
+
+def survey_to_training_patches():
+    q = _q()
+    model = q.QgsProcessingModelAlgorithm("Survey to training patches", "Workflows")
+    add_input(model, q.QgsProcessingParameterRasterLayer("frames", "Frame stack"), 50, 50)
+    add_input(model, q.QgsProcessingParameterMeshLayer("mesh", "FEM mesh with a velocity dataset"), 50, 110)
+    add_input(model, q.QgsProcessingParameterFile("mesh_dataset", "Extra mesh dataset file (optional, e.g. .dat)",
+                                                   behavior=q.QgsProcessingParameterFile.File, optional=True), 50, 170)
+    add_input(model, q.QgsProcessingParameterVectorLayer("zone", "Zone where target points may fall (water)",
+                                                          [q.QgsProcessing.TypeVectorPolygon]), 50, 230)
+    add_input(model, q.QgsProcessingParameterString("survey_id", "Survey id (keeps train/validation apart)",
+                                                     "survey"), 50, 290)
+    add_input(model, q.QgsProcessingParameterNumber("points", "Target points K", q.QgsProcessingParameterNumber.Integer,
+                                                     180, minValue=1), 50, 350)
+    add_child(model, "riverflow:meshtoraster", "fem", "Rasterize FEM velocity field",
+              {"INPUT": src_param("mesh"), "DATASET_FILE": src_param("mesh_dataset"),
+               "REFERENCE": src_param("frames")},
+              {"OUTPUT": "FEM velocity raster"}, 350, 100)
+    add_child(model, "riverflow:extractpatches", "patches", "Extract training patches",
+              {"FRAMES": src_param("frames"), "REFERENCE_FLOW": src_child("fem", "OUTPUT"),
+               "ZONE": src_param("zone"), "SURVEY_ID": src_param("survey_id"), "POINTS": src_param("points")},
+              {"OUTPUT_DIR": "Training patches", "OUTPUT_POINTS": "Patch target points"}, 650, 150)
+    model.setHelpContent({
+        "ALG_DESC": "Frame stack + FEM mesh -> FEM velocity on the stack's grid -> rotated multi-resolution "
+                    "training patches (paper sec. 2.5) ready for riverflow:trainmodel.",
+        "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"})
+    return model
+
+
+if __name__ == "__main__":
+    main()

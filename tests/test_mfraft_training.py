@@ -1,0 +1,180 @@
+"""MF-RAFT training (models/training.py, models/dataset.py), torchrun and riverflow:trainmodel."""
+
+import os
+import socket
+import subprocess
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from conftest import PKGROOT  # noqa: E402
+from mfraft_fixtures import translating_texture, write_translation_dataset  # noqa: E402
+from riverflow.engine.errors import Cancelled, RiverFlowError  # noqa: E402
+from riverflow.engine.progress import Progress  # noqa: E402
+from riverflow.models.dataset import PatchDataset, apply_symmetry, fit_sequence  # noqa: E402
+from riverflow.models.training import LOG_COLUMNS, checkpoint_path, read_log, state_digest, train  # noqa: E402
+from riverflow.models.weights import load_model  # noqa: E402
+
+SHIFTS = [(1.5, 0.5), (-1.0, 2.0), (0.3, -1.2), (2.0, 1.0)]
+FAST = dict(lr=5e-4, iterations=3, sequence_length=3, augment=False)
+
+
+@pytest.fixture(scope="module")
+def datasets(tmp_path_factory):
+    root = tmp_path_factory.mktemp("patches")
+    train_dir = write_translation_dataset(root / "train", SHIFTS, n_frames=3, size=64, survey="s1")
+    val_dir = write_translation_dataset(root / "val", [(1.0, 1.0), (-0.5, 0.7)], n_frames=3, size=64,
+                                        survey="s2", seed=50, valid_rows=slice(10, 50))
+    return train_dir, val_dir
+
+
+# --- the data --------------------------------------------------------------------
+
+@pytest.mark.parametrize("turns", [0, 1, 2, 3])
+@pytest.mark.parametrize("transpose", [False, True])
+@pytest.mark.parametrize("reverse", [False, True])
+def test_symmetries_move_the_vectors_with_the_imagery(turns, transpose, reverse):
+    """Texture moving (dx, dy) = (3, 1) px per frame; after each symmetry, frame 1 is frame 0 moved by the
+    transformed flow vector, exactly (integer shifts, interior pixels)."""
+    frames = translating_texture(2, 48, 3.0, 1.0, seed=3)[..., None].astype(np.float32)
+    flow = np.stack([np.full((48, 48), 3.0, np.float32), np.full((48, 48), 1.0, np.float32)])
+    f, v, _ = apply_symmetry(frames, flow, np.ones((48, 48)), turns, transpose, reverse)
+    dx, dy = int(v[0, 0, 0]), int(v[1, 0, 0])
+    assert np.all(v[0] == dx) and np.all(v[1] == dy) and abs(dx) + abs(dy) == 4
+    moved = np.roll(f[0, ..., 0], shift=(dy, dx), axis=(0, 1))
+    assert np.array_equal(f[1, 8:40, 8:40, 0], moved[8:40, 8:40])
+
+
+def test_sequences_are_cut_from_the_start_and_right_padded_with_the_last_frame():
+    frames = np.arange(4)[:, None, None] * np.ones((4, 2, 2))
+    assert fit_sequence(frames, 2)[:, 0, 0].tolist() == [0, 1]
+    assert fit_sequence(frames, 6)[:, 0, 0].tolist() == [0, 1, 2, 3, 3, 3]
+    assert fit_sequence(frames, 2, start=1)[:, 0, 0].tolist() == [1, 2]
+
+
+def test_dataset_items_are_float_frames_flow_and_mask_in_the_requested_shape(datasets):
+    data = PatchDataset(datasets[1], sequence_length=5, channels=3, crop_size=32)
+    item = data[0]
+    assert tuple(item["frames"].shape) == (5, 3, 32, 32) and item["frames"].dtype == torch.float32
+    assert torch.equal(item["frames"][3], item["frames"][2])  # right-padded (instances hold 3 frames)
+    assert torch.all(item["flow"][0] == 1.0) and torch.all(item["flow"][1] == 1.0)
+    assert float(item["valid"].sum()) == 32 * 32  # centre crop rows 16..47 lie inside the valid rows 10..49
+    with pytest.raises(RiverFlowError, match="crop size 80 px is larger"):
+        PatchDataset(datasets[1], crop_size=80)
+
+
+def test_empty_dataset_folder_is_refused_with_the_fix(tmp_path):
+    with pytest.raises(RiverFlowError, match="is empty: it is not a RiverFlow patch dataset"):
+        PatchDataset(str(tmp_path))
+
+
+# --- training --------------------------------------------------------------------------
+
+def test_a_few_training_steps_lower_the_loss(datasets, tmp_path):
+    result = train(datasets[0], "", str(tmp_path / "m.safetensors"), str(tmp_path / "log.csv"), epochs=6,
+                   batch_size=4, seed=1, **FAST)
+    losses = [r["train_loss"] for r in result["rows"]]
+    # one AdamW step per epoch on the same batch of 4: the loss of the 6th step is below 60 % of the first
+    assert losses[-1] < 0.6 * losses[0], losses
+    rows = read_log(str(tmp_path / "log.csv"))
+    assert [r["epoch"] for r in rows] == [1, 2, 3, 4, 5, 6] and tuple(rows[0]) == LOG_COLUMNS
+    assert np.isnan(rows[0]["val_loss"])  # no validation data given
+    assert (tmp_path / "log.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_resumed_training_gives_the_weights_of_an_uninterrupted_run(datasets, tmp_path):
+    kw = dict(batch_size=2, seed=3, crop_size=48, lr=5e-4, iterations=2, sequence_length=3, augment=True)
+    whole = train(datasets[0], datasets[1], str(tmp_path / "a.safetensors"), str(tmp_path / "a.csv"), epochs=3, **kw)
+    first = train(datasets[0], datasets[1], str(tmp_path / "b.safetensors"), str(tmp_path / "b.csv"), epochs=1, **kw)
+    assert len(first["rows"]) == 1
+    resumed = train(datasets[0], datasets[1], str(tmp_path / "b.safetensors"), str(tmp_path / "b.csv"), epochs=3,
+                    **kw)
+    assert resumed["digest"] == whole["digest"]
+    assert [r["train_loss"] for r in resumed["rows"]] == [r["train_loss"] for r in whole["rows"]]
+    model, meta = load_model(str(tmp_path / "b.safetensors"))
+    assert state_digest(model) == whole["digest"]
+    assert meta["recipe"]["crop_size"] == 48 and meta["sequence_length"] == 3
+    assert meta["metrics"]["val_epe"] == pytest.approx(whole["rows"][-1]["val_epe"])
+    assert [d["surveys"] for d in meta["training_data"]["validation"]] == [["s2"]]
+
+
+def test_resuming_with_another_configuration_names_what_differs(datasets, tmp_path):
+    out = str(tmp_path / "m.safetensors")
+    train(datasets[0], "", out, str(tmp_path / "log.csv"), epochs=1, batch_size=4, **FAST)
+    assert os.path.isfile(checkpoint_path(out))
+    with pytest.raises(RiverFlowError, match=r"another MF-RAFT configuration \(differs in .*feature_dim"):
+        train(datasets[0], "", out, str(tmp_path / "log.csv"), epochs=2, batch_size=4, config="full", **FAST)
+
+
+def test_cancel_leaves_no_model_and_no_log(datasets, tmp_path):
+    calls = []
+    progress = Progress(lambda pct, msg: calls.append(pct), lambda: len(calls) >= 1)
+    with pytest.raises(Cancelled):
+        train(datasets[0], "", str(tmp_path / "m.safetensors"), str(tmp_path / "log.csv"), epochs=2, batch_size=2,
+              progress=progress, **FAST)
+    assert sorted(os.listdir(tmp_path)) == []
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has CUDA")
+def test_training_on_cuda_where_there_is_none_is_refused_clearly(datasets, tmp_path):
+    with pytest.raises(RiverFlowError, match="DEVICE is 'cuda' but"):
+        train(datasets[0], "", str(tmp_path / "m.safetensors"), str(tmp_path / "log.csv"), epochs=1, batch_size=1,
+              device="cuda", **FAST)
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(datasets, tmp_path):
+    out = tmp_path / "ddp.safetensors"
+    env = dict(os.environ, PYTHONPATH=PKGROOT, OMP_NUM_THREADS="1")
+    cmd = ["/usr/bin/python3", "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_addr", "127.0.0.1",
+           "--master_port", str(_free_port()), "-m", "riverflow.models.train", "--train", datasets[0],
+           "--val", datasets[1], "--output", str(out), "--epochs", "1", "--batch-size", "1", "--iterations", "2",
+           "--sequence-length", "3", "--device", "cpu", "--seed", "5"]
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    digests = dict(line.split(" weights sha256 ") for line in proc.stdout.splitlines() if "weights sha256" in line)
+    assert sorted(digests) == ["rank 0", "rank 1"]
+    assert digests["rank 0"] == digests["rank 1"]
+    model, meta = load_model(str(out))
+    assert state_digest(model) == digests["rank 0"]
+    # 4 training instances over 2 ranks, batch 1: 2 steps per rank per epoch
+    assert meta["recipe"]["world_size"] == 2
+    assert len(read_log(str(tmp_path / "ddp.log.csv"))) == 1
+
+
+# --- the toolbox step ------------------------------------------------------------
+
+def test_trainmodel_writes_a_loadable_model_and_the_epoch_log(run_alg, datasets, tmp_path):
+    out, log = str(tmp_path / "model.safetensors"), str(tmp_path / "train.csv")
+    res = run_alg("riverflow:trainmodel", {
+        "TRAIN_DATA": datasets[0], "VALIDATION_DATA": datasets[1], "EPOCHS": 2, "BATCH_SIZE": 2,
+        "ITERATIONS": 2, "SEQUENCE_LENGTH": 3, "DEVICE": 1, "SEED": 4, "AUGMENT": False,
+        "OUTPUT_MODEL": out, "OUTPUT_LOG": log})
+    assert res["OUTPUT_MODEL"] == out and res["EPOCHS_DONE"] == 2
+    rows = read_log(log)
+    assert len(rows) == 2
+    assert res["VAL_EPE"] == pytest.approx(rows[-1]["val_epe"], rel=1e-5)
+    assert 0 <= res["VAL_FL"] <= 100 and 0 <= res["VAL_AAE"] < 180
+    model, meta = load_model(out)
+    assert meta["config_name"] == "small" and meta["sequence_length"] == 3
+    assert meta["recipe"]["epochs"] == 2 and meta["recipe"]["lr"] == pytest.approx(1e-4)
+    assert os.path.isfile(res["OUTPUT_CURVES"])
+
+
+def test_trainmodel_explains_an_empty_dataset_folder(run_alg, tmp_path):
+    from qgis.core import QgsProcessingException
+
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(QgsProcessingException, match="is empty: it is not a RiverFlow patch dataset"):
+        run_alg("riverflow:trainmodel", {"TRAIN_DATA": str(empty), "EPOCHS": 1,
+                                         "OUTPUT_MODEL": str(tmp_path / "m.safetensors"),
+                                         "OUTPUT_LOG": str(tmp_path / "log.csv")})
+    assert not (tmp_path / "m.safetensors").exists() and not (tmp_path / "log.csv").exists()

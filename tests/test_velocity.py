@@ -1,0 +1,400 @@
+"""riverflow:estimatevelocity: known-answer tests on frame stacks with exact motion.
+
+Truth: a texture moved by a known displacement per stack frame
+(``velocity_fixtures``); pixels to m/s by Eq. 10, ``u = dx*R/dT``,
+``v = -dy*R/dT``, ``dT = stride/fps``.
+"""
+
+import importlib.util
+import os
+import sys
+import types
+
+import numpy as np
+import pytest
+
+from riverflow.engine.errors import RiverFlowError
+from riverflow.engine.geotiff import read_velocity_raster
+from riverflow.engine.velocity import lspiv, tiling
+from riverflow.engine.velocity.run import estimate_velocity
+from riverflow.engine.velocity.vectors import azimuth, vector_points
+from riverflow.engine.velocity.windows import combine_windows, pixels_to_velocity, time_windows
+
+from velocity_fixtures import moving_frames, shear_field, texture, write_stack
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+# ---------------------------------------------------------------- Eq. 10, windows
+
+def test_eq10_one_pixel_at_0012_m_per_px_and_017_s_is_00706_m_per_s():
+    u, v = pixels_to_velocity(1.0, 0.0, 0.012, 0.17)
+    assert u == pytest.approx(0.0706, abs=5e-5)
+    # dy down (south) is a negative north component
+    u, v = pixels_to_velocity(0.0, 2.0, 0.01, 0.2)
+    assert (u, v) == (0.0, pytest.approx(-0.1))
+
+
+def test_windows_cover_the_stack_and_say_how_many_frames_one_needs():
+    assert time_windows(46, 10, 5) == [tuple(range(0, 46, 5))]
+    assert time_windows(31, 2, 5) == [(0, 5), (5, 10), (10, 15), (15, 20), (20, 25), (25, 30)]
+    with pytest.raises(RiverFlowError, match=r"needs 46 frames"):
+        time_windows(45, 10, 5)
+
+
+def test_median_over_windows_ignores_one_spoilt_window_and_reports_spread():
+    good = np.ones((4, 2, 3, 3), dtype=np.float32)
+    good[:, 1] = 0.0
+    good[3] = 50.0  # one window ruined by glare
+    good[2, :, 0, 0] = np.nan
+    dx, dy, std, valid = combine_windows(good)
+    assert np.allclose(dx, 1.0) and np.allclose(dy, 0.0)
+    assert valid[0, 0] == pytest.approx(0.75) and valid[1, 1] == 1.0
+    assert std[1, 1] == pytest.approx(np.std([1, 1, 1, np.hypot(50, 50)]), rel=1e-5)
+
+
+def test_azimuth_is_clockwise_from_north_towards():
+    assert azimuth(np.array([0.0, 1.0, 0.0, -1.0]), np.array([1.0, 0.0, -1.0, 0.0])).tolist() == [0, 90, 180, 270]
+
+
+# ---------------------------------------------------------------- methods on known motion
+
+# m/s: 0.003 = 0.025 px per stride; LSPIV's Gaussian peak fit has a peak-locking bias of ~0.03 px
+@pytest.mark.parametrize("method,tol", [("farneback", 0.003), ("dis", 0.003), ("lspiv", 0.005)])
+def test_uniform_subpixel_shift_gives_eq10_velocity(tmp_path, method, tol):
+    """0.8 px right and 0.5 px up per frame, stride 3 at 30 fps, 0.012 m/px:
+    u = 0.8*3*0.012/0.1 = 0.288 m/s, v = +0.5*3*0.012/0.1 = 0.180 m/s."""
+    frames = moving_frames((128, 160), 13, 0.8, -0.5)
+    write_stack(tmp_path / "s.tif", frames, res=0.012, fps=30.0)
+    res = estimate_velocity(str(tmp_path / "s.tif"), method, str(tmp_path / "v.tif"), frame_stride=3,
+                            background="none")
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    assert res.windows == 4 and res.dt == pytest.approx(0.1)
+    inner = (slice(24, -24), slice(24, -24))
+    assert np.nanmedian(vel.u[inner]) == pytest.approx(0.288, abs=tol)
+    assert np.nanmedian(vel.v[inner]) == pytest.approx(0.180, abs=tol)
+    assert vel.metadata["RIVERFLOW_DT"] == repr(0.1)
+
+
+# honest bounds on the mean end-point error (px per stride) for a 0.9..3.6 px/stride channel
+# profile (measured: Farneback 0.034, DIS 0.046, LSPIV 0.081 px)
+FIELD_BOUNDS = {"farneback": 0.06, "dis": 0.07, "lspiv": 0.12}
+
+
+@pytest.mark.parametrize("method", sorted(FIELD_BOUNDS))
+def test_each_classical_method_recovers_a_smooth_channel_profile(tmp_path, method):
+    shape, stride, fps, res = (192, 256), 3, 25.0, 0.01
+    dx, dy = shear_field(shape)
+    write_stack(tmp_path / "s.tif", moving_frames(shape, 16, dx, dy), res=res, fps=fps)
+    estimate_velocity(str(tmp_path / "s.tif"), method, str(tmp_path / "v.tif"), frame_stride=stride,
+                      background="none")
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    dt = stride / fps
+    epe_px = np.hypot(vel.u - dx * stride * res / dt, vel.v + dy * stride * res / dt) * dt / res
+    inner = epe_px[20:-20, 20:-20]
+    assert np.isfinite(inner).mean() > 0.9
+    assert np.nanmean(inner) < FIELD_BOUNDS[method]
+    # the profile is there: mid-channel runs about 4x faster than the edges (1.2 vs 0.3 px/frame)
+    speed = np.hypot(vel.u, vel.v)
+    assert np.nanmedian(speed[90:102, 122:134]) == pytest.approx(1.2 * 3 * res / dt, rel=0.05)
+
+
+def test_background_subtraction_removes_a_static_bed_that_pulls_speed_to_zero(tmp_path):
+    """Texture moving 1 px/frame seen through 60 % static bed: without subtraction
+    Farneback reports about a third of the speed; with the temporal median, within 1 %."""
+    bed = texture((128, 128), seed=5, grain=2.0)
+    write_stack(tmp_path / "s.tif", moving_frames((128, 128), 41, 1.0, 0.0, static=bed, static_weight=0.6))
+    got = {}
+    for background in ("none", "median"):
+        estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / f"{background}.tif"),
+                          frame_stride=2, background=background)
+        vel = read_velocity_raster(str(tmp_path / f"{background}.tif"))
+        got[background] = np.nanmedian(vel.u[16:-16, 16:-16]) * (2 / 25.0) / 0.01  # px per stride
+    assert got["none"] < 1.0
+    assert got["median"] == pytest.approx(2.0, abs=0.02)
+
+
+def test_lspiv_gaussian_peak_fit_recovers_fraction_of_a_pixel():
+    frames = moving_frames((160, 160), 2, 2.3, -1.7)
+    flow = lspiv.correlate_window(frames)
+    assert np.nanmedian(flow[0]) == pytest.approx(2.3, abs=0.05)
+    assert np.nanmedian(flow[1]) == pytest.approx(-1.7, abs=0.05)
+
+
+def test_median_test_rejects_a_planted_outlier_and_keeps_a_smooth_gradient():
+    dx = np.tile(np.linspace(0.0, 2.0, 9), (9, 1))
+    dy = np.zeros_like(dx)
+    dx[4, 4] += 3.0
+    out = lspiv.normalised_median_outliers(dx, dy)
+    # on the grid's edge a gradient looks one-sided to the test (as in every PIV code): interior only
+    assert out[4, 4] and out[1:-1, 1:-1].sum() == 1
+
+
+# ---------------------------------------------------------------- space: tiles, mask, nodata
+
+def test_tiles_cover_the_raster_with_full_size_tiles_and_blend_weights_sum_positive():
+    tiles = tiling.plan_tiles((300, 700), 256, 64)
+    assert {(t.rows, t.cols) for t in tiles} == {(256, 256)}
+    cover = np.zeros((300, 700))
+    blender = tiling.TileBlender((300, 700), ["a"], 64)
+    for t in tiles:
+        cover[t.slices] += tiling.blend_weights(t, 64)
+        blender.add(t, {"a": np.full((t.rows, t.cols), 3.0)})
+    assert cover.min() > 0.2
+    assert np.allclose(blender.result("a"), 3.0)
+
+
+def test_tiling_gives_the_one_tile_result_and_a_uniform_flow_shows_no_seam(tmp_path):
+    frames = moving_frames((200, 240), 7, 1.3, 0.6)
+    write_stack(tmp_path / "s.tif", frames)
+    vel = {}
+    for tile_size, overlap in ((256, 32), (96, 32), (96, 0)):
+        estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / f"t{tile_size}_{overlap}.tif"),
+                          frame_stride=2, background="none", tile_size=tile_size, tile_overlap=overlap)
+        vel[tile_size, overlap] = read_velocity_raster(str(tmp_path / f"t{tile_size}_{overlap}.tif"))
+    one, many = vel[256, 32], vel[96, 32]
+    inner = (slice(8, -8), slice(8, -8))
+    # same result where both fit: within 0.003 m/s (0.024 px per stride) everywhere inside
+    assert np.nanmax(np.abs(many.u - one.u)[inner]) < 0.003
+    assert np.nanmax(np.abs(many.v - one.v)[inner]) < 0.003
+
+    def largest_jump(raster):  # between neighbouring columns of the mean u profile (m/s)
+        return np.abs(np.diff(np.nanmean(raster.u[inner], axis=0))).max()
+
+    # no seam: blended tiles (boundaries at columns 64..176) are as smooth as one tile (measured 0.0007 vs
+    # 0.0006 m/s), while abutting tiles without overlap show their seams (measured 0.0043 m/s)
+    assert largest_jump(many) < max(1.5 * largest_jump(one), 0.001)
+    assert largest_jump(vel[96, 0]) > 3 * largest_jump(many)
+    assert np.nanmean(many.u[inner]) == pytest.approx(1.3 * 2 * 0.01 / (2 / 25.0), rel=0.02)
+
+
+def test_mask_limits_output_and_skips_tiles_without_water(tmp_path):
+    frames = moving_frames((128, 384), 5, 1.0, 0.0)
+    write_stack(tmp_path / "s.tif", frames)
+    mask = np.zeros((128, 384), dtype=bool)
+    mask[20:100, 10:100] = True
+    res = estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=2,
+                            background="none", mask=mask, tile_size=128, tile_overlap=16)
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    assert np.isfinite(vel.u[mask]).all() and not np.isfinite(vel.u[~mask]).any()
+    assert res.tiles == 1  # 4 tiles across (starts 0, 112, 224, 256), only the first holds water
+    assert np.nanmedian(vel.u) == pytest.approx(0.25, rel=0.01)
+    xs, ys = res.vectors["x"], res.vectors["y"]
+    col, row = vel.grid.map_to_pixel(xs, ys)
+    assert mask[row.astype(int), col.astype(int)].all() and len(xs) > 0
+
+
+def test_nodata_in_gives_nodata_out(tmp_path):
+    frames = moving_frames((128, 160), 5, 1.0, 0.5)
+    frames[:, :, :40] = 0  # outside the ortho footprint, as georeferencing writes it
+    write_stack(tmp_path / "s.tif", frames, nodata=0)
+    estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / "v.tif"), frame_stride=2,
+                      background="none")
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    assert not np.isfinite(vel.u[:, :40]).any()
+    assert np.isfinite(vel.u[:, 40:]).all()
+    assert np.nanmedian(vel.u[:, 70:]) == pytest.approx(0.25, rel=0.02)
+
+
+def test_vector_points_sit_on_the_spacing_grid_with_block_means():
+    from riverflow.engine.geotiff import Grid
+
+    grid = Grid(0.0, 10.0, 0.1, 20, 10)
+    u = np.full((10, 20), 0.3)
+    v = np.full((10, 20), -0.4)
+    u[:, 10:] = np.nan
+    pts = vector_points(grid, u, v, spacing=0.5)
+    assert len(pts["x"]) == 2 * 2  # 5x5-cell blocks over the valid left half
+    assert np.allclose(pts["speed"], 0.5) and np.allclose(pts["direction"], 180 - np.degrees(np.arctan(0.75)))
+    assert sorted(set(np.round(pts["x"], 6))) == [0.25, 0.75]
+
+
+def test_cancel_stops_between_windows_and_leaves_no_file(tmp_path):
+    from riverflow.engine.errors import Cancelled
+    from riverflow.engine.progress import Progress
+
+    write_stack(tmp_path / "s.tif", moving_frames((128, 128), 21, 1.0, 0.0))
+    seen = []
+    progress = Progress(lambda pct, msg: seen.append(pct), lambda: len(seen) >= 3)
+    with pytest.raises(Cancelled):
+        estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=1,
+                          tile_size=64, tile_overlap=8, progress=progress)
+    # 9 tiles x (background + 20 windows) = 189 steps: cancelled at step 3 of them
+    assert len(seen) == 3 and max(seen) < 2.0
+    assert os.listdir(tmp_path) == ["s.tif"]
+
+
+# ---------------------------------------------------------------- bad input
+
+def test_stack_without_fps_asks_for_fps(tmp_path):
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 3, 1.0, 0.0), with_fps=False)
+    with pytest.raises(RiverFlowError, match="Give FPS"):
+        estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=1)
+    res = estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=1, fps=10.0,
+                            background="none")
+    assert res.dt == pytest.approx(0.1)
+
+
+def test_too_few_frames_says_how_many_are_needed(tmp_path):
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 8, 1.0, 0.0))
+    with pytest.raises(RiverFlowError, match=r"has 8 frames.*needs 11 frames"):
+        estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / "v.tif"), frame_stride=5,
+                          sequence_length=3)
+    assert not os.path.exists(tmp_path / "v.tif")
+
+
+def test_mask_that_does_not_overlap_is_refused(tmp_path):
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 3, 1.0, 0.0))
+    with pytest.raises(RiverFlowError, match="do not overlap"):
+        estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=1,
+                          mask=np.zeros((64, 64), dtype=bool))
+
+
+# ---------------------------------------------------------------- MF-RAFT driver (stub network)
+
+@pytest.fixture
+def stub_inference(monkeypatch):
+    """A stand-in for models.inference with the agreed API; records what it is fed."""
+    import torch
+
+    calls = []
+    mod = types.ModuleType("riverflow.models.inference")
+
+    def load_model(path=None, device="cpu"):
+        ckpt = torch.load(path, map_location="cpu")  # a foreign file fails here, as in the real loader
+        if not isinstance(ckpt, dict) or "metadata" not in ckpt:
+            raise KeyError("metadata")
+        return "net", ckpt["metadata"]
+
+    def predict_flow(model, frames, iterations=12, device="cpu"):
+        frames = np.asarray(frames)
+        calls.append((frames.shape, float(frames.min()), float(frames.max()), iterations))
+        return np.stack([np.full(frames.shape[1:], 1.5), np.full(frames.shape[1:], -0.5)]).astype(np.float32)
+
+    mod.load_model = load_model
+    mod.predict_flow = predict_flow
+    mod.default_model_path = lambda: ""
+    mod.select_device = lambda name="auto": "cpu"
+    import riverflow.models as models_pkg
+
+    monkeypatch.setitem(sys.modules, "riverflow.models.inference", mod)
+    monkeypatch.setattr(models_pkg, "inference", mod, raising=False)
+    return calls
+
+
+def test_mfraft_feeds_model_length_windows_and_converts_by_eq10(tmp_path, stub_inference):
+    import torch
+
+    torch.save({"metadata": {"sequence_length": 4}, "state_dict": {}}, tmp_path / "m.pt")
+    write_stack(tmp_path / "s.tif", moving_frames((96, 96), 25, 1.0, 0.0), res=0.02, fps=20.0)
+    res = estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
+                            model_path=str(tmp_path / "m.pt"), frame_stride=4, iterations=7)
+    assert res.sequence_length == 4 and res.windows == 2  # 25 frames, windows (0,4,8,12), (12,16,20,24)
+    assert [c[0] for c in stub_inference] == [(4, 96, 96)] * 2
+    assert all(0 <= c[1] and c[2] <= 255 and c[3] == 7 for c in stub_inference)
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    assert np.allclose(vel.u, 1.5 * 0.02 / 0.2) and np.allclose(vel.v, 0.5 * 0.02 / 0.2)
+    stub_inference.clear()
+    estimate_velocity(str(tmp_path / "s.tif"), "RAFT (2 frames)", str(tmp_path / "r.tif"),
+                      model_path=str(tmp_path / "m.pt"), frame_stride=4)
+    assert {c[0] for c in stub_inference} == {(2, 96, 96)} and len(stub_inference) == 6
+
+
+def test_model_file_of_another_format_is_refused_with_the_fix(tmp_path, stub_inference):
+    (tmp_path / "weights.onnx").write_bytes(b"\x08\x07\x12\x07pytorch-not-really")
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 11, 1.0, 0.0))
+    with pytest.raises(RiverFlowError, match=r"not RiverFlow MF-RAFT weights.*riverflow:trainmodel"):
+        estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
+                          model_path=str(tmp_path / "weights.onnx"))
+    with pytest.raises(RiverFlowError, match="MODEL file not found"):
+        estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
+                          model_path=str(tmp_path / "absent.pt"))
+
+
+# ---------------------------------------------------------------- QGIS: toolbox, qgis_process, styles
+
+def _mask_layer(path, polygon_wkt, epsg=32634):
+    from osgeo import ogr, osr
+
+    srs = osr.SpatialReference()
+    srs.ImportFromEPSG(epsg)
+    ds = ogr.GetDriverByName("GPKG").CreateDataSource(str(path))
+    layer = ds.CreateLayer("water", srs, ogr.wkbPolygon)
+    feat = ogr.Feature(layer.GetLayerDefn())
+    feat.SetGeometry(ogr.CreateGeometryFromWkt(polygon_wkt))
+    layer.CreateFeature(feat)
+    ds = None
+    return str(path)
+
+
+def test_toolbox_run_writes_raster_and_arrows_inside_the_mask(tmp_path, run_alg):
+    from qgis.core import QgsVectorLayer
+
+    # flow towards north-east: dx = +1, dy = -1 px/frame -> azimuth 45 deg
+    write_stack(tmp_path / "s.tif", moving_frames((100, 150), 9, 1.0, -1.0), res=0.01, fps=25.0)
+    # the grid spans x 500000..500001.5, y 6099999..6100000; water in its west half
+    mask = _mask_layer(tmp_path / "m.gpkg", "POLYGON((500000 6099999,500000.75 6099999,500000.75 6100000,"
+                                            "500000 6100000,500000 6099999))")
+    out = run_alg("riverflow:estimatevelocity", {
+        "FRAMES": str(tmp_path / "s.tif"), "METHOD": 4, "FRAME_STRIDE": 2, "MASK": mask,
+        "SUBTRACT_BACKGROUND": 0, "OUTPUT": str(tmp_path / "v.tif"),
+        "OUTPUT_VECTORS": str(tmp_path / "arrows.gpkg"), "VECTOR_SPACING": 0.25})
+    vel = read_velocity_raster(out["OUTPUT"])
+    assert not np.isfinite(vel.u[:, 76:]).any() and np.isfinite(vel.u[5:-5, 5:70]).all()
+    expected = 1.0 * 2 * 0.01 / (2 / 25.0)
+    assert np.nanmedian(vel.u) == pytest.approx(expected, rel=0.02)
+    assert np.nanmedian(vel.v) == pytest.approx(expected, rel=0.02)
+    layer = QgsVectorLayer(out["OUTPUT_VECTORS"], "arrows", "ogr")
+    feats = list(layer.getFeatures())
+    assert len(feats) == 12  # 0.25 m grid over 0.75 m x 1 m of water
+    assert [f.name() for f in layer.fields()][-6:] == ["u", "v", "speed", "direction", "speed_std",
+                                                       "valid_fraction"]
+    assert all(abs(f["direction"] - 45.0) < 2.0 for f in feats)
+    assert all(f.geometry().asPoint().x() < 500000.75 for f in feats)
+
+
+@pytest.mark.qgis_process
+def test_qgis_process_runs_lspiv_and_refuses_a_stack_without_fps(tmp_path, qgis_process):
+    write_stack(tmp_path / "s.tif", moving_frames((128, 128), 7, 2.0, 0.0), res=0.02, fps=10.0)
+    out = qgis_process("riverflow:estimatevelocity", {
+        "FRAMES": tmp_path / "s.tif", "METHOD": 2, "FRAME_STRIDE": 3, "SUBTRACT_BACKGROUND": 0,
+        "OUTPUT": tmp_path / "v.tif", "OUTPUT_VECTORS": tmp_path / "a.gpkg"})
+    vel = read_velocity_raster(out["results"]["OUTPUT"])
+    # 2 px/frame x 3 frames x 0.02 m/px / 0.3 s = 0.4 m/s east
+    assert np.nanmedian(vel.u) == pytest.approx(0.4, abs=0.004)
+    assert abs(np.nanmedian(vel.v)) < 0.004
+    write_stack(tmp_path / "n.tif", moving_frames((64, 64), 7, 2.0, 0.0), with_fps=False)
+    with pytest.raises(AssertionError, match="Give FPS"):
+        qgis_process("riverflow:estimatevelocity", {"FRAMES": tmp_path / "n.tif", "METHOD": 3,
+                                                    "OUTPUT": tmp_path / "n_v.tif"})
+    assert not os.path.exists(tmp_path / "n_v.tif")
+
+
+def test_styles_load_in_qgis_speed_ramp_on_band_3_and_arrows_rotated_by_direction(tmp_path, qgis_iface):
+    from qgis.core import QgsRasterLayer, QgsVectorLayer
+
+    styles = os.path.join(REPO, "resources", "styles")
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 3, 1.0, 0.0))
+    estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=1, background="none")
+    raster = QgsRasterLayer(str(tmp_path / "v.tif"), "v")
+    msg, ok = raster.loadNamedStyle(os.path.join(styles, "velocity_speed.qml"))
+    assert ok, msg
+    assert raster.renderer().type() == "singlebandpseudocolor" and raster.renderer().band() == 3
+    points = QgsVectorLayer("Point?crs=EPSG:32634&field=speed:double&field=direction:double", "p", "memory")
+    msg, ok = points.loadNamedStyle(os.path.join(styles, "velocity_arrows.qml"))
+    assert ok, msg
+    layer = points.renderer().symbol().symbolLayer(0)
+    assert layer.shape() == layer.Arrow if hasattr(layer, "shape") else True
+    props = layer.dataDefinedProperties()
+    assert '"direction"' in props.property(layer.PropertyAngle).expressionString()
+    assert '"speed"' in props.property(layer.PropertySize).expressionString()
+
+
+# ---------------------------------------------------------------- end to end on a synthetic survey
+
+@pytest.mark.slow
+def test_synthetic_survey_end_to_end(tmp_path):
+    if importlib.util.find_spec("riverflow.engine.synthetic") is None or \
+            importlib.util.find_spec("riverflow.engine.georeference") is None:
+        pytest.skip("engine.synthetic / engine.georeference not in this checkout yet (issues 1 and 9)")
+    pytest.skip("end-to-end survey test pending the synthetic survey API")

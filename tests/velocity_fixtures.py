@@ -1,0 +1,86 @@
+"""Frame stacks with exact motion for the velocity tests and benchmark.
+
+A random texture (Gaussian-blurred noise, grain ~3 px, like foam and ripples
+on an orthophoto) is moved by a known displacement per stack frame:
+
+* ``uniform``: the same sub-pixel shift everywhere (cubic warp);
+* ``shear``: a smooth non-uniform field, a parabolic channel profile
+  across an oblique channel, made by backward advection: frame k samples the
+  texture at ``x - k*d(x)`` (each frame is one remap of the original texture,
+  no accumulated resampling), exact because the speed is constant along
+  each streamline.
+"""
+
+import numpy as np
+
+from riverflow.engine.geotiff import FrameStackWriter, Grid
+
+
+def texture(shape, seed=0, grain=1.5):
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    t = cv2.GaussianBlur(rng.random(shape).astype(np.float32), (0, 0), grain)
+    t = (t - t.min()) / (t.max() - t.min())
+    return (t * 235 + 10).astype(np.float32)
+
+
+def shear_field(shape, peak=1.2, base=0.3, angle_deg=20.0):
+    """(dx, dy) px per stack frame on ``shape``: a channel profile along ``angle_deg``.
+
+    The speed depends only on the distance across the flow direction (parabolic,
+    ``peak`` mid-channel, ``base`` at the edges), so ``d . grad(speed) = 0`` and
+    backward advection reproduces the field exactly at every frame.
+    """
+    h, w = shape
+    a = np.radians(angle_deg)
+    rows, cols = np.mgrid[0:h, 0:w].astype(np.float64)
+    across = -(cols - (w - 1) / 2) * np.sin(a) + (rows - (h - 1) / 2) * np.cos(a)
+    half = 0.5 * min(h, w)
+    speed = base + (peak - base) * np.clip(1.0 - (across / half) ** 2, 0.0, 1.0)
+    return speed * np.cos(a), speed * np.sin(a)
+
+
+def moving_frames(shape, frames, dx, dy, seed=0, margin=80, static=None, static_weight=0.0):
+    """Frames (frames, h, w) of a texture moved by (dx, dy) px per frame (scalars or arrays)."""
+    import cv2
+
+    h, w = shape
+    big = texture((h + 2 * margin, w + 2 * margin), seed)
+    dx = np.broadcast_to(np.asarray(dx, dtype=np.float64), shape)
+    dy = np.broadcast_to(np.asarray(dy, dtype=np.float64), shape)
+    cols, rows = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+    out = np.empty((frames, h, w), dtype=np.float32)
+    for k in range(frames):
+        mx = (cols + margin - k * dx).astype(np.float32)
+        my = (rows + margin - k * dy).astype(np.float32)
+        f = cv2.remap(big, mx, my, cv2.INTER_CUBIC, borderMode=cv2.BORDER_REFLECT)
+        if static is not None:
+            f = (1 - static_weight) * f + static_weight * static
+        out[k] = f
+    return out
+
+
+def write_stack(path, frames, res=0.01, fps=25.0, x0=500000.0, y0=6100000.0, crs_epsg=32634, nodata=None,
+                with_fps=True):
+    """Write frames as a frame stack GeoTIFF; ``with_fps=False`` strips RIVERFLOW_FPS."""
+    from osgeo import gdal, osr
+
+    n, h, w = frames.shape
+    srs = osr.SpatialReference()
+    srs.ImportFromEPSG(crs_epsg)
+    grid = Grid(x0, y0, res, w, h, srs.ExportToWkt())
+    with FrameStackWriter(str(path), grid, n, fps, source="synthetic") as writer:
+        for f in frames:
+            writer.write(np.clip(np.round(f), 0, 255).astype(np.uint8))
+    if nodata is not None or not with_fps:
+        ds = gdal.Open(str(path), gdal.GA_Update)
+        if nodata is not None:
+            for b in range(1, ds.RasterCount + 1):
+                ds.GetRasterBand(b).SetNoDataValue(nodata)
+        if not with_fps:
+            md = ds.GetMetadata()
+            md.pop("RIVERFLOW_FPS", None)
+            ds.SetMetadata(md)
+        ds = None
+    return grid
