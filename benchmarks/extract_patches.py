@@ -73,7 +73,8 @@ def main():
             "",
             f"`{' '.join(['.venv/bin/python', 'benchmarks/extract_patches.py'] + sys.argv[1:])}` on "
             f"{platform.node()} ({os.cpu_count()} CPUs, {platform.processor() or platform.machine()}), "
-            f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}. Synthetic blurred-noise texture;"
+            f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average "
+            f"{os.getloadavg()[0]:.1f} (shared machine: timings are upper bounds). Synthetic blurred-noise texture;"
             " a uniform flow field (compresses better than a real one).",
             "",
             f"Stack {side} x {side} px at 0.01 m/px, {frames} gray frames (written in {t_data:.1f} s).",

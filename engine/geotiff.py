@@ -370,8 +370,12 @@ class FrameStackWriter:
         gdal, _ = _gdal()
         bands = list(range(1, frames * self.channels + 1))
         tmp2 = self._tmp + ".shrunk.tif"
-        gdal.Translate(tmp2, self._tmp, bandList=bands, creationOptions=self._options())
-        os.replace(tmp2, self._tmp)
+        try:
+            gdal.Translate(tmp2, self._tmp, bandList=bands, creationOptions=self._options())
+            os.replace(tmp2, self._tmp)
+        finally:
+            if os.path.exists(tmp2):
+                os.remove(tmp2)
 
 
 class FrameStack:

@@ -342,6 +342,17 @@ def _column_names(header_line, n_cols):
     return None
 
 
+def _data_block_names(line, n_cols):
+    """Value names of a sectionwise '% Data (u (m/s), v (m/s))' header; None if they do not fit."""
+    inner = re.sub(r"^%\s*data\s*", "", line, flags=re.IGNORECASE).strip()
+    if inner.startswith("(") and inner.endswith(")"):
+        inner = inner[1:-1]
+    inner = re.sub(r"\([^)]*\)|\[[^\]]*\]", " ", inner)
+    tokens = [t.strip().split(".")[-1] for t in re.split(r"[,;]|\s+", inner) if t.strip()]
+    tokens = [t for t in tokens if t != "@" and not t.startswith("t=")]
+    return tokens if len(tokens) == n_cols else None
+
+
 def read_comsol_text(path):
     """Read a COMSOL text export: spreadsheet (``x y u v`` rows) or sectionwise.
 
@@ -353,6 +364,7 @@ def read_comsol_text(path):
         raise RiverFlowError(f"COMSOL export not found: {path}")
     header, rows, sections = [], [], {}
     current = None
+    data_header = ""
     with open(path, encoding="utf-8", errors="replace") as inp:
         for raw in inp:
             line = raw.strip()
@@ -364,6 +376,8 @@ def read_comsol_text(path):
                     current = match.group(1).lower()
                     current = "nodes" if current == "coordinates" else current
                     sections.setdefault(current, [])
+                    if current == "data":
+                        data_header = line
                 else:
                     header.append(line)
                 continue
@@ -395,7 +409,7 @@ def read_comsol_text(path):
             triangles = elems.astype(np.int64) - 1
             if triangles.min() < 0 or triangles.max() >= len(xy):
                 raise RiverFlowError(f"{path}: %Elements refer to nodes outside 1..{len(xy)}.")
-        names = _column_names(header[-1], data.shape[1]) if header else None
+        names = _data_block_names(data_header, data.shape[1])
         return ComsolExport(xy, names or [f"c{i + 3}" for i in range(data.shape[1])], data, triangles, header)
     if not rows:
         raise RiverFlowError(f"{path} holds no numeric rows.")
@@ -406,5 +420,7 @@ def read_comsol_text(path):
     if table.shape[1] < 3:
         raise RiverFlowError(f"{path}: {table.shape[1]} columns; at least x, y and one value are needed.")
     names = _column_names(header[-1], table.shape[1]) if header else None
+    if names and names[0].lower() not in ("x", "r", "xcoord", "x_m"):
+        names = None  # the last header line is a note, not the column names
     columns = names[2:] if names else [f"c{i + 3}" for i in range(table.shape[1] - 2)]
     return ComsolExport(table[:, :2], columns, table[:, 2:], None, header)

@@ -10,7 +10,6 @@ from qgis.core import (
     QgsGeometry,
     QgsPointXY,
     QgsProcessing,
-    QgsProcessingAlgorithm,
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingParameterFeatureSink,
@@ -24,7 +23,7 @@ from qgis.core import (
 )
 from qgis.PyQt.QtCore import QVariant
 
-from .base import RiverFlowAlgorithm
+from .base import RiverFlowAlgorithm, apply_style_on_load
 
 RESULTS = ("DISCHARGE", "DISCHARGE_LOW", "DISCHARGE_HIGH", "AREA", "WIDTH", "MEAN_VELOCITY", "FILLED_FRACTION")
 
@@ -119,15 +118,7 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
             self.addOutput(QgsProcessingOutputNumber(key, text))
 
     # ------------------------------------------------------------------
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # base.py names the hook run(), which shadows QgsProcessingAlgorithm.run(parameters, context,
-        # feedback, configuration, catchExceptions) that processing.run() calls: hand that call back
-        # to QGIS, which comes here again through processAlgorithm().
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._discharge(parameters, context, feedback)
-
-    def _discharge(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         from ..engine.discharge import gauging
         from ..engine.discharge.report import write_report, write_table
         from ..engine.discharge.sections import DischargeSettings
@@ -203,6 +194,7 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
                     float(r.v_normal[i]), float(r.unit_q[i]), float(r.panel_width[i]), int(bool(r.filled[i]))])
                 sink.addFeature(f, QgsFeatureSink.FastInsert)
         out["OUTPUT_PROFILE"] = dest
+        apply_style_on_load(context, dest, "discharge_profile.qml", "Discharge profile stations")
         first = results[0]
         out.update({"DISCHARGE": first.discharge, "DISCHARGE_LOW": first.interval.low,
                     "DISCHARGE_HIGH": first.interval.high, "AREA": first.area, "WIDTH": first.width,

@@ -3,8 +3,8 @@
 import math
 import os
 
-from qgis.core import (QgsProcessingAlgorithm, QgsCoordinateReferenceSystem, QgsCoordinateTransform, QgsFeature, QgsFeatureSink,
-                       QgsField, QgsFields, QgsGeometry, QgsPointXY, QgsProcessing, QgsProcessingException,
+from qgis.core import (QgsCoordinateTransform, QgsFeature, QgsFeatureSink, QgsField, QgsFields, QgsGeometry,
+                       QgsPointXY, QgsProcessing, QgsProcessingAlgorithm, QgsProcessingException,
                        QgsProcessingOutputNumber, QgsProcessingOutputString, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterField, QgsProcessingParameterFileDestination,
@@ -82,6 +82,8 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
             "or on nodata are reported and skipped, never taken as zero.</p>"
             "<p><b>LOW_SPEED_PERCENTILE</b> (%, default 15): the tables also show the metrics with this share "
             "of the slowest measured points removed (MAPE is large for slow water).</p>"
+            "<p><b>MIN_VALID_FRACTION</b> (0-1, default 0): skip points where the prediction's valid_fraction "
+            "band (share of valid pixels behind each estimate) is lower; the paper keeps points above 0.6.</p>"
             "<p><b>GROUND_RESOLUTION</b> (m/px) and <b>FRAME_INTERVAL</b> (s, frame stride / fps): the pixel "
             "scale of the optical-flow run; 0 = read RIVERFLOW_RESOLUTION / RIVERFLOW_DT from the prediction. "
             "With them the angular error is Eq. 11 on pixel displacements (+1 terms) and FL outliers are "
@@ -116,6 +118,9 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterNumber(
             "FRAME_INTERVAL", "Frame interval dT of the flow run (s, 0 = from metadata)",
             QgsProcessingParameterNumber.Double, 0.0, True, 0.0))
+        self.addParameter(QgsProcessingParameterNumber(
+            "MIN_VALID_FRACTION", "Skip points where the prediction's valid_fraction is below (0-1, 0 = keep all)",
+            QgsProcessingParameterNumber.Double, 0.0, True, 0.0, 1.0))
         self.addParameter(QgsProcessingParameterFeatureSink(
             "OUTPUT", "Validation points", QgsProcessing.TypeVectorPoint))
         self.addParameter(QgsProcessingParameterFileDestination(
@@ -157,7 +162,10 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         reference = self.parameterAsRasterLayer(parameters, "REFERENCE", context)
         pred_path = prediction.source()
         ref_path = reference.source() if reference is not None else None
+        self._ignored = None
         mode = self._value_fields(parameters, context, source)
+        if self._ignored:
+            feedback.pushWarning(self._ignored)
 
         # Points in the prediction's CRS; vectors rotated with the transformation.
         raster_crs = prediction.crs()
@@ -196,8 +204,9 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         percentile = self.parameterAsDouble(parameters, "LOW_SPEED_PERCENTILE", context)
         resolution = self.parameterAsDouble(parameters, "GROUND_RESOLUTION", context) or None
         dt = self.parameterAsDouble(parameters, "FRAME_INTERVAL", context) or None
+        min_fraction = self.parameterAsDouble(parameters, "MIN_VALID_FRACTION", context)
         result = validate_field(measurements, pred_path, ref_path, method, radius, percentile, resolution, dt,
-                                progress.sub(0.1, 0.75))
+                                progress.sub(0.1, 0.75), min_fraction)
         result.notes[:0] = notes
         for reason, count in result.skipped().items():
             feedback.pushWarning(f"{count} point(s) skipped: {reason}.")
@@ -211,6 +220,7 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
                     ("Sampling", SAMPLING_OPTIONS[1 if method == RADIUS else 0]
                      + (f", radius {radius:g} m" if method == RADIUS else "")),
                     ("Low-speed share removed", f"{percentile:g} %"),
+                    ("Minimum valid fraction", f"{min_fraction:g}" if min_fraction > 0 else "none"),
                     ("Pixel scale", result.scale.source if result.scale else "unknown (no RIVERFLOW_DT)")]
         progress.update(0.8, "writing the report")
         if table_path:
@@ -246,6 +256,8 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         found = ", ".join(f"{f.name()} ({f.typeName()})" for f in fields) or "none"
         if names["U_FIELD"] or names["V_FIELD"]:
             mode = ("uv", "U_FIELD", "V_FIELD")
+            if names["SPEED_FIELD"] or names["DIRECTION_FIELD"]:
+                self._ignored = "U_FIELD and V_FIELD are used; SPEED_FIELD and DIRECTION_FIELD are ignored."
         elif names["SPEED_FIELD"] or names["DIRECTION_FIELD"]:
             mode = ("speed", "SPEED_FIELD", "DIRECTION_FIELD")
         else:

@@ -7,7 +7,8 @@ survey writes them; other names are found by extension):
     video.mp4 (or any .mp4/.mov/.avi/.mkv)    the UAV video
     gcps.points or gcps.csv                  ground control points
     camera.json                              optional lens calibration
-    survey.json                              optional: water_level, resolution, extent
+    survey.json                              optional: water_level, recommended_resolution,
+                                             recommended_extent, crs
     areas.gpkg (layer water)                 optional water mask
 
     /usr/bin/python3 scripts/batch_surveys.py SURVEYS OUTPUT [--jobs 2] [--method LSPIV]
@@ -58,13 +59,13 @@ def find_inputs(folder):
             meta = json.load(open(meta_path))
         except ValueError as err:
             raise SurveyError(f"survey.json is not valid JSON: {err}") from err
-        geo = meta.get("georeference", meta)
-        if geo.get("water_level") is not None:
-            params["water_level"] = geo["water_level"]
-        if geo.get("resolution"):
-            params["resolution"] = geo["resolution"]
-        ext = geo.get("extent")
+        if meta.get("water_level") is not None:
+            params["water_level"] = meta["water_level"]
+        if meta.get("recommended_resolution"):
+            params["resolution"] = meta["recommended_resolution"]
+        ext = meta.get("recommended_extent")
         if ext and meta.get("crs"):
+            # QGIS extent string: xmin,xmax,ymin,ymax [CRS]
             params["extent"] = f"{ext[0]},{ext[2]},{ext[1]},{ext[3]} [{meta['crs']}]"
     areas = os.path.join(folder, "areas.gpkg")
     if os.path.exists(areas):

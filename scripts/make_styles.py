@@ -1,4 +1,4 @@
-"""Regenerate resources/styles/gcp_residuals.qml and footprint.qml with the QGIS API.
+"""Regenerate resources/styles/gcp_residuals.qml, footprint.qml and discharge_profile.qml with the QGIS API.
 
     QT_QPA_PLATFORM=offscreen /usr/bin/python3 scripts/make_styles.py resources/styles
 """
@@ -27,4 +27,13 @@ lyr2 = QgsVectorLayer("Polygon?crs=EPSG:3346", "footprint", "memory")
 sym = QgsFillSymbol.createSimple({"color": "0,0,0,0", "outline_color": "#ff7f00", "outline_width": "0.6", "outline_style": "dash"})
 lyr2.setRenderer(QgsSingleSymbolRenderer(sym))
 print(lyr2.saveNamedStyle(out + "/footprint.qml"))
+# Discharge profile stations: measured vs filled, size by unit discharge
+lyr3 = QgsVectorLayer("Point?crs=EPSG:3346&field=section_id:string&field=unit_q:double&field=filled:integer", "profile", "memory")
+cats = []
+for value, col, label, shape in [(0, "#2166ac", "measured velocity", "circle"), (1, "#f4a582", "filled (gap filling)", "diamond")]:
+    sym = QgsMarkerSymbol.createSimple({"name": shape, "color": col, "outline_color": "#333333", "size": "2.2"})
+    sym.setDataDefinedSize(QgsProperty.fromExpression('scale_linear(abs("unit_q"), 0, maximum(abs("unit_q")), 1.2, 4.5)'))
+    cats.append(QgsRendererCategory(value, sym, label))
+lyr3.setRenderer(QgsCategorizedSymbolRenderer("filled", cats))
+print(lyr3.saveNamedStyle(out + "/discharge_profile.qml"))
 app.exitQgis()

@@ -198,7 +198,7 @@ def _river_band(scene_centre_y, half_width):
 
 
 def nadir_scene(width=640, height=480, f=600.0, altitude=6.0, yaw_deg=20.0, plane_z=100.0, noise_px=0.15,
-                seed=1, flow_u=0.5):
+                seed=1, flow_u=0.5, tex_res=0.004):
     """Near-nadir view, ~0.01 m/px, GCPs on the plane (homography case)."""
     camera = _camera(width, height, f)
     C = np.array([X0 + 3.0, Y0 + 2.0, plane_z + altitude])
@@ -206,7 +206,7 @@ def nadir_scene(width=640, height=480, f=600.0, altitude=6.0, yaw_deg=20.0, plan
     scene = Scene(camera, R, C, plane_z, width, height, None, None, None, (0, 0), flow_u)
     corners = scene.back_project(np.array([[0, 0], [width - 1, 0], [0, height - 1], [width - 1, height - 1]]),
                                  plane_z)[:, :2]
-    _finish(scene, corners, seed)
+    _finish(scene, corners, seed, tex_res=tex_res)
     scene.gcps = _gcps_at(scene, _gcp_pixels(width, height), plane_z, noise_px, seed, epsg_wkt(3346))
     return scene
 

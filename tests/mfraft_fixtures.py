@@ -45,3 +45,14 @@ def write_translation_dataset(folder, shifts, n_frames=4, size=64, channels=1, s
     dataset_format.write_dataset_json(folder, sequence_length=n_frames, patch_size=size, channels=channels,
                                       count=len(rows), surveys=[survey], created_by="tests/mfraft_fixtures.py")
     return str(folder)
+
+
+#: a very small MF-RAFT (about 40 k parameters) so that training tests take seconds on a shared CPU;
+#: the mechanics (loss, optimiser, checkpoints, torchrun) are those of every configuration
+TINY_CONFIG = {
+    "in_channels": 3, "feature_layers": [8, 8, 16, 24], "feature_dim": 24, "feature_block": "residual",
+    "context_layers": [8, 8, 16, 24], "context_norm": "none", "context_block": "residual",
+    "hidden_dim": 16, "context_dim": 16, "fuse_kernel": 3, "corr_levels": 2, "corr_radius": 2,
+    "motion": {"corr_layers": [32], "flow_layers": [16, 8], "out_dim": 24}, "update_gru": "plain",
+    "head_dim": 32, "mask_dim": 16, "dropout": 0.0,
+}

@@ -314,3 +314,22 @@ def test_cancel_in_the_middle_leaves_no_file(nadir, nadir_files, jittered, tmp_p
         georeference_video(first, nadir_files["csv"], str(out), camera_path=nadir_files["camera"],
                            extent=ortho_grid(nadir).extent, progress=Progress(lambda p, m: None, cancelled))
     assert not out.exists() and no_partial_files(tmp_path)
+
+
+def test_registration_composed_on_nodes_matches_exact_composition_within_0_01_px(nadir):
+    """The map of a jittered frame (node interpolation) against transforming every cell."""
+    import cv2
+
+    from riverflow.engine.georeference.homography import fit_homography
+    from riverflow.engine.georeference.orthorectify import build_ortho_map
+
+    geometry = fit_homography(nadir.gcps, nadir.camera, nadir.width, nadir.height)
+    ortho = build_ortho_map(geometry, ortho_grid(nadir, shrink=0.0))
+    H = np.array([[1.002, 0.004, 2.7], [-0.003, 0.998, -1.9], [2e-6, -1e-6, 1.0]])
+    m1, m2 = ortho.registered_maps(H)
+    approx = cv2.convertMaps(m1, m2, cv2.CV_32FC2)[0]
+    exact = cv2.perspectiveTransform(ortho.xy.reshape(-1, 1, 2), H).reshape(ortho.xy.shape)
+    v = ortho.valid
+    assert 0.5 < v.mean() < 1.0  # part of the grid is outside the view: the mask is exercised
+    assert np.abs(approx[v] - exact[v]).max() < 1.0 / 32 + 0.01
+    assert np.all(approx[~v] < -1000)

@@ -327,3 +327,15 @@ def test_targets_fall_where_zone_and_reference_have_data(tmp_path):
     with pytest.raises(RiverFlowError, match="has no data inside the ZONE"):
         ex.extract_patches(stack, ref, grid_box_wkt(50, 50, 150, 250), points=2, resolutions="0.01",
                            strides="2", sequence_length=2, patch_size=32, output_dir=str(tmp_path / "b"))
+
+
+def test_rerun_replaces_a_dataset_only_when_complete(survey, tmp_path):
+    out = tmp_path / "ds"
+    first = _extract(survey, out, points=2, seed=1)
+    with pytest.raises(Cancelled):
+        _extract(survey, out, points=3, seed=2, progress=Progress(None, lambda: True))
+    assert dataset_format.read_index(str(out)) == dataset_format.read_index(first.dataset_dir)
+    assert len(dataset_format.read_index(str(out))) == 2 * 2 * 2
+    _extract(survey, out, points=3, seed=2)
+    assert len(dataset_format.read_index(str(out))) == 3 * 2 * 2
+    assert sorted(os.listdir(tmp_path)) == ["ds"]

@@ -23,7 +23,9 @@ def reach_files(tmp_path):
                                    n_faces=len(faces)),
         "slf": mf.write_selafin(str(tmp_path / "reach.slf"), nodes, faces,
                                 {"VELOCITY U": u, "VELOCITY V": v, "WATER DEPTH": np.ones(len(u))}, [0.0]),
-        "comsol": mf.write_comsol_text(str(tmp_path / "comsol.txt"), nodes, u, v, ["Model: reach.mph"]),
+        # a COMSOL export holds the nodes of the mesh, not the lattice points inside the island
+        "comsol": mf.write_comsol_text(str(tmp_path / "comsol.txt"), nodes[np.unique(faces)],
+                                       u[np.unique(faces)], v[np.unique(faces)], ["Model: reach.mph"]),
     }
     lines = ["% Model: reach.mph", "% Coordinates"] + [f"{x!r} {y!r}" for x, y in nodes]
     lines += ["% Elements (triangles)"] + [f"{a + 1} {b + 1} {c + 1}" for a, b, c in faces]
@@ -73,33 +75,41 @@ def test_2dm_dat_selafin_and_comsol_give_the_same_exact_raster(run_alg, reach_fi
 
 
 def test_u_and_v_match_native_exportmeshongrid(run_alg, reach_files):
+    """Our u / v equal QGIS's own interpolation of the same components at the export points.
+
+    QGIS 3.22's exportmeshongrid writes, for a *vector* group, the value of
+    vertex number <group position> at every point (it reads
+    ``datasetValues.value(i)`` instead of the interpolated value), so the
+    components are also stored as scalar groups, which it interpolates
+    correctly, and those are the reference here.
+    """
     import processing
     from qgis.core import QgsVectorLayer
 
-    f = reach_files
+    nodes, faces = reach_mesh()
+    u, v = linear_velocity(nodes[:, 0], nodes[:, 1])
+    path = mf.write_selafin(str(reach_files["tmp"] / "components.slf"), nodes, faces,
+                            {"VELOCITY U": u, "VELOCITY V": v, "EAST COMPONENT": u, "NORTH COMPONENT": v}, [0.0],
+                            double_precision=True)
     spacing = 1.0
     pts = processing.run("native:exportmeshongrid", {
-        "INPUT": f["slf"], "DATASET_GROUPS": [0], "DATASET_TIME": {"type": "static"},
+        "INPUT": path, "DATASET_GROUPS": [1, 2], "DATASET_TIME": {"type": "static"},
         "EXTENT": f"{X0 + 0.5},{X0 + 39.5},{Y0 + 0.5},{Y0 + 19.5} [{EPSG}]", "GRID_SPACING": spacing,
         "CRS_OUTPUT": EPSG, "VECTOR_OPTION": 0, "OUTPUT": "memory:"})["OUTPUT"]
     layer = pts if isinstance(pts, QgsVectorLayer) else QgsVectorLayer(pts)
-    names = [fld.name() for fld in layer.fields()]
-    ux, uy = [n for n in names if n.lower().endswith("_x")][0], [n for n in names if n.lower().endswith("_y")][0]
-    samples = [(ft.geometry().asPoint().x(), ft.geometry().asPoint().y(), ft[ux], ft[uy]) for ft in layer.getFeatures()]
-    samples = np.array([s for s in samples if s[2] is not None and np.isfinite(s[2])], dtype=float)
-    assert len(samples) > 600
-    # our grid puts a cell centre on every export point
-    grid = Grid.from_extent(X0, Y0, X0 + 40, Y0 + 20, spacing, utm34_wkt())
-    out = run_alg("riverflow:meshtoraster", {"INPUT": f["slf"], "RESOLUTION": spacing,
+    samples = np.array([(ft.geometry().asPoint().x(), ft.geometry().asPoint().y(), ft[0], ft[1])
+                        for ft in layer.getFeatures()], dtype=float)
+    samples = samples[np.isfinite(samples[:, 2])]
+    assert len(samples) == 40 * 20 - 8 * 4  # the 1 m lattice of points, less those on the island
+    # a grid with a cell centre on every export point
+    out = run_alg("riverflow:meshtoraster", {"INPUT": path, "RESOLUTION": spacing,
                                              "EXTENT": f"{X0},{X0 + 40},{Y0},{Y0 + 20} [{EPSG}]",
-                                             "CRS": EPSG, "OUTPUT": str(f["tmp"] / "grid.tif")})
+                                             "CRS": EPSG, "OUTPUT": str(reach_files["tmp"] / "grid.tif")})
     vr = read_velocity_raster(out["OUTPUT"])
-    assert vr.grid.shape == grid.shape
     col, row = vr.grid.map_to_pixel(samples[:, 0], samples[:, 1])
-    col, row = np.floor(col).astype(int), np.floor(row).astype(int)
-    got_u, got_v = vr.u[row, col], vr.v[row, col]
-    ok = np.isfinite(got_u)
-    assert ok.sum() == len(samples)
+    got_u, got_v = vr.u[np.floor(row).astype(int), np.floor(col).astype(int)], vr.v[
+        np.floor(row).astype(int), np.floor(col).astype(int)]
+    assert np.all(np.isfinite(got_u))
     assert np.max(np.abs(got_u - samples[:, 2])) < 1e-6
     assert np.max(np.abs(got_v - samples[:, 3])) < 1e-6
 
@@ -118,23 +128,27 @@ def test_mesh_in_another_crs_is_transformed_and_vectors_rotated(run_alg, reach_f
                                              "OUTPUT": str(f["tmp"] / "z35.tif")})
     vr = read_velocity_raster(out["OUTPUT"])
     assert "35N" in vr.grid.crs_wkt
-    # sample the middle of the reach, away from the island
     src = QgsCoordinateReferenceSystem("EPSG:32634")
     dst = QgsCoordinateReferenceSystem("EPSG:32635")
+    back = QgsCoordinateTransform(dst, src, QgsProject.instance())
+    # a cell centre in the middle of the reach, away from the island, and where it lies in 34N
     ct = QgsCoordinateTransform(src, dst, QgsProject.instance())
-    px, py = X0 + 5.1, Y0 + 14.9
-    p = ct.transform(QgsPointXY(px, py))
-    col, row = vr.grid.map_to_pixel(p.x(), p.y())
-    got_u, got_v = vr.u[int(row), int(col)], vr.v[int(row), int(col)]
-    u, v = linear_velocity(px, py)
-    assert np.hypot(got_u, got_v) == pytest.approx(np.hypot(u, v), abs=2e-3)  # one 0.5 m cell of gradient
-    # expected rotation from two transformed points 10 m apart along 34N grid north
-    q = ct.transform(QgsPointXY(px, py + 10.0))
-    turn = np.degrees(np.arctan2(q.x() - p.x(), q.y() - p.y()))
-    assert -6 < turn < -4
+    p = ct.transform(QgsPointXY(X0 + 5.1, Y0 + 14.9))
+    col, row = (int(c) for c in vr.grid.map_to_pixel(p.x(), p.y()))
+    cx, cy = vr.grid.pixel_to_map(col + 0.5, row + 0.5)
+    q34 = back.transform(QgsPointXY(float(cx), float(cy)))
+    got_u, got_v = vr.u[row, col], vr.v[row, col]
+    u, v = linear_velocity(q34.x(), q34.y())
+    # speed is physical (m/s): unchanged to float32 and the curvature of the transform over one triangle
+    assert np.hypot(got_u, got_v) == pytest.approx(np.hypot(u, v), abs=1e-5)
+    # grid north of 34N seen in 35N: the turn of a 10 m northward step
+    a = ct.transform(q34)
+    b = ct.transform(QgsPointXY(q34.x(), q34.y() + 10.0))
+    turn = np.degrees(np.arctan2(b.x() - a.x(), b.y() - a.y()))
+    assert 4 < abs(turn) < 6
     az_src = np.degrees(np.arctan2(u, v))
     az_got = np.degrees(np.arctan2(got_u, got_v))
-    assert az_got - az_src == pytest.approx(turn, abs=0.2)
+    assert az_got - az_src == pytest.approx(turn, abs=0.01)
 
 
 def test_mask_blanks_cells_outside(run_alg, reach_files):
@@ -230,11 +244,11 @@ def test_point_file_columns_not_found(run_alg, reach_files):
     path.write_text("x,y,speed_ms,heading\n0,0,1,90\n1,0,1,90\n0,1,1,90\n")
     _fails(run_alg, "riverflow:pointstoraster", {"INPUT": str(path), "CRS": EPSG, "RESOLUTION": 0.1,
                                                  "OUTPUT": str(reach_files["tmp"] / "never.tif")},
-           r"U_FIELD\. Columns found: speed_ms, heading")
+           r"U_FIELD\. Columns found: x, y, speed_ms, heading")
     _fails(run_alg, "riverflow:pointstoraster", {"INPUT": str(path), "CRS": EPSG, "RESOLUTION": 0.1,
                                                  "SPEED_FIELD": "speed", "DIRECTION_FIELD": "heading",
                                                  "OUTPUT": str(reach_files["tmp"] / "never.tif")},
-           r"cannot find 'speed' for SPEED_FIELD\. Columns found: speed_ms, heading")
+           r"cannot find 'speed' for SPEED_FIELD\. Columns found: x, y, speed_ms, heading")
 
 
 def test_geographic_output_crs_is_refused(run_alg, reach_files):

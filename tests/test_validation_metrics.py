@@ -296,3 +296,50 @@ def test_points_without_a_measured_value_are_skipped_and_named(tmp_path):
     assert result.main.full.count == 4
     assert result.skipped() == {"no measurement": 1}
     assert result.status[2] == "no measurement"
+
+
+def test_reference_in_another_crs_is_reprojected_and_its_vectors_rotated(tmp_path):
+    """UTM 34N prediction vs a UTM 33N reference of the same uniform flow: grid norths differ by ~2.4 deg."""
+    pyproj = pytest.importorskip("pyproj")
+    from osgeo import osr
+
+    from riverflow.engine.geotiff import write_velocity_raster
+
+    wkt33 = osr.SpatialReference()
+    wkt33.ImportFromEPSG(32633)
+    pgrid = Grid(300000.0, 6000100.0, 0.1, 200, 150, truth_grid().crs_wkt)
+    pred = write_velocity_raster(str(tmp_path / "p.tif"), pgrid, np.full(pgrid.shape, 0.3), np.full(pgrid.shape, 0.4))
+    to33 = pyproj.Transformer.from_crs(32634, 32633, always_xy=True)
+    cx, cy = 300010.0, 6000092.5
+    x0, y0 = to33.transform(cx, cy)
+    x1, y1 = to33.transform(cx, cy + 10.0)
+    rot = math.atan2(x1 - x0, y1 - y0)  # azimuth of 34N grid north on the 33N grid
+    assert abs(math.degrees(rot)) > 2.0
+    speed, az = 0.5, math.atan2(0.3, 0.4) + rot
+    rgrid = Grid(x0 - 15.0, y0 + 15.0, 0.1, 300, 300, wkt33.ExportToWkt())
+    ref = write_velocity_raster(str(tmp_path / "r.tif"), rgrid, np.full(rgrid.shape, speed * math.sin(az)),
+                                np.full(rgrid.shape, speed * math.cos(az)))
+    result = compare_rasters(pred, ref)
+    assert result.full.count == 200 * 150
+    assert result.full.epe_mean < 2e-4  # unrotated it would be 0.5 m/s * 2.4 deg = 0.02 m/s
+    x, y, _, _ = field_points(8)
+    x = x - X0 + 300000.0
+    field = validate_field(FieldMeasurements(x, y, np.full(8, 0.3), np.full(8, 0.4), list(range(8))), pred, ref)
+    assert field.pairs[1].full.count == 8
+    assert field.pairs[1].full.epe_mean < 2e-4
+
+
+def test_min_valid_fraction_skips_points_behind_poorly_covered_estimates(tmp_path):
+    grid = truth_grid()
+    X, Y = grid.cell_centres()
+    fraction = np.where(X < X0 + 10.0, 0.4, 0.9)  # left half poorly covered
+    pred = write_velocity_raster(str(tmp_path / "p.tif"), grid, linear_u(X, Y), linear_v(X, Y),
+                                 extra_bands={"valid_fraction": fraction})
+    x = np.array([X0 + 3.0, X0 + 6.0, X0 + 14.0, X0 + 17.0])
+    y = np.full(4, Y0 - 7.0)
+    m = FieldMeasurements(x, y, linear_u(x, y), linear_v(x, y), ["a", "b", "c", "d"])
+    result = validate_field(m, pred, min_valid_fraction=0.6)
+    assert result.main.full.count == 2
+    assert result.skipped() == {"valid fraction below 0.6 (prediction)": 2}
+    with pytest.raises(RiverFlowError, match="no 'valid_fraction' band"):
+        validate_field(m, write_truth(tmp_path / "plain.tif"), min_valid_fraction=0.6)

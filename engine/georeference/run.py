@@ -100,28 +100,15 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
                       f"{100 * ortho.valid_fraction:.1f}% seen by the camera; {len(indices)} frames")
 
         loop = progress.sub(0.05, 1.0)
-        registrar = None
         unregistered = []
-        written_sources = []
         with writer:
-            for k, (index, frame) in enumerate(_prefetch(video.frames(indices))):
-                if stabilize and registrar is None:
-                    mask = stable_mask_from_polygons(geometry, water_polygons) if water_polygons else None
-                    registrar = FrameRegistration(to_gray(frame), mask)
-                registration = None
-                if stabilize and k > 0:
-                    reg = registrar.register(to_gray(frame))
-                    if reg.matrix is None:
-                        unregistered.append(k)
-                        progress.info(f"frame {index}: not registered ({reg.reason}); the last good "
-                                      "registration is used")
-                        registration = registrar.last_matrix
-                    else:
-                        registration = reg.matrix
-                image = to_gray(frame) if grayscale else frame[..., ::-1]
-                writer.write(ortho.rectify(np.ascontiguousarray(image), registration), time_s=index / info.fps)
-                written_sources.append(index)
-                loop.update((k + 1) / len(indices), f"frame {k + 1}/{len(indices)}")
+            writes = _BackgroundWrites(writer)
+            try:
+                written_sources = _rectify_frames(video, indices, info, ortho, geometry, writes, stabilize,
+                                                  grayscale, water_polygons, unregistered, loop, progress)
+                writes.finish()
+            finally:
+                writes.stop()
             if len(written_sources) < len(indices):
                 progress.info(f"{info.name} ended after {len(written_sources)} of the {len(indices)} frames its "
                               "container announced; the stack holds those.")
@@ -137,6 +124,72 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
         frames=len(written_sources), fps=stack_fps, gcps=gcps, residual_px=res_px, residual_m=res_m,
         footprint=ortho.footprint(), valid_fraction=ortho.valid_fraction, unregistered=unregistered,
         source_frames=written_sources, geometry=geometry)
+
+
+def _rectify_frames(video, indices, info, ortho, geometry, writes, stabilize, grayscale, water_polygons,
+                    unregistered, loop, progress):
+    """Register (optionally) and rectify each frame; returns the source indices written."""
+    registrar = None
+    written = []
+    for k, (index, frame) in enumerate(_prefetch(video.frames(indices))):
+        if stabilize and registrar is None:
+            mask = stable_mask_from_polygons(geometry, water_polygons) if water_polygons else None
+            registrar = FrameRegistration(to_gray(frame), mask)
+        registration = None
+        if stabilize and k > 0:
+            reg = registrar.register(to_gray(frame))
+            if reg.matrix is None:
+                unregistered.append(k)
+                progress.info(f"frame {index}: not registered ({reg.reason}); the last good "
+                              "registration is used")
+                registration = registrar.last_matrix
+            else:
+                registration = reg.matrix
+        image = to_gray(frame) if grayscale else frame[..., ::-1]
+        writes.put(ortho.rectify(np.ascontiguousarray(image), registration), index / info.fps)
+        written.append(index)
+        loop.update((k + 1) / len(indices), f"frame {k + 1}/{len(indices)}")
+    return written
+
+
+class _BackgroundWrites:
+    """Compress and write frames in a thread while the next one is rectified (GDAL releases the GIL).
+
+    Bounded queue: memory stays flat. An error in the thread is raised in the caller.
+    """
+
+    def __init__(self, writer, depth=3):
+        self._writer = writer
+        self._queue = queue.Queue(maxsize=depth)
+        self._error = None
+        self._thread = threading.Thread(target=self._work, daemon=True)
+        self._thread.start()
+
+    def _work(self):
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:
+                try:
+                    self._writer.write(item[0], time_s=item[1])
+                except BaseException as err:  # handed over to the caller
+                    self._error = err
+
+    def put(self, frame, time_s):
+        if self._error is not None:
+            raise self._error
+        self._queue.put((frame, time_s))
+
+    def finish(self):
+        self.stop()
+        if self._error is not None:
+            raise self._error
+
+    def stop(self):
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
 
 
 def _prefetch(frames, depth=4):

@@ -378,6 +378,8 @@ def _extract(stack, reference_path, zone, exclude, points, resolutions, strides,
     per_instance = patch_size * patch_size * (sequence_length * stack.channels + 8 + 1) + 1024
     if not compress:
         _check_disk_space(output_dir, total, per_instance)
+    progress.info(f"Eq. 8: {points} points x {len(resolutions)} resolutions x {len(strides)} strides = {total} "
+                  f"instances of {sequence_length} x {patch_size} x {patch_size} px, survey '{survey_id}'")
     rows = []
     surveys = [str(survey_id)]
     with atomic_directory(output_dir) as tmp:

@@ -92,7 +92,7 @@ class Camera:
         # Refine with Newton steps on the forward model (undistortPointsIter stops at ~1e-4 px
         # in the corners of strongly distorted lenses).
         target = pts.reshape(-1, 2)
-        for _ in range(3):
+        for _ in range(2):
             pix, jac = self._distort_with_jacobian(und)
             err = target - pix
             det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]

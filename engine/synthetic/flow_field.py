@@ -129,7 +129,7 @@ class SurfaceFlow:
                 b = Boulder(float(X), float(Y), a, emergent,
                             strength=0.0 if emergent else float(rng.uniform(0.3, 0.6)),
                             crest_depth=0.0 if emergent else float(rng.uniform(0.05, 0.2)))
-                length = 0.9 * a if emergent else 1.1 * a
+                length = 1.4 * a if emergent else 1.1 * a
                 u, v = self.velocity(np.array([b.x]), np.array([b.y]))
                 norm = math.hypot(u[0], v[0]) or 1.0
                 t = np.array([u[0] / norm, v[0] / norm])

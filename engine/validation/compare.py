@@ -114,7 +114,7 @@ def compare_rasters(prediction_path, reference_path, window=64, percentile=15.0,
     errors = vector_errors(prediction.u.ravel()[cells], prediction.v.ravel()[cells],
                            reference.u.ravel()[cells], reference.v.ravel()[cells], scale)
     label = "Prediction vs reference"
-    full, filtered, keep = summarize_with_low_speed_removed(errors, percentile, label)
+    full, filtered, keep = summarize_with_low_speed_removed(errors, percentile, label, all_label="all cells")
     progress.update(0.7, "grouping by valid-pixel coverage")
     coverage, block = coverage_by_window(common, int(window))
     group_of_block = coverage_group_of(coverage).ravel()
@@ -123,7 +123,7 @@ def compare_rasters(prediction_path, reference_path, window=64, percentile=15.0,
     for g_label, *_ in COVERAGE_GROUPS:
         blocks = group_of_block == g_label
         in_group = blocks[block_of_cell]
-        g_full = summarize(errors, in_group, label, "all points", g_label)
+        g_full = summarize(errors, in_group, label, "all cells", g_label)
         g_filtered = summarize(errors, in_group & keep, label, low_speed_subset_name(percentile), g_label)
         g_filtered.speed_threshold = filtered.speed_threshold
         g_filtered.removed = g_full.count - g_filtered.count
@@ -134,7 +134,7 @@ def compare_rasters(prediction_path, reference_path, window=64, percentile=15.0,
                             scale, notes, percentile)
 
 
-def _same_crs(wkt_a, wkt_b):
+def same_crs(wkt_a, wkt_b):
     if not wkt_a or not wkt_b:
         return True
     from osgeo import osr
@@ -145,7 +145,7 @@ def _same_crs(wkt_a, wkt_b):
     return bool(a.IsSame(b))
 
 
-def _transform(src_wkt, dst_wkt):
+def coordinate_transform(src_wkt, dst_wkt):
     from osgeo import osr
 
     osr.UseExceptions()
@@ -160,9 +160,9 @@ def _transform(src_wkt, dst_wkt):
 def _extent_in(grid, dst_wkt):
     """Extent of ``grid`` in ``dst_wkt`` (from its edges, densified)."""
     xmin, ymin, xmax, ymax = grid.extent
-    if not grid.crs_wkt or not dst_wkt or _same_crs(grid.crs_wkt, dst_wkt):
+    if not grid.crs_wkt or not dst_wkt or same_crs(grid.crs_wkt, dst_wkt):
         return xmin, ymin, xmax, ymax
-    ct = _transform(grid.crs_wkt, dst_wkt)
+    ct = coordinate_transform(grid.crs_wkt, dst_wkt)
     t = np.linspace(0, 1, 21)
     xs = np.concatenate([xmin + t * (xmax - xmin), np.full(21, xmax), xmax - t * (xmax - xmin), np.full(21, xmin)])
     ys = np.concatenate([np.full(21, ymin), ymin + t * (ymax - ymin), np.full(21, ymax), ymax - t * (ymax - ymin)])
@@ -175,15 +175,15 @@ def _extent_in(grid, dst_wkt):
 def on_grid_of(reference, prediction, notes, reference_path="REFERENCE", prediction_path="PREDICTION"):
     """``reference`` resampled onto the grid of ``prediction`` (returned as is when the grids match)."""
     pg, rg = prediction.grid, reference.grid
-    same_crs = _same_crs(pg.crs_wkt, rg.crs_wkt)
+    one_crs = same_crs(pg.crs_wkt, rg.crs_wkt)
     if bool(pg.crs_wkt) != bool(rg.crs_wkt):
         notes.append("One of the rasters has no CRS; both are taken to be in the same CRS.")
     tol = 1e-6 * pg.res
-    if same_crs and (rg.width, rg.height) == (pg.width, pg.height) and abs(rg.res - pg.res) < tol \
+    if one_crs and (rg.width, rg.height) == (pg.width, pg.height) and abs(rg.res - pg.res) < tol \
             and abs(rg.x0 - pg.x0) < tol and abs(rg.y0 - pg.y0) < tol:
         return reference
     pe = pg.extent
-    re = _extent_in(rg, pg.crs_wkt if not same_crs else "")
+    re = _extent_in(rg, pg.crs_wkt if not one_crs else "")
     if re[0] >= pe[2] or re[2] <= pe[0] or re[1] >= pe[3] or re[3] <= pe[1]:
         raise RiverFlowError(
             f"PREDICTION and REFERENCE do not overlap: the prediction covers x {pe[0]:.2f}..{pe[2]:.2f}, "
@@ -193,10 +193,10 @@ def on_grid_of(reference, prediction, notes, reference_path="REFERENCE", predict
 
     gdal.UseExceptions()
     u, v = reference.u, reference.v
-    if not same_crs:
+    if not one_crs:
         # u, v are along the reference grid's east/north; the target grid's north differs
         # by the meridian convergence between the two projections (rotate once, at the centre).
-        theta = _grid_north_rotation(rg, pg.crs_wkt)
+        theta = grid_north_rotation(rg, pg.crs_wkt)
         c, s = math.cos(theta), math.sin(theta)
         u, v = u * c + v * s, -u * s + v * c
         notes.append(f"REFERENCE was reprojected to the prediction's CRS; its vectors were rotated by "
@@ -223,9 +223,9 @@ def on_grid_of(reference, prediction, notes, reference_path="REFERENCE", predict
     return VelocityRaster(pg, arrays[0], arrays[1], {}, dict(reference.metadata))
 
 
-def _grid_north_rotation(src_grid, dst_wkt):
+def grid_north_rotation(src_grid, dst_wkt):
     """Angle (radians, clockwise) of the source grid's north as seen in the destination CRS."""
-    ct = _transform(src_grid.crs_wkt, dst_wkt)
+    ct = coordinate_transform(src_grid.crs_wkt, dst_wkt)
     xmin, ymin, xmax, ymax = src_grid.extent
     cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
     step = max(src_grid.res, (ymax - ymin) / 100)

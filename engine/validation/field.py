@@ -17,7 +17,7 @@ from ..errors import RiverFlowError
 from ..progress import Progress
 from .metrics import direction_to_components, summarize_with_low_speed_removed, vector_errors
 from .rasters import pixel_scale, read_checked_velocity
-from .sampling import BILINEAR, OK, OUTSIDE, sample_velocity
+from .sampling import BILINEAR, OK, OUTSIDE, sample_band, sample_velocity
 
 
 @dataclasses.dataclass
@@ -103,8 +103,12 @@ class FieldValidation:
 
 
 def validate_field(measurements, prediction_path, reference_path=None, method=BILINEAR, radius=0.0,
-                   percentile=15.0, resolution=None, dt=None, progress=None):
-    """Sample the rasters at the points and compute every pair of Table 6."""
+                   percentile=15.0, resolution=None, dt=None, progress=None, min_valid_fraction=0.0):
+    """Sample the rasters at the points and compute every pair of Table 6.
+
+    ``min_valid_fraction`` > 0 keeps only points where the prediction's ``valid_fraction`` band reaches
+    it (the paper's section 3.4 keeps points with more than 60 % visible surface).
+    """
     progress = progress or Progress()
     prediction, notes = read_checked_velocity(prediction_path, "PREDICTION")
     reference = None
@@ -126,10 +130,19 @@ def validate_field(measurements, prediction_path, reference_path=None, method=BI
     pred_samples = sample_velocity(prediction, m.x, m.y, method, radius, progress.sub(0.1, 0.45))
     status = np.where(m.measured, pred_samples.status, "no measurement").astype(object)
     status = np.where((status != OK) | ~m.measured, _prefixed(status, "prediction"), status)
+    if min_valid_fraction > 0:
+        if "valid_fraction" not in prediction.bands:
+            raise RiverFlowError(
+                f"MIN_VALID_FRACTION is {min_valid_fraction:g} but PREDICTION has no 'valid_fraction' band (bands: "
+                f"{', '.join(['u', 'v'] + list(prediction.bands)) }). Set MIN_VALID_FRACTION to 0, or use a "
+                "prediction written by riverflow:estimatevelocity with its valid_fraction band.")
+        fraction = sample_band(prediction, "valid_fraction", m.x, m.y)
+        low = (status == OK) & ~(fraction >= min_valid_fraction)
+        status = np.where(low, f"valid fraction below {min_valid_fraction:g} (prediction)", status).astype(object)
     ref_samples = None
     if reference is not None:
         progress.update(0.45, "sampling the reference")
-        ref_samples = sample_velocity(reference, m.x, m.y, method, radius, progress.sub(0.45, 0.8))
+        ref_samples = _sample_in_own_crs(reference, prediction, m, method, radius, progress.sub(0.45, 0.8), notes)
         status = np.where((status == OK) & ~ref_samples.ok, _prefixed(ref_samples.status, "reference"), status)
     used = status == OK
     if not used.any():
@@ -159,6 +172,31 @@ def validate_field(measurements, prediction_path, reference_path=None, method=BI
     progress.update(1.0)
     return FieldValidation(m, prediction, reference, pred_samples, ref_samples, used, status, pairs, scale,
                            notes, percentile)
+
+
+def _sample_in_own_crs(reference, prediction, m, method, radius, progress, notes):
+    """Sample ``reference`` at the points (given in the prediction's CRS), vectors on the prediction's axes."""
+    from .compare import coordinate_transform, grid_north_rotation, same_crs
+
+    ref_wkt, pred_wkt = reference.grid.crs_wkt, prediction.grid.crs_wkt
+    if not ref_wkt or not pred_wkt or same_crs(ref_wkt, pred_wkt):
+        return sample_velocity(reference, m.x, m.y, method, radius, progress)
+    ct = coordinate_transform(pred_wkt, ref_wkt)
+    x = np.full(m.x.shape, np.nan)
+    y = np.full(m.y.shape, np.nan)
+    finite = np.flatnonzero(np.isfinite(m.x) & np.isfinite(m.y))
+    if finite.size:
+        pts = ct.TransformPoints(np.column_stack([m.x[finite], m.y[finite]]).tolist())
+        x[finite] = [p[0] for p in pts]
+        y[finite] = [p[1] for p in pts]
+    samples = sample_velocity(reference, x, y, method, radius, progress)
+    # the reference's east/north are its grid axes; turn them onto the prediction's grid axes
+    theta = grid_north_rotation(reference.grid, pred_wkt)
+    c, s = np.cos(theta), np.sin(theta)
+    samples.u, samples.v = samples.u * c + samples.v * s, -samples.u * s + samples.v * c
+    notes.append(f"REFERENCE is in another CRS: points were transformed to it and its vectors rotated by "
+                 f"{np.degrees(theta):.3f} degrees onto the prediction's grid.")
+    return samples
 
 
 def _prefixed(status, role):

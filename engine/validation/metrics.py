@@ -303,14 +303,14 @@ def low_speed_subset_name(percentile):
     return f"slowest {percentile:g} % removed"
 
 
-def summarize_with_low_speed_removed(errors, percentile, label="", mask=None):
+def summarize_with_low_speed_removed(errors, percentile, label="", mask=None, all_label="all points"):
     """(all vectors, slowest ``percentile`` % of reference speeds removed), as Tables 3-5.
 
     Returns the two summaries and the keep mask of the filtered set, so that
     callers apply the same dataset-wide threshold to sub-groups (Table 5).
     """
     sel = errors.valid if mask is None else (np.asarray(mask, dtype=bool) & errors.valid)
-    full = summarize(errors, sel, label, "all points")
+    full = summarize(errors, sel, label, all_label)
     keep, threshold = low_speed_keep(np.where(sel, errors.speed_r, np.nan), percentile)
     filtered = summarize(errors, keep, label, low_speed_subset_name(percentile))
     filtered.speed_threshold = threshold

@@ -129,3 +129,12 @@ def _mean_in_radius(raster, x, y, radius, idx, u_out, v_out, cells_out, progress
             u_out[i] = cu[good].mean()
             v_out[i] = cv[good].mean()
             cells_out[i] = int(good.sum())
+
+
+def sample_band(raster, name, x, y):
+    """Bilinear sample of the extra band ``name`` (e.g. ``valid_fraction``) at map points; NaN without data."""
+    from ..geotiff import VelocityRaster
+
+    band = raster.bands[name]
+    scalar = VelocityRaster(raster.grid, band, np.where(np.isfinite(band), 0.0, np.nan))
+    return sample_velocity(scalar, x, y).u

@@ -1,0 +1,199 @@
+#!/usr/bin/env python3
+"""RiverFlow demo: the whole chain on a synthetic survey, through qgis_process.
+
+1. ``riverflow:syntheticsurvey`` writes a survey with exact ground truth
+   (video, GCPs, camera calibration, FEM mesh, field points, cross-section
+   and bathymetry);
+2. the model ``riverflow:survey_to_validated_velocity`` georeferences the
+   video, estimates the surface velocity with the bundled MF-RAFT weights,
+   rasterises the FEM velocity on the same grid and validates both against
+   the field points (HTML report);
+3. ``riverflow:discharge`` integrates the discharge through the survey's
+   cross-section;
+4. a QGIS project (``riverflow_demo.qgz``) is written with every layer styled,
+   and the headline numbers are printed.
+
+    bash scripts/run-demo.sh [--output demo_output] [--preset moderate] [--seed 2026]
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+QGIS_PROCESS = os.path.join(REPO, "scripts", "qgis-process.sh")
+STYLES = os.path.join(REPO, "resources", "styles")
+
+#: A survey that renders, georeferences and runs MF-RAFT on two CPU cores in a few minutes.
+DEMO_SURVEY = {"PRESET": "moderate", "DURATION": 2.0, "IMAGE_WIDTH": 1280, "IMAGE_HEIGHT": 720}
+
+
+def qgis_process(alg_id, params, step):
+    """Run one algorithm or model headless; returns its results dict (raises with its message)."""
+    args = ["bash", QGIS_PROCESS, "--json", "run", alg_id, "--"] + [f"{k}={v}" for k, v in params.items()]
+    t0 = time.time()
+    print(f"[{step}] {alg_id} ...", flush=True)
+    proc = subprocess.run(args, capture_output=True, text=True)
+    out = proc.stdout
+    if proc.returncode != 0 or "{" not in out:
+        sys.stderr.write(proc.stdout[-4000:] + "\n" + proc.stderr[-4000:] + "\n")
+        raise SystemExit(f"[{step}] {alg_id} failed (exit {proc.returncode}); see the messages above.")
+    print(f"[{step}] done in {time.time() - t0:.0f} s", flush=True)
+    return json.loads(out[out.find("{"):])["results"]
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--output", default=os.path.join(REPO, "demo_output"))
+    parser.add_argument("--preset", default=DEMO_SURVEY["PRESET"])
+    parser.add_argument("--seed", type=int, default=2026)
+    parser.add_argument("--method", default="MF-RAFT",
+                        choices=["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"])
+    args = parser.parse_args(argv)
+    out = os.path.abspath(args.output)
+    survey = os.path.join(out, "survey")
+    results = os.path.join(out, "results")
+    os.makedirs(results, exist_ok=True)
+
+    # 1. Synthetic survey
+    params = dict(DEMO_SURVEY, PRESET=args.preset, SEED=args.seed, OUTPUT_DIR=survey)
+    qgis_process("riverflow:syntheticsurvey", params, "1/4 survey")
+    meta = json.load(open(os.path.join(survey, "survey.json")))
+
+    # 2. Survey to validated velocity (model)
+    xmin, ymin, xmax, ymax = meta["recommended_extent"]
+    files = {
+        "frames": os.path.join(results, "frame_stack.tif"),
+        "gcps": os.path.join(results, "gcp_residuals.gpkg"),
+        "footprint": os.path.join(results, "footprint.gpkg"),
+        "velocity": os.path.join(results, "velocity.tif"),
+        "arrows": os.path.join(results, "velocity_arrows.gpkg"),
+        "fem": os.path.join(results, "fem_velocity.tif"),
+        "field": os.path.join(results, "field_points_errors.gpkg"),
+        "report": os.path.join(results, "validation_report.html"),
+        "table": os.path.join(results, "validation_table.csv"),
+        "profile": os.path.join(results, "discharge_profile.gpkg"),
+        "discharge_table": os.path.join(results, "discharge.csv"),
+        "discharge_report": os.path.join(results, "discharge_report.html"),
+    }
+    methods = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
+    model_params = {
+        "video": os.path.join(survey, "video.mp4"),
+        "gcps": os.path.join(survey, "gcps.points"),
+        "camera": os.path.join(survey, "camera.json"),
+        "water_level": meta["water_level"],
+        "resolution": meta["recommended_resolution"],
+        "extent": f"{xmin},{xmax},{ymin},{ymax} [{meta['crs']}]",
+        "end_frame": -1,
+        "method": methods.index(args.method),
+        "frame_stride": meta.get("recommended_frame_stride", 3),
+        "water_mask": os.path.join(survey, "areas.gpkg") + "|layername=water",
+        "mesh": os.path.join(survey, "mesh.slf"),
+        "field_points": os.path.join(survey, "field_points.gpkg") + "|layername=field_points",
+        "speed_field": "speed", "direction_field": "direction",
+        "georeference:Frame stack": files["frames"],
+        "georeference:GCP residuals": files["gcps"],
+        "georeference:Ortho footprint": files["footprint"],
+        "velocity:Velocity raster": files["velocity"],
+        "velocity:Velocity arrows": files["arrows"],
+        "fem:FEM velocity raster": files["fem"],
+        "validate:Field points with errors": files["field"],
+        "validate:Validation report": files["report"],
+        "validate:Validation table": files["table"],
+    }
+    res = qgis_process("riverflow:survey_to_validated_velocity", model_params, "2/4 model")
+
+    # 3. Discharge through the survey's cross-section
+    discharge = None
+    sections = os.path.join(survey, "sections.gpkg")
+    if os.path.exists(sections):
+        discharge = qgis_process("riverflow:discharge", {
+            "VELOCITY": files["velocity"], "SECTIONS": sections + "|layername=sections",
+            "BATHYMETRY": os.path.join(survey, "bathymetry.gpkg") + "|layername=bathymetry",
+            "ELEVATION_FIELD": "elevation", "WATER_LEVEL": meta["water_level"],
+            "OUTPUT_PROFILE": files["profile"], "OUTPUT_TABLE": files["discharge_table"],
+            "OUTPUT_REPORT": files["discharge_report"]}, "3/4 discharge")
+
+    # 4. QGIS project with every layer styled
+    project = os.path.join(out, "riverflow_demo.qgz")
+    write_project(project, survey, files, meta)
+    print("[4/4] project written")
+
+    print_summary(res, discharge, meta, files, project)
+    return 0
+
+
+def write_project(path, survey, files, meta):
+    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+    from qgis.core import (QgsApplication, QgsCoordinateReferenceSystem, QgsMeshLayer, QgsProject,
+                           QgsRasterLayer, QgsVectorLayer)
+
+    app = QgsApplication([], False)
+    app.initQgis()
+    project = QgsProject.instance()
+    project.setCrs(QgsCoordinateReferenceSystem(meta["crs"]))
+    layers = [
+        ("Frame stack (first frame)", "raster", files["frames"], None),
+        ("FEM velocity (m/s)", "raster", files["fem"], "velocity_speed.qml"),
+        ("MF-RAFT velocity (m/s)", "raster", files["velocity"], "velocity_speed.qml"),
+        ("Water, banks, boulders: water", "vector", os.path.join(survey, "areas.gpkg") + "|layername=water", None),
+        ("Ortho footprint", "vector", files["footprint"], "footprint.qml"),
+        ("Velocity arrows", "vector", files["arrows"], "velocity_arrows.qml"),
+        ("GCP residuals", "vector", files["gcps"], "gcp_residuals.qml"),
+        ("Field points (error)", "vector", files["field"], "field_points_error.qml"),
+        ("Discharge profile stations", "vector", files["profile"], "discharge_profile.qml"),
+        ("Cross-sections", "vector", os.path.join(survey, "sections.gpkg") + "|layername=sections", None),
+    ]
+    for name, kind, source, qml in layers:
+        if not os.path.exists(source.split("|")[0]):
+            continue
+        layer = QgsRasterLayer(source, name) if kind == "raster" else QgsVectorLayer(source, name, "ogr")
+        if not layer.isValid():
+            print(f"warning: could not load {source}", file=sys.stderr)
+            continue
+        if qml:
+            layer.loadNamedStyle(os.path.join(STYLES, qml))
+        elif kind == "vector" and layer.geometryType() == 2:
+            layer.renderer().symbol().setOpacity(0.25)
+        project.addMapLayer(layer)
+    mesh = QgsMeshLayer(os.path.join(survey, "mesh.slf"), "FEM mesh", "mdal")
+    if mesh.isValid():
+        project.addMapLayer(mesh)
+        project.layerTreeRoot().findLayer(mesh.id()).setItemVisibilityChecked(False)
+    project.write(path)
+    app.exitQgis()
+
+
+def print_summary(res, discharge, meta, files, project):
+    def num(key, fmt="{:.3f}"):
+        value = res.get(key)
+        return fmt.format(value) if isinstance(value, (int, float)) else "n/a"
+
+    print()
+    print("RiverFlow demo: synthetic survey "
+          f"'{meta['preset']}' (seed {meta['seed']}), true mean surface speed "
+          f"{meta['flow'].get('mean_speed', float('nan')):.3f} m/s")
+    print(f"  GCP RMSE                       {num('georeference:RMSE_PX', '{:.2f}')} px "
+          f"({num('georeference:RMSE_M', '{:.4f}')} m), {num('georeference:FRAMES', '{:.0f}')} frames")
+    print("  Velocity vs field points (measured vs prediction):")
+    print(f"    EPE_phys                     {num('validate:EPE_MEAN')} ± {num('validate:EPE_STD')} m/s")
+    print(f"    AAE                          {num('validate:AAE_MEAN', '{:.1f}')} deg")
+    print(f"    MAPE                         {num('validate:MAPE', '{:.1f}')} %")
+    print(f"    RMSE (speed)                 {num('validate:RMSE')} m/s  over {num('validate:COUNT', '{:.0f}')} points")
+    if discharge:
+        print(f"  Discharge                      {discharge['DISCHARGE']:.3f} m3/s "
+              f"[{discharge['DISCHARGE_LOW']:.3f}, {discharge['DISCHARGE_HIGH']:.3f}]"
+              + (f"  (true {meta['true_discharge']:.3f} m3/s)" if meta.get("true_discharge") else ""))
+    print()
+    print(f"  QGIS project        {project}")
+    print(f"  Validation report   {files['report']}")
+    if discharge:
+        print(f"  Discharge report    {files['discharge_report']}")
+    print(f"  All outputs         {os.path.dirname(files['velocity'])}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Set up (if needed) and run the RiverFlow demo: synthetic survey -> georeferenced
+# frame stack -> MF-RAFT velocity -> FEM comparison and field validation ->
+# discharge -> a styled QGIS project and an HTML report.
+#   bash scripts/run-demo.sh [--output DIR] [--preset moderate] [--seed 2026] [--method MF-RAFT]
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$here/scripts/setup.sh"
+export QT_QPA_PLATFORM=offscreen
+exec /usr/bin/python3 "$here/scripts/demo.py" "$@"
