@@ -99,9 +99,21 @@ def run_case(args):
     t1 = time.perf_counter()
     size = os.path.getsize(inp["out"])
     print(json.dumps({"frames": r.frames, "total_s": t1 - t0, "loop_s": t1 - marks.get("loop", t0),
-                      "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                      "maxrss_mb": _peak_rss_mb(),
                       "grid": [r.grid.width, r.grid.height], "mb_per_frame": size / r.frames / 1e6,
                       "unregistered": len(r.unregistered), "rmse_px": r.rmse_px}))
+
+
+def _peak_rss_mb():
+    """Peak resident memory of this process (VmHWM; ru_maxrss would carry the parent's peak across exec)."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def georeference_in_subprocess(inp, frames, stabilize, gray, out):
@@ -178,6 +190,36 @@ def gdalwarp_per_frame(inp, folder, repeats=3):
     return (time.perf_counter() - t) / repeats, out
 
 
+def compression(riverflow_stack, folder, repeats=5):
+    """Seconds and MB per RGB ortho frame for GeoTIFF compression settings (the frame-stack writer's choice first)."""
+    from osgeo import gdal
+
+    from riverflow.engine.geotiff import FrameStack, creation_options
+
+    frame = FrameStack(riverflow_stack).read_frame(0)
+    h, w, _ = frame.shape
+    base = ["TILED=YES", "BLOCKXSIZE=256", "BLOCKYSIZE=256", "INTERLEAVE=BAND", "NUM_THREADS=ALL_CPUS"]
+    settings = [("ZSTD level 1, no predictor (FrameStackWriter default)", base + ["COMPRESS=ZSTD", "ZSTD_LEVEL=1"]),
+                ("ZSTD level 1 + PREDICTOR=2", base + ["COMPRESS=ZSTD", "ZSTD_LEVEL=1", "PREDICTOR=2"]),
+                ("ZSTD default level (9) + PREDICTOR=2 (geotiff.creation_options)",
+                 creation_options() + ["INTERLEAVE=BAND"]),
+                ("uncompressed", base + ["COMPRESS=NONE"])]
+    rows = []
+    path = os.path.join(folder, "compress.tif")
+    for name, opts in settings:
+        t = time.perf_counter()
+        ds = gdal.GetDriverByName("GTiff").Create(path, w, h, 3 * repeats, gdal.GDT_Byte, options=opts)
+        for k in range(repeats):
+            for c in range(3):
+                band = ds.GetRasterBand(3 * k + c + 1)
+                band.WriteArray(frame[..., c])
+                band.FlushCache()
+        ds = None
+        rows.append((name, (time.perf_counter() - t) / repeats, os.path.getsize(path) / repeats / 1e6))
+        os.remove(path)
+    return rows
+
+
 def accuracy(inp, riverflow_stack, gdal_tif):
     """Shift (px) of frame 0 against the true ortho: ours and gdalwarp's."""
     import numpy as np
@@ -236,7 +278,8 @@ def main():
         print(geo, file=sys.stderr)
         gdal_s, gdal_tif = gdalwarp_per_frame(inp, folder)
         acc = accuracy(inp, os.path.join(folder, "stack_first.tif"), gdal_tif)
-        write_table(rows, geo, gdal_s, acc, inp)
+        comp = compression(os.path.join(folder, "stack_first.tif"), folder)
+        write_table(rows, geo, gdal_s, acc, comp)
     finally:
         if not args.keep:
             shutil.rmtree(folder, ignore_errors=True)
@@ -244,7 +287,7 @@ def main():
             print(folder, file=sys.stderr)
 
 
-def write_table(rows, geo, gdal_s, acc, inp):
+def write_table(rows, geo, gdal_s, acc, comp):
     import platform
 
     import cv2
@@ -294,7 +337,13 @@ def write_table(rows, geo, gdal_s, acc, inp):
         f"| riverflow (homography on undistorted GCPs + lens model) | {acc['riverflow'][0]:.2f} | {acc['riverflow'][1]:.3f} |",
         f"| gdalwarp -order 2 (no lens model) | {acc['gdalwarp'][0]:.2f} | {acc['gdalwarp'][1]:.3f} |",
         "",
+        "## Writing one RGB ortho frame (2000 x 1500 x 3 bytes)",
+        "",
+        "| GeoTIFF compression | ms per frame | MB per frame |",
+        "|:---|---:|---:|",
     ]
+    lines += [f"| {name} | {1000 * s:.0f} | {mb:.2f} |" for name, s, mb in comp]
+    lines += [""]
     os.makedirs(os.path.dirname(RESULTS), exist_ok=True)
     with open(RESULTS, "w") as f:
         f.write("\n".join(lines))

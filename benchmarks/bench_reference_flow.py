@@ -75,14 +75,17 @@ def worker(method, n_nodes, width):
         from riverflow.engine.reference_flow import interpolate_on_grid
 
         valid = [0]
+        c0 = time.process_time()
         t0 = time.perf_counter()
         interpolate_on_grid(grid, nodes, tris, np.column_stack([u, v]),
                             block_sink=lambda r0, b: valid.__setitem__(0, valid[0] + int(np.isfinite(b[0]).sum())))
         out["seconds"] = time.perf_counter() - t0
+        out["cpu"] = time.process_time() - c0
         out["build"] = 0.0
     elif method == "scipy":
         from scipy.interpolate import LinearNDInterpolator
 
+        c0 = time.process_time()
         t0 = time.perf_counter()
         interp = LinearNDInterpolator(nodes - nodes.mean(0), np.column_stack([u, v]))
         out["build"] = time.perf_counter() - t0
@@ -97,6 +100,7 @@ def worker(method, n_nodes, width):
             res = interp(X, Y)
             valid += int(np.isfinite(res[..., 0]).sum())
         out["seconds"] = time.perf_counter() - t0 + out["build"]
+        out["cpu"] = time.process_time() - c0
     else:  # qgis
         from osgeo import gdal, ogr
         from qgis.core import QgsApplication
@@ -114,6 +118,7 @@ def worker(method, n_nodes, width):
         os.makedirs(tmp, exist_ok=True)
         slf = mesh_formats.write_selafin(os.path.join(tmp, "m.slf"), nodes, tris,
                                          {"U": u, "V": v}, [0.0], double_precision=True)
+        c0 = time.process_time()
         t0 = time.perf_counter()
         half = grid.res / 2
         gpkg = os.path.join(tmp, "pts.gpkg")
@@ -127,6 +132,7 @@ def worker(method, n_nodes, width):
                        width=grid.width, height=grid.height, noData=-9999,
                        outputBounds=list(grid.extent))
         out["seconds"] = time.perf_counter() - t0
+        out["cpu"] = time.process_time() - c0
         out["build"] = 0.0
         valid = int((gdal.Open(tif).GetRasterBand(1).ReadAsArray() != -9999).sum())
         app.exitQgis()
@@ -176,14 +182,17 @@ def main():
         md.write("Mesh: jittered lattice split into triangles over 1 km x 1 km; both components interpolated "
                  "unless noted. Peak RSS is the whole worker process (mesh arrays included); 'extra' is "
                  "what the method added on top.\n\n")
-        md.write("| method | nodes | grid | cells/s (M) | seconds | of which build | peak RSS MiB | extra MiB | "
-                 "speed-up of RiverFlow |\n|---|---|---|---|---|---|---|---|---|\n")
+        md.write("Rates and the speed-up use process CPU time (the machine is shared; wall time is listed "
+                 "too).\n\n")
+        md.write("| method | nodes | grid | M cells per CPU s | CPU s | wall s | of which build (wall) | "
+                 "peak RSS MiB | extra MiB | RiverFlow faster by |\n|---|---|---|---|---|---|---|---|---|---|\n")
         ours = {(r["nodes"]): r for r in rows if r["method"] == "riverflow"}
         for r in rows:
-            rate = r["cells"] / r["seconds"] / 1e6
+            rate = r["cells"] / r["cpu"] / 1e6
             ref = ours.get(r["nodes"])
-            speedup = (ref["cells"] / ref["seconds"]) / (r["cells"] / r["seconds"]) if ref else float("nan")
-            md.write(f"| {names[r['method']]} | {r['nodes']:,} | {r['grid']} | {rate:.2f} | {r['seconds']:.2f} | "
+            speedup = (ref["cells"] / ref["cpu"]) / (r["cells"] / r["cpu"]) if ref else float("nan")
+            md.write(f"| {names[r['method']]} | {r['nodes']:,} | {r['grid']} | {rate:.2f} | {r['cpu']:.2f} | "
+                     f"{r['seconds']:.2f} | "
                      f"{r['build']:.2f} | {r['peak_mib']:.0f} | {r['extra_mib']:.0f} | "
                      f"{'-' if r['method'] == 'riverflow' else f'{speedup:.1f}x'} |\n")
     print("wrote", out)

@@ -63,6 +63,7 @@ OURS = textwrap.dedent("""
 PEERS = textwrap.dedent("""
     import json, resource, sys, time, warnings
     warnings.simplefilter("ignore")
+    import os; os.environ["TQDM_DISABLE"] = "1"
     import numpy as np
     frames = np.load({frames!r}).astype(np.float32)
     pairs = [(k, k + {stride}) for k in range(0, len(frames) - {stride}, {stride})]
@@ -85,8 +86,9 @@ PEERS = textwrap.dedent("""
                                                            search_area_size=64, sig2noise_method="peak2peak")
             us.append(np.where(s2n > 1.2, u, np.nan)); vs.append(np.where(s2n > 1.2, v, np.nan))
         x, y = pyprocess.get_coordinates(frames.shape[1:], 64, 48)
-        # openpiv returns v positive up, on rows from the top (0.26: extended_search_area_piv is not flipped)
-        dx, dy = np.nanmedian(us, axis=0), -np.nanmedian(vs, axis=0)
+        # openpiv 0.26 extended_search_area_piv: u right, v down, rows from the top (flipping happens later
+        # in its pipeline, in transform_coordinates, which we do not call)
+        dx, dy = np.nanmedian(us, axis=0), np.nanmedian(vs, axis=0)
         cx, cy = x[0], y[:, 0]
     elif name == "FF-PIV":
         us, vs = [], []
@@ -101,7 +103,7 @@ PEERS = textwrap.dedent("""
         da = xr.DataArray(sub, dims=("time", "y", "x"),
                           coords=dict(time=np.arange(len(sub)) * {dt}))
         cx, cy = window.get_rect_coordinates(sub.shape[1:], (32, 32), (16, 16), (32, 32))
-        ds = pyorc_ffpiv.get_ffpiv(da, cy, cx, np.full(len(sub), {dt}), (32, 32), (16, 16), (32, 32), 1.0, 1.0,
+        ds = pyorc_ffpiv.get_ffpiv(da, cy, cx, xr.DataArray(np.full(len(sub), {dt}), dims=("time",)), (32, 32), (16, 16), (32, 32), 1.0, 1.0,
                                    engine="numba", ensemble_corr=True)
         dx = ds["v_x"].values * {dt}; dy = ds["v_y"].values * {dt}
         dx = dx.reshape(len(cy), len(cx)); dy = dy.reshape(len(cy), len(cx))

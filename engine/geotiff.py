@@ -273,7 +273,8 @@ class FrameStackWriter:
     """
 
     def __init__(self, path, grid, frame_count, fps, channels=1, source="", dtype=np.uint8,
-                 frame_times=None, size_limit=DEFAULT_SIZE_LIMIT, extra_metadata=None, compress_level=1):
+                 frame_times=None, size_limit=DEFAULT_SIZE_LIMIT, extra_metadata=None, compress_level=1,
+                 predictor=False):
         if channels not in (1, 3):
             raise ValueError("channels must be 1 (gray) or 3 (RGB)")
         if frame_count < 1:
@@ -287,9 +288,11 @@ class FrameStackWriter:
         self.dtype = np.dtype(dtype)
         self.frame_times = frame_times
         self.extra_metadata = dict(extra_metadata or {})
-        # Level 1: frames are written as fast as a video decodes; higher levels
-        # gain ~10% in size at 5x the time (benchmarks/results/georeference.md).
+        # ZSTD level 1 without the horizontal predictor keeps writing at the pace
+        # of decoding: on UAV frames level 9 + PREDICTOR=2 is ~25% smaller but
+        # ~7x slower (benchmarks/results/georeference.md). predictor=True for archives.
         self.compress_level = compress_level
+        self.predictor = predictor
         n_bytes = grid.width * grid.height * channels * self.frame_count * self.dtype.itemsize
         check_output_size(n_bytes, path, size_limit, what="frame stack")
         self._bigtiff = n_bytes > 3.5 * 1024**3
@@ -316,6 +319,8 @@ class FrameStackWriter:
 
     def _options(self):
         opts = creation_options(bigtiff=self._bigtiff) + ["INTERLEAVE=BAND", "NUM_THREADS=ALL_CPUS"]
+        if not self.predictor:
+            opts = [o for o in opts if not o.startswith("PREDICTOR")]
         if self.compress_level is not None:
             opts.append(f"ZSTD_LEVEL={self.compress_level}" if "COMPRESS=ZSTD" in opts
                         else f"ZLEVEL={self.compress_level}")

@@ -5,7 +5,7 @@ import os
 import numpy as np
 
 from ..engine.errors import RiverFlowError
-from .weights import BUNDLED_WEIGHTS
+from .weights import BUNDLED_WEIGHTS, load_model  # noqa: F401 (load_model: part of this module's API)
 
 
 def default_model_path():
@@ -16,7 +16,8 @@ def default_model_path():
 def select_device(device="auto"):
     """A ``torch.device`` for "auto" (CUDA when available, else CPU), "cpu" or "cuda" / "cuda:<k>".
 
-    On CPU torch uses every core of this machine (``torch.set_num_threads``).
+    On CPU torch uses every core this process may run on (``torch.set_num_threads``), or
+    ``OMP_NUM_THREADS`` when that is set (the usual way to share a machine between jobs).
     """
     import torch
 
@@ -36,8 +37,22 @@ def select_device(device="auto"):
         return torch.device(f"cuda:{index}")
     if name != "cpu":
         raise RiverFlowError(f"DEVICE {device!r} is unknown. Choose 'auto', 'cpu' or 'cuda'.")
-    torch.set_num_threads(max(1, os.cpu_count() or 1))
+    torch.set_num_threads(cpu_threads())
     return torch.device("cpu")
+
+
+def cpu_threads():
+    """``OMP_NUM_THREADS`` if set, else the cores this process may use."""
+    try:
+        wanted = int(os.environ.get("OMP_NUM_THREADS", "0"))
+    except ValueError:
+        wanted = 0
+    if wanted > 0:
+        return wanted
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def frames_to_tensor(frames):

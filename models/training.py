@@ -82,8 +82,10 @@ class _Distributed:
                 torch.cuda.set_device(device)
             else:
                 # share the cores between the processes of this machine
+                from .inference import cpu_threads
+
                 local = int(os.environ.get("LOCAL_WORLD_SIZE", self.world_size))
-                torch.set_num_threads(max(1, (os.cpu_count() or 1) // max(local, 1)))
+                torch.set_num_threads(max(1, cpu_threads() // max(local, 1)))
             if not dist.is_initialized():
                 dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
         self.device = device

@@ -3,7 +3,7 @@
 import math
 import os
 
-from qgis.core import (QgsProcessingAlgorithm, QgsProcessingOutputNumber, QgsProcessingOutputString,
+from qgis.core import (QgsProcessingOutputNumber, QgsProcessingOutputString,
                        QgsProcessingParameterFileDestination, QgsProcessingParameterNumber,
                        QgsProcessingParameterRasterLayer)
 
@@ -74,15 +74,7 @@ class CompareRastersAlgorithm(RiverFlowAlgorithm):
             self.addOutput(QgsProcessingOutputNumber(name, label))
         self.addOutput(QgsProcessingOutputString("AAE_KIND", "Which angular error AAE_MEAN is"))
 
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # base.py names the hook run(), which shadows QgsProcessingAlgorithm.run(parameters, context,
-        # feedback, configuration, catchExceptions) that processing.run() calls: hand that call back to
-        # QGIS, which comes here again through processAlgorithm().
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._compare(parameters, context, feedback)
-
-    def _compare(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         from ..engine.validation.compare import compare_rasters
         from ..engine.validation.report import raster_summaries, write_csv_table, write_raster_report
 

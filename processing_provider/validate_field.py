@@ -4,7 +4,7 @@ import math
 import os
 
 from qgis.core import (QgsCoordinateTransform, QgsFeature, QgsFeatureSink, QgsField, QgsFields, QgsGeometry,
-                       QgsPointXY, QgsProcessing, QgsProcessingAlgorithm, QgsProcessingException,
+                       QgsPointXY, QgsProcessing, QgsProcessingException,
                        QgsProcessingOutputNumber, QgsProcessingOutputString, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterField, QgsProcessingParameterFileDestination,
@@ -136,15 +136,7 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         self.addOutput(QgsProcessingOutputString("AAE_KIND", "Which angular error AAE_MEAN is"))
 
     # ------------------------------------------------------------------
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # base.py names the hook run(), which shadows QgsProcessingAlgorithm.run(parameters, context,
-        # feedback, configuration, catchExceptions) that processing.run() calls: hand that call back to
-        # QGIS, which comes here again through processAlgorithm().
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._validate(parameters, context, feedback)
-
-    def _validate(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         import numpy as np
 
         from ..engine.validation.field import FieldMeasurements, validate_field

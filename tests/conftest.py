@@ -6,6 +6,7 @@ a private folder and put that on ``sys.path`` (and on ``QGIS_PLUGINPATH`` for
 ``qgis_process`` tests), so tests import exactly what QGIS loads.
 """
 
+import gc
 import json
 import os
 import subprocess
@@ -30,6 +31,18 @@ def _link_package():
 
 
 _link_package()
+
+
+@pytest.fixture(autouse=True)
+def _collect_qgis_garbage():
+    """Free each test's QGIS objects while QGIS is still running.
+
+    Python wrappers of QGIS objects caught in reference cycles (contexts,
+    layers, feedback) are otherwise collected by pytest's final gc pass,
+    after QgsApplication.exitQgis(), and that segfaults the interpreter.
+    """
+    yield
+    gc.collect()
 
 
 @pytest.fixture(scope="session")

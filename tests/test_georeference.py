@@ -333,3 +333,22 @@ def test_registration_composed_on_nodes_matches_exact_composition_within_0_01_px
     assert 0.5 < v.mean() < 1.0  # part of the grid is outside the view: the mask is exercised
     assert np.abs(approx[v] - exact[v]).max() < 1.0 / 32 + 0.01
     assert np.all(approx[~v] < -1000)
+
+
+def test_image_sequence_from_a_folder_or_from_a_middle_file(nadir_files):
+    folder = os.path.dirname(nadir_files["first"])
+    with open_video(folder, fps=12.5) as v:
+        assert (v.info.frame_count, v.info.fps, v.info.is_sequence) == (3, 12.5, True)
+        assert v.frame_indices(1, -1, 1) == [1, 2]
+    with open_video(os.path.join(folder, "frame_0001.png")) as v:
+        assert (v.info.frame_count, v.info.fps) == (2, 25.0)  # from frame_0001 on, default 25 frames/s
+        frames = list(v.frames([0, 1]))
+        assert [i for i, _ in frames] == [0, 1] and frames[0][1].shape == (480, 640, 3)
+    with pytest.raises(RiverFlowError, match="START_FRAME 5 is after the last frame"):
+        open_video(folder).frame_indices(5, -1, 1)
+
+
+def test_ortho_grid_too_large_for_memory_is_refused(nadir_files, tmp_path):
+    with pytest.raises(RiverFlowError, match=r"ortho grid would be 100000 x 100000 cells"):
+        georeference_video(nadir_files["first"], nadir_files["csv"], str(tmp_path / "s.tif"),
+                           extent=(583000.0, 6099000.0, 584000.0, 6100000.0), resolution=0.01, size_limit=1e30)

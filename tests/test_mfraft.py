@@ -18,6 +18,15 @@ from riverflow.models.mfraft import CONFIGS, build_mfraft, parameter_count  # no
 from riverflow.models.update import convex_upsample  # noqa: E402
 
 
+@pytest.fixture(autouse=True, scope="module")
+def one_thread():
+    """Tiny tensors on a shared 2-core machine: one thread is several times faster than two."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
+
+
 @pytest.fixture(scope="module")
 def small():
     torch.manual_seed(0)
@@ -294,3 +303,15 @@ def test_default_model_path_is_the_bundled_file_in_models():
     from riverflow.models.inference import default_model_path
 
     assert default_model_path().endswith(os.path.join("models", "mfraft_bundled.safetensors"))
+
+
+def test_a_safetensors_header_whose_length_starts_with_byte_0x80_is_not_taken_for_a_pickle(tmp_path):
+    """Pickles start with byte 0x80; so does a safetensors file whose header is 128 + 256 k bytes long."""
+    path = tmp_path / "w.safetensors"
+    for pad in range(0, 400):
+        weights_io.write_safetensors(path, {"x": np.arange(3, dtype=np.float32)}, {"pad": "p" * pad})
+        if path.read_bytes()[0] == 0x80:
+            break
+    assert path.read_bytes()[0] == 0x80
+    tensors, meta = weights_io.read_safetensors(str(path))
+    assert tensors["x"].tolist() == [0.0, 1.0, 2.0] and meta["pad"] == "p" * pad

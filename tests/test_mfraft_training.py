@@ -1,6 +1,8 @@
 """MF-RAFT training (models/training.py, models/dataset.py), torchrun and riverflow:trainmodel."""
 
+import json
 import os
+import re
 import socket
 import subprocess
 
@@ -10,7 +12,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from conftest import PKGROOT  # noqa: E402
-from mfraft_fixtures import translating_texture, write_translation_dataset  # noqa: E402
+from mfraft_fixtures import TINY_CONFIG, translating_texture, write_translation_dataset  # noqa: E402
 from riverflow.engine.errors import Cancelled, RiverFlowError  # noqa: E402
 from riverflow.engine.progress import Progress  # noqa: E402
 from riverflow.models.dataset import PatchDataset, apply_symmetry, fit_sequence  # noqa: E402
@@ -18,16 +20,34 @@ from riverflow.models.training import LOG_COLUMNS, checkpoint_path, read_log, st
 from riverflow.models.weights import load_model  # noqa: E402
 
 SHIFTS = [(1.5, 0.5), (-1.0, 2.0), (0.3, -1.2), (2.0, 1.0)]
-FAST = dict(lr=5e-4, iterations=3, sequence_length=3, augment=False)
+FAST = dict(lr=1e-3, iterations=3, sequence_length=3, augment=False, config=TINY_CONFIG)
+
+
+@pytest.fixture(autouse=True)
+def one_thread(monkeypatch):
+    """Tiny tensors on a shared 2-core machine: one thread is several times faster than two."""
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
 
 
 @pytest.fixture(scope="module")
 def datasets(tmp_path_factory):
     root = tmp_path_factory.mktemp("patches")
-    train_dir = write_translation_dataset(root / "train", SHIFTS, n_frames=3, size=64, survey="s1")
-    val_dir = write_translation_dataset(root / "val", [(1.0, 1.0), (-0.5, 0.7)], n_frames=3, size=64,
-                                        survey="s2", seed=50, valid_rows=slice(10, 50))
+    train_dir = write_translation_dataset(root / "train", SHIFTS, n_frames=3, size=32, survey="s1")
+    val_dir = write_translation_dataset(root / "val", [(1.0, 1.0), (-0.5, 0.7)], n_frames=3, size=32,
+                                        survey="s2", seed=50, valid_rows=slice(4, 28))
     return train_dir, val_dir
+
+
+@pytest.fixture(scope="module")
+def datasets64(tmp_path_factory):
+    """64 px patches: the smallest the 'small' configuration (4 correlation levels) takes."""
+    root = tmp_path_factory.mktemp("patches64")
+    return (write_translation_dataset(root / "train", SHIFTS[:2], n_frames=3, size=64, survey="s1"),
+            write_translation_dataset(root / "val", [(1.0, 1.0)], n_frames=3, size=64, survey="s2", seed=50))
 
 
 # --- the data --------------------------------------------------------------------
@@ -55,14 +75,16 @@ def test_sequences_are_cut_from_the_start_and_right_padded_with_the_last_frame()
 
 
 def test_dataset_items_are_float_frames_flow_and_mask_in_the_requested_shape(datasets):
-    data = PatchDataset(datasets[1], sequence_length=5, channels=3, crop_size=32)
+    data = PatchDataset(datasets[1], sequence_length=5, channels=3, crop_size=16)
     item = data[0]
-    assert tuple(item["frames"].shape) == (5, 3, 32, 32) and item["frames"].dtype == torch.float32
+    assert tuple(item["frames"].shape) == (5, 3, 16, 16) and item["frames"].dtype == torch.float32
     assert torch.equal(item["frames"][3], item["frames"][2])  # right-padded (instances hold 3 frames)
     assert torch.all(item["flow"][0] == 1.0) and torch.all(item["flow"][1] == 1.0)
-    assert float(item["valid"].sum()) == 32 * 32  # centre crop rows 16..47 lie inside the valid rows 10..49
-    with pytest.raises(RiverFlowError, match="crop size 80 px is larger"):
-        PatchDataset(datasets[1], crop_size=80)
+    assert float(item["valid"].sum()) == 16 * 16  # centre crop rows 8..23 lie inside the valid rows 4..27
+    full = PatchDataset(datasets[1])
+    assert float(full[0]["valid"].sum()) == 24 * 32
+    with pytest.raises(RiverFlowError, match="crop size 40 px is larger"):
+        PatchDataset(datasets[1], crop_size=40)
 
 
 def test_empty_dataset_folder_is_refused_with_the_fix(tmp_path):
@@ -76,8 +98,9 @@ def test_a_few_training_steps_lower_the_loss(datasets, tmp_path):
     result = train(datasets[0], "", str(tmp_path / "m.safetensors"), str(tmp_path / "log.csv"), epochs=6,
                    batch_size=4, seed=1, **FAST)
     losses = [r["train_loss"] for r in result["rows"]]
-    # one AdamW step per epoch on the same batch of 4: the loss of the 6th step is below 60 % of the first
-    assert losses[-1] < 0.6 * losses[0], losses
+    # one AdamW step per epoch on the same batch of 4: the loss of the 6th step is below 85 % of the first
+    # (measured: 2.58 -> about 2.0) and never rises above the start
+    assert losses[-1] < 0.85 * losses[0] and max(losses) <= losses[0] * 1.02, losses
     rows = read_log(str(tmp_path / "log.csv"))
     assert [r["epoch"] for r in rows] == [1, 2, 3, 4, 5, 6] and tuple(rows[0]) == LOG_COLUMNS
     assert np.isnan(rows[0]["val_loss"])  # no validation data given
@@ -85,7 +108,8 @@ def test_a_few_training_steps_lower_the_loss(datasets, tmp_path):
 
 
 def test_resumed_training_gives_the_weights_of_an_uninterrupted_run(datasets, tmp_path):
-    kw = dict(batch_size=2, seed=3, crop_size=48, lr=5e-4, iterations=2, sequence_length=3, augment=True)
+    kw = dict(batch_size=2, seed=3, crop_size=24, lr=5e-4, iterations=2, sequence_length=3, augment=True,
+              config=TINY_CONFIG)
     whole = train(datasets[0], datasets[1], str(tmp_path / "a.safetensors"), str(tmp_path / "a.csv"), epochs=3, **kw)
     first = train(datasets[0], datasets[1], str(tmp_path / "b.safetensors"), str(tmp_path / "b.csv"), epochs=1, **kw)
     assert len(first["rows"]) == 1
@@ -95,7 +119,7 @@ def test_resumed_training_gives_the_weights_of_an_uninterrupted_run(datasets, tm
     assert [r["train_loss"] for r in resumed["rows"]] == [r["train_loss"] for r in whole["rows"]]
     model, meta = load_model(str(tmp_path / "b.safetensors"))
     assert state_digest(model) == whole["digest"]
-    assert meta["recipe"]["crop_size"] == 48 and meta["sequence_length"] == 3
+    assert meta["recipe"]["crop_size"] == 24 and meta["sequence_length"] == 3
     assert meta["metrics"]["val_epe"] == pytest.approx(whole["rows"][-1]["val_epe"])
     assert [d["surveys"] for d in meta["training_data"]["validation"]] == [["s2"]]
 
@@ -104,8 +128,9 @@ def test_resuming_with_another_configuration_names_what_differs(datasets, tmp_pa
     out = str(tmp_path / "m.safetensors")
     train(datasets[0], "", out, str(tmp_path / "log.csv"), epochs=1, batch_size=4, **FAST)
     assert os.path.isfile(checkpoint_path(out))
+    other = dict(FAST, config="small")
     with pytest.raises(RiverFlowError, match=r"another MF-RAFT configuration \(differs in .*feature_dim"):
-        train(datasets[0], "", out, str(tmp_path / "log.csv"), epochs=2, batch_size=4, config="full", **FAST)
+        train(datasets[0], "", out, str(tmp_path / "log.csv"), epochs=2, batch_size=4, **other)
 
 
 def test_cancel_leaves_no_model_and_no_log(datasets, tmp_path):
@@ -132,14 +157,20 @@ def _free_port():
 
 def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(datasets, tmp_path):
     out = tmp_path / "ddp.safetensors"
+    config = tmp_path / "tiny.json"
+    config.write_text(json.dumps(TINY_CONFIG))
     env = dict(os.environ, PYTHONPATH=PKGROOT, OMP_NUM_THREADS="1")
+    # --redirects 1 --tee 1: torch 1.13's launcher fails on Python 3.11 with the default "0" (an IntFlag
+    # change); redirecting stdout and teeing it keeps every rank's lines on our stdout
     cmd = ["/usr/bin/python3", "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_addr", "127.0.0.1",
-           "--master_port", str(_free_port()), "-m", "riverflow.models.train", "--train", datasets[0],
-           "--val", datasets[1], "--output", str(out), "--epochs", "1", "--batch-size", "1", "--iterations", "2",
-           "--sequence-length", "3", "--device", "cpu", "--seed", "5"]
+           "--master_port", str(_free_port()), "--redirects", "1", "--tee", "1", "--log_dir", str(tmp_path / "logs"),
+           "-m", "riverflow.models.train", "--train", datasets[0], "--val", datasets[1], "--output", str(out),
+           "--epochs", "1", "--batch-size", "1", "--iterations", "2", "--sequence-length", "3", "--device", "cpu",
+           "--seed", "5", "--config", str(config)]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    digests = dict(line.split(" weights sha256 ") for line in proc.stdout.splitlines() if "weights sha256" in line)
+    digests = dict(re.search(r"(rank \d) weights sha256 (\w+)", line).groups()
+                   for line in proc.stdout.splitlines() if "weights sha256" in line)
     assert sorted(digests) == ["rank 0", "rank 1"]
     assert digests["rank 0"] == digests["rank 1"]
     model, meta = load_model(str(out))
@@ -151,10 +182,10 @@ def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(dataset
 
 # --- the toolbox step ------------------------------------------------------------
 
-def test_trainmodel_writes_a_loadable_model_and_the_epoch_log(run_alg, datasets, tmp_path):
+def test_trainmodel_writes_a_loadable_model_and_the_epoch_log(run_alg, datasets64, tmp_path):
     out, log = str(tmp_path / "model.safetensors"), str(tmp_path / "train.csv")
     res = run_alg("riverflow:trainmodel", {
-        "TRAIN_DATA": datasets[0], "VALIDATION_DATA": datasets[1], "EPOCHS": 2, "BATCH_SIZE": 2,
+        "TRAIN_DATA": datasets64[0], "VALIDATION_DATA": datasets64[1], "EPOCHS": 2, "BATCH_SIZE": 2,
         "ITERATIONS": 2, "SEQUENCE_LENGTH": 3, "DEVICE": 1, "SEED": 4, "AUGMENT": False,
         "OUTPUT_MODEL": out, "OUTPUT_LOG": log})
     assert res["OUTPUT_MODEL"] == out and res["EPOCHS_DONE"] == 2

@@ -59,7 +59,7 @@ def test_blocks_and_batches_do_not_change_the_result():
     grid = reach_grid()
     one = interpolate_on_grid(grid, nodes, faces, _values(nodes))
     blocks = []
-    tiny = interpolate_on_grid(grid, nodes, faces, _values(nodes), block_cells=1000, batch_cells=300,
+    tiny = interpolate_on_grid(grid, nodes, faces, _values(nodes), block_cells=1000,
                                block_sink=lambda r0, b: blocks.append((r0, b.copy())))
     assert tiny is None and len(blocks) == int(np.ceil(grid.height / (1000 // grid.width)))
     stacked = np.concatenate([b for _, b in blocks], axis=1)

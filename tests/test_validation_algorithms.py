@@ -30,7 +30,7 @@ def _read_csv(path):
 
 def test_validatefield_speed_direction_in_wgs84_three_way(run_alg, tmp_path):
     """Points in EPSG:4326, rasters in UTM 34N; prediction = truth + 0.1 m/s east, reference = truth."""
-    from qgis.core import QgsVectorLayer
+    from qgis.core import NULL, QgsVectorLayer
 
     pts = _measurements(tmp_path, outside=2)
     pred = write_truth(tmp_path / "pred.tif", du=0.1, metadata=SCALE_MD)
@@ -58,7 +58,8 @@ def test_validatefield_speed_direction_in_wgs84_three_way(run_alg, tmp_path):
     assert max(abs(f["rm_epe_ms"]) for f in ok) < 1e-4
     skipped = [f for f in feats if f["status"] != "ok"]
     assert {f["status"] for f in skipped} == {"outside raster (prediction)"}
-    assert all(f["epe_ms"] is None or f["epe_ms"] != f["epe_ms"] or str(f["epe_ms"]) == "NULL" for f in skipped)
+    # skipped points carry NULL, never a zero velocity or error
+    assert all(f["pred_speed"] == NULL and f["epe_ms"] == NULL for f in skipped)
     assert layer.crs().authid() == "EPSG:32634"
 
 
@@ -235,3 +236,28 @@ def test_cancel_leaves_no_report_or_table(run_alg, tmp_path):
             "PREDICTION": pred, "REFERENCE": ref, "OUTPUT_TABLE": str(tmp_path / "t.csv"),
             "OUTPUT_REPORT": str(tmp_path / "r.html")}, feedback=feedback)
     assert sorted(os.listdir(tmp_path)) == ["pred.tif", "ref.tif"]
+
+
+def test_error_style_colours_points_by_epe_and_greys_skipped(run_alg, tmp_path):
+    from qgis.core import QgsExpressionContext, QgsExpressionContextUtils, QgsRenderContext, QgsVectorLayer
+
+    from riverflow.processing_provider.base import style_path
+
+    pts = _measurements(tmp_path, outside=1)
+    pred = write_truth(tmp_path / "pred.tif", du=0.15)
+    out = run_alg("riverflow:validatefield", {
+        "MEASUREMENTS": pts, "SPEED_FIELD": "speed", "DIRECTION_FIELD": "azimuth", "PREDICTION": pred,
+        "OUTPUT": str(tmp_path / "styled.gpkg")})
+    layer = QgsVectorLayer(out["OUTPUT"], "v", "ogr")
+    _, ok = layer.loadNamedStyle(style_path("field_points_error.qml"))
+    assert ok and layer.renderer().type() == "RuleRenderer"
+    rules = layer.renderer().rootRule().children()
+    ctx = QgsRenderContext()
+    ctx.setExpressionContext(QgsExpressionContext(QgsExpressionContextUtils.globalProjectLayerScopes(layer)))
+    labels = {}
+    for feat in layer.getFeatures():
+        ctx.expressionContext().setFeature(feat)
+        matched = [r.label() for r in rules if r.isFilterOK(feat, ctx)]
+        labels.setdefault(feat["status"], set()).update(matched)
+    assert labels["ok"] == {"0.10 - 0.20 m/s"}  # every ok point has EPE 0.15 m/s
+    assert labels["outside raster (prediction)"] == {"skipped (outside data)"}

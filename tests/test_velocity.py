@@ -300,15 +300,32 @@ def test_mfraft_feeds_model_length_windows_and_converts_by_eq10(tmp_path, stub_i
     assert {c[0] for c in stub_inference} == {(2, 96, 96)} and len(stub_inference) == 6
 
 
-def test_model_file_of_another_format_is_refused_with_the_fix(tmp_path, stub_inference):
+def test_model_file_of_another_format_is_refused_with_the_fix(tmp_path):
+    """Through the real loader (models.weights): a pickled torch file and an ONNX-like blob."""
+    pytest.importorskip("torch")
+    if importlib.util.find_spec("riverflow.models.weights") is None:
+        pytest.skip("models.weights (issue 5) not in this checkout")
+    import torch
+
+    torch.save({"state_dict": {}}, tmp_path / "foreign.pt")
     (tmp_path / "weights.onnx").write_bytes(b"\x08\x07\x12\x07pytorch-not-really")
     write_stack(tmp_path / "s.tif", moving_frames((64, 64), 11, 1.0, 0.0))
-    with pytest.raises(RiverFlowError, match=r"not RiverFlow MF-RAFT weights.*riverflow:trainmodel"):
-        estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
-                          model_path=str(tmp_path / "weights.onnx"))
+    for name in ("foreign.pt", "weights.onnx"):
+        with pytest.raises(RiverFlowError, match=r"not .*safetensors"):
+            estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
+                              model_path=str(tmp_path / name), device="cpu")
     with pytest.raises(RiverFlowError, match="MODEL file not found"):
         estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
-                          model_path=str(tmp_path / "absent.pt"))
+                          model_path=str(tmp_path / "absent.pt"), device="cpu")
+    assert not os.path.exists(tmp_path / "v.tif")
+
+
+def test_stub_loader_failure_of_any_kind_becomes_a_user_error(tmp_path, stub_inference):
+    (tmp_path / "weights.onnx").write_bytes(b"\x08\x07\x12\x07pytorch-not-really")
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 11, 1.0, 0.0))
+    with pytest.raises(RiverFlowError, match=r"not RiverFlow MF-RAFT weights \(Unpickling"):
+        estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
+                          model_path=str(tmp_path / "weights.onnx"))
 
 
 # ---------------------------------------------------------------- QGIS: toolbox, qgis_process, styles

@@ -21,6 +21,8 @@ from .stabilize import FrameRegistration, stable_mask_from_polygons
 
 #: above this share of unregistered frames the stack is refused
 MAX_UNREGISTERED_FRACTION = 0.2
+#: largest ortho grid (cells): the remap maps take ~15 bytes a cell
+MAX_ORTHO_CELLS = 100_000_000
 
 
 @dataclasses.dataclass
@@ -84,6 +86,12 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
             xmax, ymax = gcps.world[:, :2].max(axis=0)
             extent = (xmin, ymin, xmax, ymax)
         grid = Grid.from_extent(*extent, resolution, crs)
+        if grid.width * grid.height > MAX_ORTHO_CELLS:
+            raise RiverFlowError(
+                f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
+                f"million; its remap alone needs ~{grid.width * grid.height * 15 / 1024**3:.1f} GiB of memory), over "
+                f"the limit of {MAX_ORTHO_CELLS / 1e6:.0f} million. Use a coarser RESOLUTION or a smaller EXTENT "
+                "(the river reach you measure).")
         indices = video.frame_indices(start_frame, end_frame, frame_step)
         channels = 1 if grayscale else 3
         stack_fps = info.fps / frame_step
@@ -129,15 +137,27 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
 def _rectify_frames(video, indices, info, ortho, geometry, writes, stabilize, grayscale, water_polygons,
                     unregistered, loop, progress):
     """Register (optionally) and rectify each frame; returns the source indices written."""
+    frames = _prefetch(video.frames(indices))
+    try:
+        return _rectify_loop(frames, indices, info, ortho, geometry, writes, stabilize, grayscale,
+                                water_polygons, unregistered, loop, progress)
+    finally:
+        # stop the decoding thread now, before the caller closes the video it reads
+        frames.close()
+
+
+def _rectify_loop(frames, indices, info, ortho, geometry, writes, stabilize, grayscale, water_polygons,
+                  unregistered, loop, progress):
     registrar = None
     written = []
-    for k, (index, frame) in enumerate(_prefetch(video.frames(indices))):
+    for k, (index, frame) in enumerate(frames):
+        gray = to_gray(frame) if (stabilize or grayscale) else None
         if stabilize and registrar is None:
             mask = stable_mask_from_polygons(geometry, water_polygons) if water_polygons else None
-            registrar = FrameRegistration(to_gray(frame), mask)
+            registrar = FrameRegistration(gray, mask)
         registration = None
         if stabilize and k > 0:
-            reg = registrar.register(to_gray(frame))
+            reg = registrar.register(gray)
             if reg.matrix is None:
                 unregistered.append(k)
                 progress.info(f"frame {index}: not registered ({reg.reason}); the last good "
@@ -145,8 +165,10 @@ def _rectify_frames(video, indices, info, ortho, geometry, writes, stabilize, gr
                 registration = registrar.last_matrix
             else:
                 registration = reg.matrix
-        image = to_gray(frame) if grayscale else frame[..., ::-1]
-        writes.put(ortho.rectify(np.ascontiguousarray(image), registration), index / info.fps)
+        if grayscale:
+            writes.put(ortho.rectify(gray, registration), index / info.fps)
+        else:  # rectify in OpenCV's BGR order; the stack holds RGB
+            writes.put(ortho.rectify(frame, registration)[..., ::-1], index / info.fps)
         written.append(index)
         loop.update((k + 1) / len(indices), f"frame {k + 1}/{len(indices)}")
     return written

@@ -7,11 +7,11 @@ node values reproduces it exactly. Cells whose centre lies outside every face
 stay NaN: nothing is extrapolated beyond the mesh.
 
 The scan is vectorised per block of raster rows: every triangle that touches
-the block expands into the cell centres of its bounding box (clipped to the
-block), barycentric coordinates are evaluated for all of them at once, and
-the cells inside are written. Memory is bounded by ``block_cells`` (cells per
-block) and ``batch_cells`` (candidate cells evaluated at once), not by the
-size of the mesh or of the grid.
+the block is cut into row spans (the columns whose centres its edges
+enclose), and the plane of each span is spread over its cells with
+difference arrays and cumulative sums (see :func:`scan_block`). Memory is
+bounded by ``block_cells`` (cells per block, about 60 bytes each) plus the
+spans of the triangles in the block, not by the size of the grid.
 """
 
 import dataclasses
@@ -24,8 +24,7 @@ from ..progress import NO_PROGRESS
 #: Barycentric tolerance: a cell centre on an edge (to rounding) belongs to the face.
 INSIDE_TOLERANCE = 1e-9
 
-DEFAULT_BLOCK_CELLS = 4_000_000
-DEFAULT_BATCH_CELLS = 2_000_000
+DEFAULT_BLOCK_CELLS = 2_000_000
 
 
 @dataclasses.dataclass
@@ -174,18 +173,25 @@ def _row_spans(grid, table, tri, rows):
     return c0.astype(np.int64), c1.astype(np.int64)
 
 
-def scan_block(grid, table, idx, row0, row1, values, out, batch_cells=DEFAULT_BATCH_CELLS,
-               per_triangle=False):
+def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     """Interpolate the triangles ``idx`` of ``table`` into ``out`` (k, row1-row0, width).
 
     ``values``: (N, k) node values, or with ``per_triangle`` (T, k) one value
-    per triangle of ``table`` (constant over the face). Inside a triangle the
-    linear (barycentric) interpolant is a plane, so along a row it is
-    ``alpha + beta * col``: the scan expands row spans, not candidate cells.
+    per triangle of ``table`` (constant over the face).
+
+    Inside a triangle the linear (barycentric) interpolant is a plane, so on
+    one raster row it is ``K + S * col`` over the span of columns the row
+    crosses. Each span adds ``K`` and ``S`` at its first column and removes
+    them after its last (a difference array, summed by ``np.bincount``); a
+    cumulative sum along the rows then gives every cell its plane without a
+    per-cell gather. A count of covering spans does the same: cells with none
+    are nodata, and a centre exactly on an edge shared by two faces takes the
+    mean of two equal values.
     """
+    k = values.shape[1]
+    height = row1 - row0
     if not len(idx):
         return
-    k = values.shape[1]
     # Plane of each triangle and component: value(x, y) = v0 + gx (x - x0') + gy (y - y0').
     if per_triangle:
         v0 = values[idx]
@@ -199,6 +205,11 @@ def scan_block(grid, table, idx, row0, row1, values, out, batch_cells=DEFAULT_BA
         inv = table.inv[idx]
         gx = inv[:, 0, None] * d1 + inv[:, 2, None] * d2
         gy = inv[:, 1, None] * d1 + inv[:, 3, None] * d2
+    # A face with a NaN node (dry, no data) covers nothing: its cells stay nodata, and its
+    # NaN never enters the running sums of its row.
+    finite = np.all(np.isfinite(v0) & np.isfinite(gx) & np.isfinite(gy), axis=1)
+    if not finite.all():
+        idx, v0, gx, gy = idx[finite], v0[finite], gx[finite], gy[finite]
     r0 = np.maximum(table.r0[idx], row0)
     r1 = np.minimum(table.r1[idx], row1 - 1)
     nrows = np.maximum(r1 - r0 + 1, 0)
@@ -208,41 +219,48 @@ def scan_block(grid, table, idx, row0, row1, values, out, batch_cells=DEFAULT_BA
     local = np.repeat(np.arange(len(idx)), nrows)
     rows = r0[local] + (np.arange(n_pairs) - np.repeat(np.cumsum(nrows) - nrows, nrows))
     c0, c1 = _row_spans(grid, table, idx[local], rows)
-    counts = c1 - c0 + 1
-    keep = counts > 0
-    local, rows, c0, counts = local[keep], rows[keep], c0[keep], counts[keep]
-    if not len(counts):
+    keep = c1 >= c0
+    local, rows, c0, c1 = local[keep], rows[keep], c0[keep], c1[keep]
+    if not len(c0):
         return
+    # Difference arrays, one extra column so that "after the last" always exists. Layer 0 counts
+    # the covering spans; layers 1 + 2 band and 2 + 2 band hold K and S of each band.
+    stride = grid.width + 1
+    size = height * stride
+    first = (rows - row0) * stride + c0
+    after = first + (c1 - c0 + 1)
     tri = idx[local]
-    # Value at the span's first cell and its change per column.
-    dx = grid.x0 + (c0 + 0.5) * grid.res - table.origin[tri, 0]
-    dy = grid.y0 - (rows + 0.5) * grid.res - table.origin[tri, 1]
-    alpha = v0[local] + gx[local] * dx[:, None] + gy[local] * dy[:, None]
-    beta = gx[local] * grid.res
-    flat_out = out.reshape(k, -1)
-    base = (rows - row0) * grid.width + c0
-    cum = np.cumsum(counts)
-    cuts = np.searchsorted(cum, np.arange(batch_cells, cum[-1], batch_cells), side="right")
-    bounds = np.unique(np.concatenate([[0], cuts, [len(counts)]]))
-    for s, e in zip(bounds[:-1], bounds[1:]):
-        cnt = counts[s:e]
-        total = int(cnt.sum())
-        if total == 0:
-            continue
-        start = np.cumsum(cnt) - cnt
-        position = np.arange(total, dtype=np.float64)
-        target = np.repeat(base[s:e] - start, cnt)
-        target += position.astype(np.int64)
-        for band in range(k):
-            # alpha + beta * (position - start): folded so that one repeat per term remains
-            vals = np.repeat(beta[s:e, band], cnt)
-            vals *= position
-            vals += np.repeat(alpha[s:e, band] - beta[s:e, band] * start, cnt)
-            flat_out[band, target] = vals
+    # K: the plane's value at column 0 of the row; S: its change per column.
+    dx0 = grid.x0 + 0.5 * grid.res - table.origin[tri, 0]
+    dyr = grid.y0 - (rows + 0.5) * grid.res - table.origin[tri, 1]
+    n_spans = len(first)
+    weights = np.empty((1 + 2 * k, n_spans))
+    weights[0] = 1.0
+    for band in range(k):
+        g_x = gx[local, band]
+        weights[1 + 2 * band] = v0[local, band] + g_x * dx0 + gy[local, band] * dyr
+        weights[2 + 2 * band] = g_x * grid.res
+    layers = np.arange(1 + 2 * k)[:, None] * size
+    where = np.concatenate([(first + layers).ravel(), (after + layers).ravel()])
+    diff = np.bincount(where, np.concatenate([weights.ravel(), -weights.ravel()]), minlength=(1 + 2 * k) * size)
+    del where, weights
+    sums = np.cumsum(diff.reshape(1 + 2 * k, height, stride), axis=2, out=diff.reshape(1 + 2 * k, height, stride))
+    count = sums[0, :, :-1]
+    uncovered = count < 0.5
+    cols = np.arange(grid.width, dtype=np.float64)
+    for band in range(k):
+        plane = sums[1 + 2 * band, :, :-1]
+        change = sums[2 + 2 * band, :, :-1]
+        change *= cols
+        plane += change
+        with np.errstate(invalid="ignore", divide="ignore"):
+            plane /= count
+        plane[uncovered] = np.nan
+        out[band] = plane
 
 
 def interpolate_on_grid(grid, nodes_xy, faces, values, location="vertices", block_sink=None,
-                        progress=NO_PROGRESS, block_cells=DEFAULT_BLOCK_CELLS, batch_cells=DEFAULT_BATCH_CELLS,
+                        progress=NO_PROGRESS, block_cells=DEFAULT_BLOCK_CELLS,
                         dtype=np.float32):
     """Linear interpolation of mesh data onto ``grid``, block of rows by block.
 
@@ -285,7 +303,7 @@ def interpolate_on_grid(grid, nodes_xy, faces, values, location="vertices", bloc
         row1 = min(grid.height, row0 + block_rows)
         block = np.full((k, row1 - row0, grid.width), np.nan, dtype=dtype)
         idx = table.in_rows(row0, row1)
-        scan_block(grid, table, idx, row0, row1, tri_values, block, batch_cells, per_triangle)
+        scan_block(grid, table, idx, row0, row1, tri_values, block, per_triangle)
         if block_sink is not None:
             block_sink(row0, block)
         else:

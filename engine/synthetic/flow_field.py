@@ -60,7 +60,7 @@ class SurfaceFlow:
         dx = X - b.x
         dy = Y - b.y
         along = dx * t[0] + dy * t[1]
-        L = length * (1.0 + (S - 1.0) * _logistic(4.0 * along / b.radius - 3.0))
+        L = length * (1.0 + (S - 1.0) * _logistic(1.0 * along / b.radius - 1.5))
         r = np.sqrt(dx * dx + dy * dy)
         if b.emergent:
             s = np.clip(r - b.radius, 0.0, None) / L
@@ -75,7 +75,7 @@ class SurfaceFlow:
         dx = X - b.x
         dy = Y - b.y
         along = dx * t[0] + dy * t[1]
-        L = length * (1.0 + (S - 1.0) * _logistic(4.0 * along / b.radius - 3.0))
+        L = length * (1.0 + (S - 1.0) * _logistic(1.0 * along / b.radius - 1.5))
         r = np.sqrt(dx * dx + dy * dy)
         s = (np.clip(r - b.radius, 0.0, None) if b.emergent else r) / L
         return float(np.max(np.exp(-s * s))) if np.size(s) else 0.0

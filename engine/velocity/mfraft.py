@@ -1,7 +1,8 @@
 """MF-RAFT and 2-frame RAFT through ``models.inference``.
 
 ``models.inference`` (the network package) provides
-``load_model(path, device) -> (model, metadata)``, ``predict_flow(model,
+``load_model(path, device) -> (model, metadata)`` (or ``models.weights`` does),
+``predict_flow(model,
 frames (N, H, W) 0..255, iterations, device) -> (2, H, W)`` in px per frame
 step, ``default_model_path()`` and ``select_device(name)``. MF-RAFT feeds
 the whole window (the Fuse-GRU fuses the per-frame features before the
@@ -53,8 +54,11 @@ class NetworkFlow:
             raise RiverFlowError(f"The bundled MF-RAFT weights are missing ({path}). Reinstall the plugin, or "
                                  "give a MODEL file written by riverflow:trainmodel.")
         self.path = path
+        load_model = getattr(self.inference, "load_model", None)
+        if load_model is None:  # the loader lives beside the weights format
+            from ...models.weights import load_model
         try:
-            self.model, self.metadata = self.inference.load_model(path, device=self.device)
+            self.model, self.metadata = load_model(path, device=self.device)
         except RiverFlowError:
             raise
         except Exception as err:  # noqa: BLE001 (a foreign file can fail in any way inside torch.load)

@@ -1,0 +1,263 @@
+"""Held-out evaluation of the bundled MF-RAFT weights (issue 5, item 5; paper Tables 3-4).
+
+One command (QGIS not needed)::
+
+    /usr/bin/python3 benchmarks/bench_heldout.py [--seeds 301] [--strides 5] [--methods ...]
+
+For every survey preset, synthetic surveys with seeds never used in training
+or validation (HELDOUT_SEEDS; the recipe scripts/train_bundled_weights.py uses
+101-106 and 201) at the preset's own look (no domain randomisation), the same
+clip size as the training data, are pushed through the engine:
+``georeference_video`` -> frame stack, the FEM mesh -> raster on the stack grid,
+``engine.velocity.run.estimate_velocity`` with MF-RAFT (bundled weights), RAFT
+(2 frames, models/raft2_baseline.safetensors), DIS, Farneback and LSPIV, and
+``engine.validation.compare.compare_rasters`` against the TRUE field
+(true_velocity.tif) and against the FEM reference. Writes
+benchmarks/results/heldout.md; generated data under benchmarks/_work/heldout/
+(git-ignored). Every stage skips work whose outputs exist; the network outputs
+are keyed by the weights file's digest, so new weights are evaluated anew.
+"""
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import platform
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(REPO, "scripts"))
+import train_bundled_weights as recipe  # noqa: E402  (presets, clip size, chain functions)
+
+WORK = os.path.join(REPO, "benchmarks", "_work", "heldout")
+RESULT = os.path.join(REPO, "benchmarks", "results", "heldout.md")
+HELDOUT_SEEDS = (301,)
+#: GSD of the held-out clips of the big presets (middle of the training range recipe.GSD_RANGE)
+HELDOUT_GSD = 0.033
+HELDOUT_DURATION = 2.0
+SMALL_DURATION = 3.6
+BUNDLED = os.path.join(REPO, "models", "mfraft_bundled.safetensors")
+RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
+#: label -> (engine method, weights, preprocessing (background, contrast))
+METHODS = {
+    "MF-RAFT": ("mf-raft", BUNDLED, ("none", False)),
+    "RAFT (2 frames)": ("raft", RAFT2, ("none", False)),
+    "MF-RAFT, default preprocessing": ("mf-raft", BUNDLED, ("median", True)),
+    "DIS": ("dis", None, ("median", True)),
+    "Farneback": ("farneback", None, ("median", True)),
+    "LSPIV": ("lspiv", None, ("median", True)),
+}
+DEFAULT_METHODS = ("MF-RAFT", "RAFT (2 frames)", "DIS", "Farneback", "LSPIV")
+
+
+def log(msg):
+    print(time.strftime("%H:%M:%S", time.gmtime()), msg, flush=True)
+
+
+def digest(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()[:12]
+
+
+def overrides(preset):
+    if preset == "small":
+        return {"duration": SMALL_DURATION}
+    return {"image_width": recipe.CLIP["image_width"], "image_height": recipe.CLIP["image_height"],
+            "duration": HELDOUT_DURATION, "gsd": HELDOUT_GSD}
+
+
+def water_mask(survey_dir, grid):
+    from riverflow.engine.patches.sampling import target_mask
+
+    water, boulders = recipe.read_areas(os.path.join(survey_dir, "areas.gpkg"))
+    return target_mask(water, boulders or None, grid)
+
+
+def prepare(preset, seed):
+    name = f"heldout_{preset}_{seed}"
+    sdir = os.path.join(WORK, "surveys", name)
+    stack = os.path.join(WORK, "stacks", name + ".tif")
+    fem = os.path.join(WORK, "fem", name + ".tif")
+    for d in ("surveys", "stacks", "fem", "velocity"):
+        os.makedirs(os.path.join(WORK, d), exist_ok=True)
+    if recipe.make_survey(preset, seed, sdir, overrides(preset)):
+        log(f"{name}: survey written")
+    if not os.path.exists(stack):
+        recipe.georeference(sdir, stack)
+        log(f"{name}: georeferenced")
+    if not os.path.exists(fem):
+        recipe.fem_raster(sdir, stack, fem)
+    return name, sdir, stack, fem
+
+
+def strides_for(preset, strides):
+    # the small preset runs at 10 fps: its stride in frames is smaller for the same time step
+    return tuple(max(1, round(s * 0.6)) for s in strides) if preset == "small" else strides
+
+
+def run_method(label, name, sdir, stack, stride, mask):
+    from riverflow.engine.velocity.run import estimate_velocity
+
+    method, weights, (background, contrast) = METHODS[label]
+    key = label.lower().replace(" ", "_").replace(",", "").replace("(", "").replace(")", "")
+    if weights:
+        if not os.path.exists(weights):
+            return None, None
+        key += "_" + digest(weights)
+    out = os.path.join(WORK, "velocity", f"{name}_s{stride}_{key}.tif")
+    seconds = None
+    timing = out + ".json"
+    if not os.path.exists(out):
+        began = time.time()
+        estimate_velocity(stack, method, out, model_path=weights, frame_stride=stride,
+                          sequence_length=recipe.SEQUENCE_LENGTH if method == "mf-raft" else None,
+                          mask=mask, device="cpu", background=background, contrast=contrast)
+        seconds = time.time() - began
+        with open(timing, "w", encoding="utf-8") as f:
+            json.dump({"seconds": seconds}, f)
+        log(f"{name} stride {stride} {label}: {seconds:.0f} s")
+    elif os.path.exists(timing):
+        with open(timing, encoding="utf-8") as f:
+            seconds = json.load(f)["seconds"]
+    return out, seconds
+
+
+def compare(pred, ref):
+    from riverflow.engine.validation.compare import compare_rasters
+
+    c = compare_rasters(pred, ref)
+    f = c.full
+    return {"count": f.count, "epe_ms": f.epe_mean, "aae11": f.aae11_mean, "angle": f.angle_mean, "mape": f.mape,
+            "rmse": f.rmse, "epe_px": f.epe_px_mean, "fl": f.fl_pct,
+            "filtered": {"epe_ms": c.filtered.epe_mean, "aae11": c.filtered.aae11_mean,
+                         "angle": c.filtered.angle_mean, "mape": c.filtered.mape, "rmse": c.filtered.rmse}}
+
+
+def fmt(x, d=3):
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{d}f}"
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--seeds", default=",".join(map(str, HELDOUT_SEEDS)))
+    p.add_argument("--strides", default="5", help="frame strides of the 30 fps presets (small: x0.6)")
+    p.add_argument("--presets", default=",".join(recipe.PRESETS))
+    p.add_argument("--methods", default=",".join(DEFAULT_METHODS),
+                   help="comma separated labels of " + "; ".join(METHODS))
+    args = p.parse_args(argv)
+    recipe.import_package()
+    seeds = [int(s) for s in args.seeds.split(",")]
+    strides = tuple(int(s) for s in args.strides.split(","))
+    labels = [m.strip() for m in args.methods.split(",") if m.strip()]
+    assert not set(seeds) & set(recipe.TRAIN_SEEDS + recipe.VAL_SEEDS), "held-out seeds were used in training"
+    rows = []
+    for preset in args.presets.split(","):
+        for seed in seeds:
+            name, sdir, stack, fem = prepare(preset, seed)
+            with open(os.path.join(sdir, "survey.json"), encoding="utf-8") as f:
+                s = json.load(f)
+            from riverflow.engine.geotiff import read_grid
+
+            grid = read_grid(stack)
+            mask = water_mask(sdir, grid)
+            for stride in strides_for(preset, strides):
+                for label in labels:
+                    pred, seconds = run_method(label, name, sdir, stack, stride, mask)
+                    if pred is None:
+                        log(f"{label}: weights missing, skipped")
+                        continue
+                    rows.append({"preset": preset, "seed": seed, "stride": stride, "method": label,
+                                 "resolution": grid.res, "mean_speed": s["flow"]["mean_speed"],
+                                 "fps": s["fps"], "seconds": seconds,
+                                 "truth": compare(pred, os.path.join(sdir, "true_velocity.tif")),
+                                 "fem": compare(pred, fem)})
+    with open(os.path.join(WORK, "results.json"), "w", encoding="utf-8") as f:
+        json.dump(rows, f, indent=1)
+    write_markdown(rows, seeds, strides, labels)
+    log(f"wrote {RESULT}")
+
+
+def write_markdown(rows, seeds, strides, labels):
+    weights = {}
+    for path in (BUNDLED, RAFT2):
+        if os.path.exists(path):
+            weights[os.path.basename(path)] = digest(path)
+    lines = ["# Held-out evaluation of the bundled MF-RAFT weights", "",
+             "Command: `/usr/bin/python3 benchmarks/bench_heldout.py` "
+             f"(seeds {', '.join(map(str, seeds))}; strides {', '.join(map(str, strides))} at 30 fps, "
+             "x0.6 for the 10 fps `small` preset).", "",
+             f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores (shared), no GPU. "
+             f"Weights: " + ", ".join(f"`{k}` sha256 {v}..." for k, v in weights.items()) + ".", "",
+             "Surveys: `engine.synthetic` presets at their own look (no domain randomisation), seeds never used in "
+             f"training (train 101-106, validation 201), {recipe.CLIP['image_width']} x "
+             f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {HELDOUT_DURATION} s at 30 fps "
+             f"(`small`: 256 x 160 px, {SMALL_DURATION} s at 10 fps); georeferenced with "
+             "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
+             "`engine.velocity.run.estimate_velocity` (MF-RAFT: 6-frame windows; RAFT, DIS, Farneback, LSPIV: "
+             "frame pairs, median over windows; networks on raw gray frames, as trained; DIS, Farneback, "
+             "LSPIV with the plugin's default median background subtraction and contrast normalisation); "
+             "metrics from `engine.validation.compare.compare_rasters` over every water cell (boulders "
+             "excluded) valid in both rasters.", "",
+             "Columns: EPE_phys = mean end-point error in m/s (Eq. 9-10); AAE = Eq. 11 on pixel displacements "
+             "per stride (the +1 terms damp it at small displacements); Angle = the plain angle between the "
+             "flow directions (deg); MAPE = mean absolute percentage error of the speed; RMSE of the speed "
+             "(m/s); EPE/mean = EPE_phys divided by the survey's mean surface speed (the aim is < 10 %).", ""]
+    for ref, title in (("truth", "against the TRUE field (true_velocity.tif)"),
+                       ("fem", "against the FEM reference (mesh.slf rasterised on the stack grid)")):
+        lines += [f"## All water cells, {title}", "",
+                  "| Preset | Stride | Method | EPE_phys (m/s) | EPE/mean (%) | AAE Eq. 11 (deg) | Angle (deg) | "
+                  "MAPE (%) | RMSE (m/s) | EPE (px) | FL (%) | Cells | Time (s) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            m = r[ref]
+            lines.append(f"| {r['preset']} | {r['stride']} | {r['method']} | {fmt(m['epe_ms'])} | "
+                         f"{fmt(100 * m['epe_ms'] / r['mean_speed'], 1)} | {fmt(m['aae11'], 2)} | "
+                         f"{fmt(m['angle'], 2)} | {fmt(m['mape'], 1)} | {fmt(m['rmse'])} | {fmt(m['epe_px'], 2)} | "
+                         f"{fmt(m['fl'], 1)} | {m['count']} | {fmt(r['seconds'], 0)} |")
+        lines.append("")
+    lines += ["## Slowest 15 % of reference speeds removed, against the TRUE field", "",
+              "| Preset | Stride | Method | EPE_phys (m/s) | AAE Eq. 11 (deg) | Angle (deg) | MAPE (%) | RMSE (m/s) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        m = r["truth"]["filtered"]
+        lines.append(f"| {r['preset']} | {r['stride']} | {r['method']} | {fmt(m['epe_ms'])} | {fmt(m['aae11'], 2)} |"
+                     f" {fmt(m['angle'], 2)} | {fmt(m['mape'], 1)} | {fmt(m['rmse'])} |")
+    lines.append("")
+    lines += aims(rows)
+    os.makedirs(os.path.dirname(RESULT), exist_ok=True)
+    with open(RESULT, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def aims(rows):
+    """The issue's aims, checked per preset and stride against the TRUE field."""
+    out = ["## Aims (issue 5), per preset and stride, against the TRUE field", "",
+           "| Preset | Stride | AAE Eq. 11 < 10 deg | Angle < 10 deg | EPE_phys < 10 % of mean speed | "
+           "better EPE than RAFT (2 frames) | than DIS | than Farneback |", "|---|---|---|---|---|---|---|---|"]
+    keys = sorted({(r["preset"], r["seed"], r["stride"]) for r in rows}, key=lambda k: (rows and k))
+    yes = {True: "yes", False: "**no**", None: "n/a"}
+    for preset, seed, stride in keys:
+        by = {r["method"]: r for r in rows if (r["preset"], r["seed"], r["stride"]) == (preset, seed, stride)}
+        mf = by.get("MF-RAFT")
+        if mf is None:
+            continue
+        t = mf["truth"]
+
+        def better(label):
+            return None if label not in by else t["epe_ms"] < by[label]["truth"]["epe_ms"]
+
+        out.append(f"| {preset} | {stride} | {yes[t['aae11'] < 10]} | {yes[t['angle'] < 10]} | "
+                   f"{yes[t['epe_ms'] < 0.1 * mf['mean_speed']]} | {yes[better('RAFT (2 frames)')]} | "
+                   f"{yes[better('DIS')]} | {yes[better('Farneback')]} |")
+    out.append("")
+    return out
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,358 @@
+"""Reproducible recipe of the bundled MF-RAFT weights (issue 5, item 4).
+
+One command, run from anywhere (QGIS is not needed; /usr/bin/python3 has torch, OpenCV, GDAL)::
+
+    /usr/bin/python3 scripts/train_bundled_weights.py [--epochs 6] [--steps-per-epoch 150]
+
+Stages, each skipping the work whose outputs already exist (a stopped run is
+simply started again; training resumes from its per-epoch checkpoint):
+
+a. ``surveys``: ``engine.synthetic.survey.create_survey`` for EVERY preset, with
+   training seeds (TRAIN_SEEDS) and validation seeds (VAL_SEEDS), small clips
+   (640 x 480 px, 1.2 s at 30 fps; the ``small`` preset at its own 256 x 160 px,
+   2.4 s at 10 fps) and domain randomisation drawn per survey from the seed
+   (:func:`randomisation`): texture style, tracer density / contrast / size,
+   flow direction (reach axis azimuth), lighting (illumination change, cloud
+   shadows, glints, vignetting, water colour, bed visibility), sensor noise,
+   optical blur, JPEG round trip and the ground sampling distance (scale).
+b. ``chain``: each survey through the plugin's own engine: ``georeference_video``
+   (video + gcps.points + camera.json + water level of survey.json -> gray frame
+   stack on the survey's recommended grid), the FEM mesh (mesh.slf, read with
+   ``engine.mesh_formats.read_selafin``) rasterised on the frame-stack grid with
+   ``engine.reference_flow.velocity_output.write_mesh_velocity_raster`` (the paper
+   supervises with the FEM field, model error included; ``true_velocity.tif`` is
+   kept for evaluation), and ``engine.patches.extract.extract_patches`` (zone =
+   water polygon of areas.gpkg, exclude = boulders; three resolutions around the
+   stack resolution; two strides; SEQUENCE_LENGTH frames of PATCH_SIZE px;
+   ``survey_id`` = the survey folder name).
+c. ``train``: ``models.training.train`` of the ``small`` configuration, MF-RAFT with
+   SEQUENCE_LENGTH frames and the two-frame ablation (sequence length 2, the
+   same instances, epochs, steps, batch and seed), both at once, one CPU thread
+   each (``--sequential`` trains them one after the other with every core).
+d. ``bundle``: copies the final weights to ``models/mfraft_bundled.safetensors``
+   and ``models/raft2_baseline.safetensors``, adding the recipe metadata, and
+   checks that both load with ``models.weights.load_model``.
+
+Validation surveys use seeds never used for training; the held-out benchmark
+(benchmarks/bench_heldout.py) uses a third set of seeds (HELDOUT_SEEDS there).
+Generated data goes to ``models/training_runs/bundled/`` (git-ignored).
+"""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+WORK = os.path.join(REPO, "models", "training_runs", "bundled")
+
+PRESETS = ("calm", "moderate", "fast", "low_texture", "small")
+TRAIN_SEEDS = (101, 102, 103, 104, 105, 106)
+VAL_SEEDS = (201,)
+SEQUENCE_LENGTH = 6
+PATCH_SIZE = 96
+#: patch ground resolutions as factors of the frame-stack resolution
+RESOLUTION_FACTORS = (0.85, 1.0, 1.2)
+#: frame strides of the instances (the ``small`` preset, at 10 fps, uses SMALL_STRIDES)
+STRIDES = (3, 5)
+SMALL_STRIDES = (1, 3)
+POINTS_TRAIN = 30
+POINTS_VAL = 5
+#: clip size of the big presets (the ``small`` preset keeps its 256 x 160 px)
+CLIP = {"image_width": 640, "image_height": 480, "duration": 1.2}
+SMALL_CLIP = {"duration": 2.4}
+#: GSD range of the big presets at 640 px (their 1920 px default is 0.015-0.018 m/px)
+GSD_RANGE = (0.028, 0.038)
+CONFIG = "small"
+
+
+def import_package():
+    """Import the plugin folder as ``riverflow`` whatever the checkout is called."""
+    root = tempfile.mkdtemp(prefix="riverflow-recipe-")
+    os.symlink(REPO, os.path.join(root, "riverflow"))
+    sys.path.insert(0, root)
+    return root
+
+
+def randomisation(preset, seed):
+    """Domain-randomisation overrides of ``create_survey`` for one training / validation survey."""
+    import numpy as np
+
+    from riverflow.engine.synthetic.presets import PRESETS as TABLE, TEXTURE_STYLES
+
+    base = TABLE[preset]
+    rng = np.random.default_rng([seed, PRESETS.index(preset), 7])
+    density = float(base.tracer_density * rng.uniform(0.6, 1.6))
+    c0, c1 = base.tracer_contrast
+    k = float(rng.uniform(0.7, 1.5))
+    s0, s1 = base.tracer_size
+    ks = float(rng.uniform(0.8, 1.3))
+    ov = {
+        "texture_style": str(rng.choice(TEXTURE_STYLES)),
+        "tracer_density": round(density, 4),
+        "tracer_contrast": (round(min(c0 * k, 0.9), 4), round(min(c1 * k, 0.95), 4)),
+        "tracer_size": (round(s0 * ks, 4), round(s1 * ks, 4)),
+        "axis_azimuth": round(float(rng.uniform(0.0, 360.0)), 2),
+        "illumination_change": round(float(rng.uniform(0.0, 0.12)), 4),
+        "cloud_shadow": round(float(rng.uniform(0.0, 0.2)), 4),
+        "glint_rate": round(float(rng.choice([0.0, 0.0, rng.uniform(0.1, 0.8)])), 4),
+        "vignetting": round(float(rng.uniform(0.0, 0.3)), 4),
+        "bed_visibility": round(float(rng.uniform(0.1, 0.7)), 4),
+        "noise_sigma": round(float(rng.uniform(0.5, 5.0)), 3),
+        "blur_sigma": round(float(rng.choice([0.0, rng.uniform(0.3, 1.2)])), 3),
+        "jpeg_quality": int(rng.choice([0, 0, int(rng.integers(60, 95))])),
+        "water_colour": tuple(int(x) for x in np.clip(np.array(base.water_colour) + rng.integers(-25, 26, 3), 20, 235)),
+    }
+    if preset == "small":
+        ov.update(SMALL_CLIP)
+        ov["gsd"] = round(float(base.gsd * rng.uniform(0.9, 1.1)), 4)
+    else:
+        ov.update(CLIP)
+        ov["gsd"] = round(float(rng.uniform(*GSD_RANGE)), 4)
+    return ov
+
+
+def survey_list():
+    out = []
+    for split, seeds in (("train", TRAIN_SEEDS), ("val", VAL_SEEDS)):
+        for preset in PRESETS:
+            for seed in seeds:
+                out.append((split, preset, seed, f"{split}_{preset}_{seed}"))
+    return out
+
+
+def log(msg):
+    print(time.strftime("%H:%M:%S", time.gmtime()), msg, flush=True)
+
+
+# ------------------------------------------------------------------ stage a
+def make_survey(preset, seed, folder, overrides):
+    from riverflow.engine.synthetic.survey import create_survey
+
+    if os.path.exists(os.path.join(folder, "survey.json")):
+        return False
+    create_survey(folder, preset, seed, **overrides)
+    return True
+
+
+# ------------------------------------------------------------------ stage b
+def read_areas(areas_path):
+    """(water polygon WKTs, boulder polygon WKTs) of a survey's areas.gpkg."""
+    from osgeo import ogr
+
+    ogr.UseExceptions()
+    ds = ogr.Open(areas_path)
+    water = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("water")]
+    boulders = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("boulders")]
+    return water, boulders
+
+
+def georeference(survey_dir, stack_path, grayscale=True, duration_frames=None):
+    """The survey video through ``engine.georeference.run.georeference_video`` on its recommended grid."""
+    from riverflow.engine.georeference.run import georeference_video
+
+    with open(os.path.join(survey_dir, "survey.json"), encoding="utf-8") as f:
+        s = json.load(f)
+    water, _ = read_areas(os.path.join(survey_dir, "areas.gpkg"))
+    from osgeo import ogr
+
+    rings = []
+    for wkt in water:
+        g = ogr.CreateGeometryFromWkt(wkt)
+        ring = g.GetGeometryRef(0)
+        rings.append([[ring.GetX(i), ring.GetY(i)] for i in range(ring.GetPointCount())])
+    import numpy as np
+
+    return georeference_video(os.path.join(survey_dir, "video.mp4"), os.path.join(survey_dir, "gcps.points"),
+                              stack_path, camera_path=os.path.join(survey_dir, "camera.json"),
+                              water_level=s["water_level"], resolution=s["recommended_resolution"],
+                              extent=tuple(s["recommended_extent"]), grayscale=grayscale,
+                              water_polygons=[np.asarray(r) for r in rings],
+                              end_frame=-1 if duration_frames is None else duration_frames - 1)
+
+
+def fem_raster(survey_dir, stack_path, out_path):
+    """mesh.slf rasterised on the frame-stack grid, masked to the water polygon."""
+    from riverflow.engine.geotiff import read_grid
+    from riverflow.engine.mesh_formats import read_selafin
+    from riverflow.engine.reference_flow.velocity_output import write_mesh_velocity_raster
+
+    mesh = read_selafin(os.path.join(survey_dir, "mesh.slf"))
+    water, _ = read_areas(os.path.join(survey_dir, "areas.gpkg"))
+    grid = read_grid(stack_path)
+    write_mesh_velocity_raster(out_path, grid, mesh.nodes, mesh.triangles, mesh.variables["VELOCITY U"][0],
+                               mesh.variables["VELOCITY V"][0], mask_polygons=water,
+                               metadata={"RIVERFLOW_SOURCE": "FEM mesh.slf of " + os.path.basename(survey_dir)})
+
+
+def patches(survey_dir, stack_path, fem_path, out_dir, preset, seed, points, survey_id):
+    from riverflow.engine.geotiff import read_grid
+    from riverflow.engine.patches.extract import extract_patches
+
+    water, boulders = read_areas(os.path.join(survey_dir, "areas.gpkg"))
+    res = read_grid(stack_path).res
+    resolutions = tuple(round(res * f, 5) for f in RESOLUTION_FACTORS)
+    strides = SMALL_STRIDES if preset == "small" else STRIDES
+    return extract_patches(stack_path, fem_path, water, exclude=boulders or None, points=points,
+                           resolutions=resolutions, strides=strides, sequence_length=SEQUENCE_LENGTH,
+                           patch_size=PATCH_SIZE, rotate=True, seed=seed, survey_id=survey_id, output_dir=out_dir)
+
+
+def build_data():
+    import_package()
+    os.makedirs(WORK, exist_ok=True)
+    for split, preset, seed, name in survey_list():
+        began = time.time()
+        sdir = os.path.join(WORK, "surveys", name)
+        stack = os.path.join(WORK, "stacks", name + ".tif")
+        fem = os.path.join(WORK, "fem", name + ".tif")
+        pdir = os.path.join(WORK, "patches", split, name)
+        ov = randomisation(preset, seed)
+        did = []
+        if make_survey(preset, seed, sdir, ov):
+            did.append("survey")
+        for d in ("stacks", "fem", os.path.join("patches", split)):
+            os.makedirs(os.path.join(WORK, d), exist_ok=True)
+        if not os.path.exists(stack):
+            georeference(sdir, stack)
+            did.append("georeference")
+        if not os.path.exists(fem):
+            fem_raster(sdir, stack, fem)
+            did.append("fem raster")
+        if not os.path.exists(os.path.join(pdir, "dataset.json")):
+            r = patches(sdir, stack, fem, pdir, preset, seed, POINTS_TRAIN if split == "train" else POINTS_VAL, name)
+            did.append(f"{len(r.rows)} patches")
+        log(f"{name}: {', '.join(did) or 'all done before'} ({time.time() - began:.0f} s)")
+    with open(os.path.join(WORK, "surveys.json"), "w", encoding="utf-8") as f:
+        json.dump([{"split": sp, "preset": p, "seed": s, "name": n, "overrides": randomisation(p, s)}
+                   for sp, p, s, n in survey_list()], f, indent=1)
+
+
+def dataset_dirs(split):
+    return ",".join(os.path.join(WORK, "patches", split, n) for sp, _, _, n in survey_list() if sp == split)
+
+
+# ------------------------------------------------------------------ stage c
+def variants():
+    return {"mfraft": SEQUENCE_LENGTH, "raft2": 2}
+
+
+def train_one(variant, epochs, steps, batch, threads, seed):
+    """Train one variant in this process (called through a subprocess by :func:`train_all`)."""
+    import_package()
+    import torch
+
+    if threads:
+        torch.set_num_threads(threads)
+        _set = torch.set_num_threads
+        # models.inference.select_device sets every core; keep the thread share of this process
+        torch.set_num_threads = lambda n: _set(min(int(n), threads))
+    from riverflow.engine.progress import printing_progress
+    from riverflow.models.training import train
+
+    out = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    result = train(dataset_dirs("train"), dataset_dirs("val"), out, os.path.join(WORK, "runs", variant, "log.csv"),
+                   epochs, batch, lr=1e-4, iterations=12, gamma=0.8, sequence_length=variants()[variant],
+                   config=CONFIG, device="cpu", seed=seed, progress=printing_progress(), augment=True,
+                   steps_per_epoch=steps, resume=True)
+    log(f"{variant}: {result['metrics']}")
+
+
+def train_all(args):
+    procs = []
+    names = list(variants())
+    if args.only:
+        names = [args.only]
+    for variant in names:
+        out = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
+        if os.path.exists(out) and not args.more:
+            log(f"{variant}: {out} exists, training skipped")
+            continue
+        cmd = [sys.executable, os.path.abspath(__file__), "--train-one", variant, "--epochs", str(args.epochs),
+               "--steps-per-epoch", str(args.steps_per_epoch), "--batch-size", str(args.batch_size),
+               "--seed", str(args.seed), "--threads", "0" if args.sequential else "1"]
+        os.makedirs(os.path.join(WORK, "runs", variant), exist_ok=True)
+        logf = open(os.path.join(WORK, "runs", variant, "train.out"), "a", encoding="utf-8")
+        p = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT)
+        log(f"{variant}: training started (pid {p.pid}), log {logf.name}")
+        if args.sequential:
+            p.wait()
+        else:
+            procs.append(p)
+    for p in procs:
+        p.wait()
+    return all(p.returncode == 0 for p in procs)
+
+
+# ------------------------------------------------------------------ stage d
+def bundle():
+    import_package()
+    from riverflow.models.weights import load_model, read_model_file, save_model
+    from riverflow.models.mfraft import MFRAFT
+
+    targets = {"mfraft": os.path.join(REPO, "models", "mfraft_bundled.safetensors"),
+               "raft2": os.path.join(REPO, "models", "raft2_baseline.safetensors")}
+    with open(os.path.join(WORK, "surveys.json"), encoding="utf-8") as f:
+        surveys = json.load(f)
+    for variant, dst in targets.items():
+        src = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
+        if not os.path.exists(src):
+            log(f"{variant}: {src} missing, not bundled")
+            continue
+        state, _, meta = read_model_file(src)
+        model = MFRAFT(meta["config"])
+        model.load_state_dict(state)
+        data = dict(meta["training_data"])
+        data["surveys"] = surveys
+        data["patches"] = {"sequence_length": SEQUENCE_LENGTH, "patch_size": PATCH_SIZE,
+                           "resolution_factors": list(RESOLUTION_FACTORS), "strides": list(STRIDES),
+                           "strides_small_preset": list(SMALL_STRIDES), "points_train": POINTS_TRAIN,
+                           "points_val": POINTS_VAL, "reference": "FEM mesh.slf rasterised on the stack grid"}
+        recipe = dict(meta["recipe"])
+        recipe["command"] = "/usr/bin/python3 scripts/train_bundled_weights.py"
+        recipe["script"] = "scripts/train_bundled_weights.py"
+        recipe["variant"] = variant
+        recipe["hardware"] = "2-core CPU shared with other jobs, no GPU"
+        with open(os.path.join(WORK, "runs", variant, "log.csv"), encoding="utf-8") as f:
+            rows = f.read().strip().splitlines()
+        recipe["wall_seconds"] = round(sum(float(r.split(",")[-1]) for r in rows[1:]), 1)
+        save_model(dst, model, meta["sequence_length"], training_data=data, recipe=recipe, metrics=meta["metrics"])
+        m, md = load_model(dst)
+        log(f"{variant}: {dst} ({os.path.getsize(dst) / 1e6:.1f} MB), loads: configuration {md['config_name']}, "
+            f"sequence length {md['sequence_length']}, metrics {md['metrics']}")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--stage", default="all", choices=("all", "data", "train", "bundle"))
+    p.add_argument("--epochs", type=int, default=6)
+    p.add_argument("--steps-per-epoch", type=int, default=150)
+    p.add_argument("--batch-size", type=int, default=4)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--sequential", action="store_true", help="train the variants one after the other")
+    p.add_argument("--only", choices=tuple(variants()), default=None)
+    p.add_argument("--more", action="store_true", help="train on (raised --epochs) although weights exist")
+    p.add_argument("--train-one", default=None, help=argparse.SUPPRESS)
+    p.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.train_one:
+        train_one(args.train_one, args.epochs, args.steps_per_epoch, args.batch_size, args.threads, args.seed)
+        return 0
+    if args.stage in ("all", "data"):
+        build_data()
+    if args.stage in ("all", "train"):
+        if not train_all(args):
+            return 1
+    if args.stage in ("all", "bundle"):
+        bundle()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
