@@ -102,7 +102,7 @@ def worker(method, n_nodes, width):
         out["seconds"] = time.perf_counter() - t0 + out["build"]
         out["cpu"] = time.process_time() - c0
     else:  # qgis
-        from osgeo import gdal, ogr
+        from osgeo import gdal
         from qgis.core import QgsApplication
 
         sys.path.insert(0, "/usr/share/qgis/python/plugins")
@@ -128,19 +128,23 @@ def worker(method, n_nodes, width):
                       f"{grid.y0 - grid.height * grid.res + half},{grid.y0 - half}",
             "GRID_SPACING": grid.res, "VECTOR_OPTION": 0, "OUTPUT": gpkg})
         tif = os.path.join(tmp, "u.tif")
-        gdal.Rasterize(tif, gpkg, format="GTiff", outputType=gdal.GDT_Float32, attribute="U",
+        ds = gdal.Rasterize(tif, gpkg, format="GTiff", outputType=gdal.GDT_Float32, attribute="U",
                        width=grid.width, height=grid.height, noData=-9999,
                        outputBounds=list(grid.extent))
         out["seconds"] = time.perf_counter() - t0
         out["cpu"] = time.process_time() - c0
         out["build"] = 0.0
-        valid = int((gdal.Open(tif).GetRasterBand(1).ReadAsArray() != -9999).sum())
-        app.exitQgis()
+        ds.FlushCache()
+        valid = int((ds.GetRasterBand(1).ReadAsArray() != -9999).sum())
+        ds = None
+        out["exit_without_qgis_teardown"] = True  # QGIS 3.22 may crash in exitQgis() after processing
     out["valid"] = valid if not isinstance(valid, list) else valid[0]
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     out["peak_mib"] = peak / 1024.0
     out["extra_mib"] = (peak - base_rss) / 1024.0
-    print(json.dumps(out))
+    print(json.dumps(out), flush=True)
+    if out.pop("exit_without_qgis_teardown", False):
+        os._exit(0)
 
 
 def main():
@@ -155,6 +159,7 @@ def main():
         worker(args.worker[0], int(args.worker[1]), int(args.worker[2]))
         return
     width = int(round(4000 * args.scale))
+    load_before = os.getloadavg()[0]
     rows = []
     for n in (int(s) for s in args.nodes.split(",")):
         for method in args.methods.split(","):
@@ -182,8 +187,10 @@ def main():
         md.write("Mesh: jittered lattice split into triangles over 1 km x 1 km; both components interpolated "
                  "unless noted. Peak RSS is the whole worker process (mesh arrays included); 'extra' is "
                  "what the method added on top.\n\n")
-        md.write("Rates and the speed-up use process CPU time (the machine is shared; wall time is listed "
-                 "too).\n\n")
+        md.write(f"Load average {load_before:.1f} before and {os.getloadavg()[0]:.1f} after the run on "
+                 f"{os.cpu_count()} cores: rates and the speed-up use process CPU time, which contention still "
+                 "inflates (wall time is listed too). The scipy row includes its Delaunay build (LinearNDInterpolator "
+                 "cannot use the mesh's own triangles, so it also fills islands and concave banks).\n\n")
         md.write("| method | nodes | grid | M cells per CPU s | CPU s | wall s | of which build (wall) | "
                  "peak RSS MiB | extra MiB | RiverFlow faster by |\n|---|---|---|---|---|---|---|---|---|---|\n")
         ours = {(r["nodes"]): r for r in rows if r["method"] == "riverflow"}
@@ -195,6 +202,10 @@ def main():
                      f"{r['seconds']:.2f} | "
                      f"{r['build']:.2f} | {r['peak_mib']:.0f} | {r['extra_mib']:.0f} | "
                      f"{'-' if r['method'] == 'riverflow' else f'{speedup:.1f}x'} |\n")
+        md.write("\nNotes: the QGIS row interpolates the scalar group `u` only: for a *vector* group, QGIS 3.22's "
+                 "exportmeshongrid writes the value of vertex number <group position> at every point "
+                 "(`datasetValues.value(i)` in qgsalgorithmexportmesh.cpp), so its vector components cannot be "
+                 "used. The QGIS grid is smaller because it makes one point feature per cell.\n")
     print("wrote", out)
 
 

@@ -52,7 +52,7 @@ OURS = textwrap.dedent("""
     import numpy as np, cv2, scipy.ndimage
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t = time.perf_counter()
-    r = estimate_velocity({stack!r}, {method!r}, {out!r}, frame_stride={stride})
+    r = estimate_velocity({stack!r}, {method!r}, {out!r}, frame_stride={stride}, model_path={model!r})
     sec = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     vel = read_velocity_raster({out!r})
@@ -103,7 +103,8 @@ PEERS = textwrap.dedent("""
         da = xr.DataArray(sub, dims=("time", "y", "x"),
                           coords=dict(time=np.arange(len(sub)) * {dt}))
         cx, cy = window.get_rect_coordinates(sub.shape[1:], (32, 32), (16, 16), (32, 32))
-        ds = pyorc_ffpiv.get_ffpiv(da, cy, cx, xr.DataArray(np.full(len(sub), {dt}), dims=("time",)), (32, 32), (16, 16), (32, 32), 1.0, 1.0,
+        dts = xr.DataArray(np.full(len(sub), {dt}), dims=("time",))
+        ds = pyorc_ffpiv.get_ffpiv(da, cy, cx, dts, (32, 32), (16, 16), (32, 32), 1.0, 1.0,
                                    engine="numba", ensemble_corr=True)
         dx = ds["v_x"].values * {dt}; dy = ds["v_y"].values * {dt}
         dx = dx.reshape(len(cy), len(cx)); dy = dy.reshape(len(cy), len(cx))
@@ -138,10 +139,35 @@ def score(dx, dy, cx, cy, truth_dx, truth_dy):
                 coverage=float(ok.mean() * 100))
 
 
+def _model(path, work):
+    """(weights path, note) for the network rows."""
+    if path:
+        return path, os.path.basename(path)
+    try:
+        from riverflow.models.inference import default_model_path
+
+        bundled = default_model_path()
+    except Exception as err:  # noqa: BLE001
+        return None, f"models.inference unavailable: {err}"
+    if bundled and os.path.isfile(bundled):
+        return bundled, "bundled weights"
+    import torch
+
+    from riverflow.models.mfraft import build_mfraft
+    from riverflow.models.weights import save_model
+
+    torch.manual_seed(0)
+    path = os.path.join(work, "untrained.safetensors")
+    save_model(path, build_mfraft("small"), 10)
+    return path, "UNTRAINED 'small' network (bundled weights absent): speed and memory only, accuracy meaningless"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--peers-python", help="Python of a throwaway venv with openpiv, ffpiv, pyopenrivercam")
     ap.add_argument("--methods", default="mf-raft,raft,lspiv,farneback,dis")
+    ap.add_argument("--model", help="MF-RAFT weights (default: the bundled ones; if absent, an untrained "
+                                    "'small' network, which times the network but says nothing of accuracy)")
     ap.add_argument("--output", default=os.path.join(HERE, "results", "velocity.md"))
     args = ap.parse_args()
     root = _pkgroot()
@@ -156,10 +182,12 @@ def main():
     write_stack(stack, frames, res=RES, fps=FPS)
     np.save(os.path.join(work, "frames.npy"), np.clip(np.round(frames), 0, 255).astype(np.uint8))
     mpx = SHAPE[0] * SHAPE[1] / 1e6
+    model, model_note = _model(args.model, work)
     rows = []
     for method in args.methods.split(","):
         out, npy = os.path.join(work, f"{method}.tif"), os.path.join(work, f"{method}.npy")
-        code = OURS.format(root=root, tests=tests, stack=stack, method=method, out=out, npy=npy, stride=STRIDE)
+        code = OURS.format(root=root, tests=tests, stack=stack, method=method, out=out, npy=npy, stride=STRIDE,
+                           model=model if method in ("mf-raft", "raft") else None)
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         if proc.returncode != 0:
             reason = (proc.stderr.strip().splitlines() or ["failed"])[-1][:120]
@@ -169,7 +197,8 @@ def main():
         uv = np.load(npy)
         dt = STRIDE / FPS
         pdx, pdy = uv[0] * dt / RES, -uv[1] * dt / RES
-        rows.append((f"RiverFlow {method}", stats, score(pdx, pdy, None, None, dx, dy), ""))
+        rows.append((f"RiverFlow {method}", stats, score(pdx, pdy, None, None, dx, dy),
+                     model_note if method in ("mf-raft", "raft") else ""))
     if args.peers_python:
         for name in ("OpenPIV", "FF-PIV", "pyorc (ffpiv ensemble)"):
             out = os.path.join(work, f"peer-{len(rows)}.npz")
@@ -184,6 +213,12 @@ def main():
             r = np.load(out)
             rows.append((name, stats, score(r["dx"], r["dy"], r["cx"], r["cy"], dx, dy), ""))
 
+    peers = "not run (no --peers-python)"
+    if args.peers_python:
+        code = ("import importlib.metadata as m; print(', '.join(f'{p} {m.version(p)}' for p in "
+                "('openpiv', 'ffpiv', 'pyopenrivercam')))")
+        peers = subprocess.run([args.peers_python, "-c", code], capture_output=True, text=True).stdout.strip() \
+            or "versions unknown"
     lines = [
         "# Velocity methods: speed, memory, accuracy (CPU)",
         "",
@@ -201,7 +236,9 @@ def main():
         "Scored on the same points (32 px window centres every 16 px, 32 px from the edges): mean end-point error "
         "in px per stride and in m/s (EPE_phys, Eq. 10), MAPE of the speed, share of points with a value.  ",
         "Mpx/s = stack area / wall time for the whole stack (all windows); peak = peak resident memory of the "
-        "process, increment = above the process after its imports.",
+        "process, increment = above the process after its imports. The machine is shared with other jobs: "
+        "timings vary by up to about a factor 2 between runs; compare rows of one run.  ",
+        f"Peers (pip, throwaway venv `{args.peers_python or '-'}`, not project dependencies): {peers}.",
         "",
         "| method | windows | seconds | Mpx/s | peak MiB | increment MiB | EPE px | EPE_phys m/s | MAPE % | "
         "coverage % | note |",

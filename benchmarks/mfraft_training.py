@@ -54,6 +54,7 @@ def main(argv=None):
     from riverflow.models.training import GRAD_CLIP, WEIGHT_DECAY
 
     threads = args.threads or cpu_threads()
+    load_before = os.getloadavg()[0]
     torch.set_num_threads(threads)
     torch.manual_seed(0)
     rows = []
@@ -94,8 +95,10 @@ def main(argv=None):
         "",
         f"Command: `/usr/bin/python3 benchmarks/mfraft_training.py{' ' + ' '.join(argv or sys.argv[1:]) if (argv or sys.argv[1:]) else ''}`  ",
         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores visible, torch "
-        f"{torch.__version__} with {threads} thread(s), no GPU; the cores were shared with other jobs, so "
-        "the times are upper bounds.  ",
+        f"{torch.__version__} with {threads} thread(s), no GPU. Load average {load_before:.1f} at the start, "
+        f"{os.getloadavg()[0]:.1f} at the end: with a load above the core count the cores were shared with "
+        "other jobs and the times are upper bounds (measured on an idle moment with 2 threads: small, N=4, "
+        "about 0.7 s per step).  ",
         f"Date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
         "",
         "Training step: batch 4, 128 x 128 px, 12 iterations, sequence loss, backward, clip 1.0, AdamW. "

@@ -318,7 +318,11 @@ class FrameStackWriter:
         return self
 
     def _options(self):
-        opts = creation_options(bigtiff=self._bigtiff) + ["INTERLEAVE=BAND", "NUM_THREADS=ALL_CPUS"]
+        # GDAL keeps one tile buffer per written band until the file is closed
+        # (measured: 64 KiB per band at 256 px tiles). 128 px tiles cap that at
+        # 16 KiB per band (48 MB per 1000 RGB frames) at the same compression.
+        opts = [o for o in creation_options(bigtiff=self._bigtiff) if not o.startswith("BLOCK")]
+        opts += ["BLOCKXSIZE=128", "BLOCKYSIZE=128", "INTERLEAVE=BAND", "NUM_THREADS=ALL_CPUS"]
         if not self.predictor:
             opts = [o for o in opts if not o.startswith("PREDICTOR")]
         if self.compress_level is not None:

@@ -128,13 +128,16 @@ def read_2dm(path):
 # ASCII DAT (SMS / MDAL "new format")
 # --------------------------------------------------------------------------
 
-def write_dat_vector(path, name, times, values, n_faces=None, time_units="seconds"):
+def write_dat_vector(path, name, times, values, n_faces=None, time_units="seconds", n_nodes=None):
     """Write an ASCII DAT vector dataset (``BEGVEC``, one ``TS`` block a time step).
 
     ``values`` (T, N, 2) node-centred ``(u, v)``; ``times`` (T,) in
     ``time_units`` (MDAL reads seconds / minutes / hours). ``n_faces``, when
     given, is written as the ``NC`` card (MDAL checks it against the mesh).
     Attach it to the 2DM in QGIS with ``dataProvider().addDataset(path)``.
+
+    Face-centred data (T, M, 2): give ``n_nodes`` (the ``ND`` card MDAL checks)
+    and a file name containing ``_els``, which is how MDAL tells them apart.
     """
     values = np.asarray(values, dtype=np.float64)
     times = np.atleast_1d(np.asarray(times, dtype=np.float64))
@@ -146,10 +149,14 @@ def write_dat_vector(path, name, times, values, n_faces=None, time_units="second
         raise ValueError(f"{len(times)} times for {values.shape[0]} time steps")
     if '"' in name:
         raise ValueError("dataset name must not contain double quotes")
+    if n_nodes is not None:
+        if "_els" not in os.path.basename(path):
+            raise ValueError("face-centred DAT files need '_els' in the file name (MDAL's convention)")
+        n_faces = values.shape[1]
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="ascii", newline="\n") as out:
             out.write('DATASET\nOBJTYPE "mesh2d"\nBEGVEC\n')
-            out.write(f"ND {values.shape[1]}\n")
+            out.write(f"ND {values.shape[1] if n_nodes is None else int(n_nodes)}\n")
             if n_faces is not None:
                 out.write(f"NC {int(n_faces)}\n")
             out.write(f'NAME "{name}"\n')

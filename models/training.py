@@ -193,7 +193,9 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
         if dist.enabled:
             from torch.nn.parallel import DistributedDataParallel
 
-            net = DistributedDataParallel(model, device_ids=[dist.device] if dist.device.type == "cuda" else None)
+            # N = 2 (two-frame RAFT) leaves the Fuse-GRU without gradients; DDP must be told so
+            net = DistributedDataParallel(model, device_ids=[dist.device] if dist.device.type == "cuda" else None,
+                                          find_unused_parameters=int(sequence_length) < 3)
         else:
             net = model
         if dist.is_main:

@@ -4,7 +4,7 @@ from qgis.core import (QgsFeature, QgsProcessingAlgorithm, QgsFeatureRequest, Qg
                        QgsGeometry, QgsPointXY, QgsProcessing, QgsProcessingException,
                        QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
-                       QgsProcessingParameterFile, QgsProcessingParameterNumber,
+                       QgsProcessingParameterFile, QgsProcessingParameterNumber, QgsProcessingOutputNumber,
                        QgsProcessingParameterRasterDestination, QgsProcessingParameterRasterLayer,
                        QgsCoordinateReferenceSystem, QgsWkbTypes)
 from qgis.PyQt.QtCore import QVariant
@@ -37,7 +37,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "RAFT (2 frames): the same network on frame pairs; LSPIV: FFT cross-correlation of interrogation "
             "windows with Gaussian sub-pixel peak, peak-ratio and normalised median outlier tests; Farneback and "
             "DIS (OpenCV dense optical flow).<br>"
-            "<b>Model</b>: MF-RAFT weights (.pt) from riverflow:trainmodel; empty = bundled weights.<br>"
+            "<b>Model</b>: MF-RAFT weights (.safetensors) from riverflow:trainmodel; empty = bundled weights.<br>"
             "<b>Frame stride</b> (stack frames, default 5): spacing of the frames of a window; "
             "dT = stride / fps seconds. Longer strides suit slow flows, shorter ones fast turbulent flows "
             "(paper Table 4).<br>"
@@ -102,6 +102,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                                                        QgsProcessingParameterNumber.Integer, 512, minValue=16))
         self.addParameter(QgsProcessingParameterNumber("TILE_OVERLAP", "Tile overlap (px)",
                                                        QgsProcessingParameterNumber.Integer, 64, minValue=0))
+        self.addOutput(QgsProcessingOutputNumber("WINDOWS", "Time windows averaged"))
+        self.addOutput(QgsProcessingOutputNumber("DT", "Time between the frames of a window (s)"))
+        self.addOutput(QgsProcessingOutputNumber("MEDIAN_SPEED", "Median surface speed (m/s)"))
 
     def extra_requirements_for(self, method):
         return ("scipy",) + (("torch",) if method < 2 else ())
@@ -168,20 +171,19 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                    "MEDIAN_SPEED": result.median_speed}
 
         # the sink is created only now that all computation has succeeded: nothing half-written
-        if True:
-            fields = QgsFields()
-            for name in ("u", "v", "speed", "direction", "speed_std", "valid_fraction"):
-                fields.append(QgsField(name, QVariant.Double))
-            crs = stack_crs if stack_crs.isValid() else QgsCoordinateReferenceSystem(result.crs_wkt)
-            sink, dest = self.parameterAsSink(parameters, "OUTPUT_VECTORS", context, fields, QgsWkbTypes.Point, crs)
-            if sink is not None:
-                vec = result.vectors
-                for i in range(len(vec["x"])):
-                    feat = QgsFeature(fields)
-                    feat.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(float(vec["x"][i]), float(vec["y"][i]))))
-                    feat.setAttributes([None if vec[n][i] != vec[n][i] else float(vec[n][i])
-                                        for n in ("u", "v", "speed", "direction", "speed_std", "valid_fraction")])
-                    sink.addFeature(feat, QgsFeatureSink.FastInsert)
-                results["OUTPUT_VECTORS"] = dest
-                apply_style_on_load(context, dest, "velocity_arrows.qml", "Velocity vectors")
+        fields = QgsFields()
+        for name in ("u", "v", "speed", "direction", "speed_std", "valid_fraction"):
+            fields.append(QgsField(name, QVariant.Double))
+        crs = stack_crs if stack_crs.isValid() else QgsCoordinateReferenceSystem(result.crs_wkt)
+        sink, dest = self.parameterAsSink(parameters, "OUTPUT_VECTORS", context, fields, QgsWkbTypes.Point, crs)
+        if sink is not None:
+            vec = result.vectors
+            for i in range(len(vec["x"])):
+                feat = QgsFeature(fields)
+                feat.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(float(vec["x"][i]), float(vec["y"][i]))))
+                feat.setAttributes([None if vec[n][i] != vec[n][i] else float(vec[n][i])
+                                    for n in ("u", "v", "speed", "direction", "speed_std", "valid_fraction")])
+                sink.addFeature(feat, QgsFeatureSink.FastInsert)
+            results["OUTPUT_VECTORS"] = dest
+            apply_style_on_load(context, dest, "velocity_arrows.qml", "Velocity vectors")
         return results

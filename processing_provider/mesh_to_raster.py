@@ -13,7 +13,6 @@ import os
 import struct
 
 from qgis.core import (
-    QgsProcessingAlgorithm,
     QgsCoordinateReferenceSystem,
     QgsCoordinateTransform,
     QgsGeometry,
@@ -223,15 +222,7 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         self.addOutput(QgsProcessingOutputString("DATASET_GROUP", "Dataset group used"))
         self.addOutput(QgsProcessingOutputNumber("TIME_HOURS", "Time of the dataset used (hours)"))
 
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # base.py names the hook run(), which shadows QgsProcessingAlgorithm.run(parameters, context,
-        # feedback, configuration, catchExceptions) that processing.run() calls: hand that call back
-        # to QGIS, which comes here again through processAlgorithm().
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._rasterize_mesh(parameters, context, feedback)
-
-    def _rasterize_mesh(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         import numpy as np
 
         from ..engine.reference_flow import write_mesh_velocity_raster
@@ -278,17 +269,25 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         n_nodes, n_faces = mesh.vertexCount(), mesh.faceCount()
         if n_faces == 0:
             raise RiverFlowError("The mesh has no 2D faces (only edges?): a velocity field needs triangles or quads.")
-        xs = np.fromiter((mesh.vertex(i).x() for i in range(n_nodes)), dtype=np.float64, count=n_nodes)
-        ys = np.fromiter((mesh.vertex(i).y() for i in range(n_nodes)), dtype=np.float64, count=n_nodes)
-        progress.update(0.05)
+        # QgsMesh has no bulk accessor in QGIS 3.22: read in chunks, reporting and honouring cancel.
+        xs = np.empty(n_nodes)
+        ys = np.empty(n_nodes)
+        chunk = 65536
+        for start in range(0, n_nodes, chunk):
+            progress.update(0.1 * start / max(n_nodes + n_faces, 1), "reading the mesh")
+            points = [mesh.vertex(i) for i in range(start, min(n_nodes, start + chunk))]
+            xs[start:start + len(points)] = [p.x() for p in points]
+            ys[start:start + len(points)] = [p.y() for p in points]
         faces = np.full((n_faces, 4), -1, dtype=np.int64)
         larger = 0
-        for i in range(n_faces):
-            face = mesh.face(i)
-            if len(face) > 4:
-                larger += 1
-                continue
-            faces[i, :len(face)] = face
+        for start in range(0, n_faces, chunk):
+            progress.update(0.1 * (n_nodes + start) / max(n_nodes + n_faces, 1), "reading the mesh")
+            for i in range(start, min(n_faces, start + chunk)):
+                face = mesh.face(i)
+                if len(face) > 4:
+                    larger += 1
+                    continue
+                faces[i, :len(face)] = face
         if larger:
             raise RiverFlowError(f"{larger} face(s) of the mesh have more than 4 nodes; only triangles and quads are "
                                  "supported. Triangulate the mesh first.")
@@ -306,7 +305,10 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         u, v = values[:, 0].copy(), values[:, 1].copy()
         active = provider.areFacesActive(index, 0, n_faces)
         if active.isValid():
-            inactive = np.fromiter((not active.active(i) for i in range(n_faces)), dtype=bool, count=n_faces)
+            inactive = np.zeros(n_faces, dtype=bool)
+            for start in range(0, n_faces, chunk):
+                progress.update(0.1 + 0.05 * start / n_faces, "reading active faces")
+                inactive[start:start + chunk] = [not active.active(i) for i in range(start, min(n_faces, start + chunk))]
             if inactive.any():
                 progress.info(f"{int(inactive.sum())} inactive (dry) face(s) give nodata.")
                 faces = faces[~inactive]

@@ -9,7 +9,6 @@ interpolated linearly, the paper's path from measured / simulated points
 import os
 
 from qgis.core import (
-    QgsProcessingAlgorithm,
     QgsCoordinateReferenceSystem,
     QgsFeatureRequest,
     QgsProcessing,
@@ -90,15 +89,7 @@ class PointsToRasterAlgorithm(RiverFlowAlgorithm):
             return False, f"Incorrect parameter value for {name}"
         return True, ""
 
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # base.py names the hook run(), which shadows QgsProcessingAlgorithm.run(parameters, context,
-        # feedback, configuration, catchExceptions) that processing.run() calls: hand that call back
-        # to QGIS, which comes here again through processAlgorithm().
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._rasterize_points(parameters, context, feedback)
-
-    def _rasterize_points(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         import numpy as np
 
         from ..engine.reference_flow import components_from_speed_direction, write_points_velocity_raster

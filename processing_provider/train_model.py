@@ -29,10 +29,10 @@ HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the 
 <b>Iterations</b> (ITERATIONS): recurrent refinement steps per forward pass (paper: 12).<br>
 <b>Gamma</b> (GAMMA): decay of the sequence-loss weights over the iterations, in (0, 1] (paper: 0.8).<br>
 <b>Sequence length</b> (SEQUENCE_LENGTH): frames per instance N >= 2 fed to the network; longer instances are cut from their start, shorter ones right-padded with their last frame (paper: 10). N = 2 trains plain two-frame RAFT, the ablation baseline.<br>
-<b>Device</b> (DEVICE): auto (a CUDA GPU when there is one), cpu or cuda.<br>
+<b>Device</b> (DEVICE): 0 auto (a CUDA GPU when there is one, else the CPU), 1 cpu, 2 cuda.<br>
 <b>Initial model</b> (INIT_MODEL, optional): a .safetensors model to fine-tune (for example the bundled weights, models/mfraft_bundled.safetensors); its configuration is kept and CONFIGURATION is ignored.<br>
 <b>Seed</b> (SEED): fixes initial weights, shuffling and augmentation: the same inputs give the same weights.<br>
-<b>Configuration</b> (CONFIGURATION): small (1.29 M parameters, practical on a CPU) or full (8.8 M parameters, RAFT's full size plus the Fuse-GRU; use a GPU).<br>
+<b>Configuration</b> (CONFIGURATION): 0 small (1.29 M parameters, practical on a CPU) or 1 full (8.8 M parameters, RAFT's full size plus the Fuse-GRU; use a GPU).<br>
 <b>Crop size</b> (CROP_SIZE): train on random square crops of this many px, validate on centre crops (0 = whole patches). 128-192 px keeps CPU training practical.<br>
 <b>Domain randomisation</b> (AUGMENT): random flips and quarter turns applied to images AND vectors, time reversal, brightness, contrast, gamma, noise and blur, so that the model learns motion rather than one river's look.<br>
 <b>Steps per epoch</b> (STEPS_PER_EPOCH): at most this many batches per epoch, a random subset (0 = all instances).<br>

@@ -96,6 +96,13 @@ def add_child(model, alg_id, child_id, description, sources, outputs, x, y, depe
     child.setPosition(QPointF(x, y))
     for param, srcs in sources.items():
         child.addParameterSources(param, srcs)
+    # As the modeler does: every other input starts at the algorithm's default.
+    alg = q.QgsApplication.processingRegistry().algorithmById(alg_id)
+    for definition in alg.parameterDefinitions():
+        if (definition.name() in sources or definition.isDestination()
+                or definition.defaultValue() is None):
+            continue
+        child.addParameterSources(definition.name(), src_static(definition.defaultValue()))
     model_outputs = {}
     for i, (out_name, label) in enumerate(outputs.items()):
         mo = q.QgsProcessingModelOutput(label)

@@ -134,10 +134,22 @@ def log(msg):
 def make_survey(preset, seed, folder, overrides):
     from riverflow.engine.synthetic.survey import create_survey
 
+    from riverflow.engine.errors import RiverFlowError
+
     if os.path.exists(os.path.join(folder, "survey.json")):
         return False
-    create_survey(folder, preset, seed, **overrides)
-    return True
+    overrides = dict(overrides)
+    for _ in range(4):
+        try:
+            create_survey(folder, preset, seed, **overrides)
+            return True
+        except RiverFlowError as err:
+            # a wide river at a fine GSD leaves too few bank GCPs in view: widen the view, deterministically
+            if "GCP markers" not in str(err) or "gsd" not in overrides:
+                raise
+            overrides["gsd"] = round(overrides["gsd"] * 1.12, 4)
+            log(f"{os.path.basename(folder)}: {err} Retrying with gsd {overrides['gsd']}.")
+    raise RiverFlowError(f"No GSD gave enough GCPs for {folder}.")
 
 
 # ------------------------------------------------------------------ stage b
@@ -229,8 +241,13 @@ def build_data():
             did.append(f"{len(r.rows)} patches")
         log(f"{name}: {', '.join(did) or 'all done before'} ({time.time() - began:.0f} s)")
     with open(os.path.join(WORK, "surveys.json"), "w", encoding="utf-8") as f:
-        json.dump([{"split": sp, "preset": p, "seed": s, "name": n, "overrides": randomisation(p, s)}
-                   for sp, p, s, n in survey_list()], f, indent=1)
+        json.dump([{"split": sp, "preset": p, "seed": s, "name": n, "overrides": randomisation(p, s),
+                    "gsd_used": _survey_gsd(n)} for sp, p, s, n in survey_list()], f, indent=1)
+
+
+def _survey_gsd(name):
+    with open(os.path.join(WORK, "surveys", name, "survey.json"), encoding="utf-8") as f:
+        return json.load(f)["parameters"]["gsd"]
 
 
 def dataset_dirs(split):
@@ -252,14 +269,27 @@ def train_one(variant, epochs, steps, batch, threads, seed):
         _set = torch.set_num_threads
         # models.inference.select_device sets every core; keep the thread share of this process
         torch.set_num_threads = lambda n: _set(min(int(n), threads))
-    from riverflow.engine.progress import printing_progress
+    from riverflow.engine.progress import Progress
     from riverflow.models.training import train
+
+    began = time.time()
+    seen = set()
+
+    def every_tenth_batch(percent, message):
+        # "epoch e/E batch b/B": one line every 10 batches with the wall time, for the step-time log
+        if message and "batch" in message and message not in seen:
+            seen.add(message)
+            b = int(message.split("batch ")[1].split("/")[0])
+            if b % 10 == 0:
+                log(f"{variant} {message} ({time.time() - began:.0f} s since start)")
+
+    progress = Progress(every_tenth_batch, None, log)
 
     out = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
     os.makedirs(os.path.dirname(out), exist_ok=True)
     result = train(dataset_dirs("train"), dataset_dirs("val"), out, os.path.join(WORK, "runs", variant, "log.csv"),
                    epochs, batch, lr=1e-4, iterations=12, gamma=0.8, sequence_length=variants()[variant],
-                   config=CONFIG, device="cpu", seed=seed, progress=printing_progress(), augment=True,
+                   config=CONFIG, device="cpu", seed=seed, progress=progress, augment=True,
                    steps_per_epoch=steps, resume=True)
     log(f"{variant}: {result['metrics']}")
 

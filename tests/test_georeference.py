@@ -11,7 +11,7 @@ import os
 import numpy as np
 import pytest
 
-from georeference_scenes import epsg_wkt, nadir_scene, oblique_scene, ortho_grid, phase_shift
+from georeference_scenes import nadir_scene, oblique_scene, ortho_grid, phase_shift
 from riverflow.engine.errors import Cancelled, RiverFlowError
 from riverflow.engine.georeference import georeference_video
 from riverflow.engine.georeference.camera import Camera
@@ -246,9 +246,9 @@ def test_stack_metadata_and_frame_times_follow_the_interface(nadir, nadir_files,
 
 def _gcps_file(tmp_path, scene, idx=None, pixels=None, crs=None, name="g.csv"):
     g = scene.gcps
-    sel = slice(None) if idx is None else list(idx)
-    sub = GcpSet([g.ids[i] for i in range(len(g))][sel] if idx is None else [g.ids[i] for i in idx],
-                 g.world[sel], g.pixels[sel] if pixels is None else pixels, crs or g.crs_wkt)
+    sel = list(range(len(g))) if idx is None else list(idx)
+    sub = GcpSet([g.ids[i] for i in sel], g.world[sel], g.pixels[sel] if pixels is None else pixels,
+                 crs or g.crs_wkt)
     return write_gcps_csv(str(tmp_path / name), sub)
 
 
@@ -349,6 +349,9 @@ def test_image_sequence_from_a_folder_or_from_a_middle_file(nadir_files):
 
 
 def test_ortho_grid_too_large_for_memory_is_refused(nadir_files, tmp_path):
-    with pytest.raises(RiverFlowError, match=r"ortho grid would be 100000 x 100000 cells"):
+    """200 x 100 m at 0.01 m/px: one gray frame is only 200 MB, but its remap would need ~3 GiB."""
+    with pytest.raises(RiverFlowError, match=r"ortho grid would be 20000 x 10000 cells \(200 million"):
         georeference_video(nadir_files["first"], nadir_files["csv"], str(tmp_path / "s.tif"),
-                           extent=(583000.0, 6099000.0, 584000.0, 6100000.0), resolution=0.01, size_limit=1e30)
+                           extent=(583000.0, 6099900.0, 583200.0, 6100000.0), resolution=0.01, end_frame=0,
+                           grayscale=True)
+    assert not os.listdir(tmp_path)

@@ -6,7 +6,7 @@ import pytest
 from riverflow.engine import mesh_formats as mf
 from riverflow.engine.errors import RiverFlowError
 
-from reference_flow_fixtures import X0, Y0, linear_velocity, reach_mesh, utm34_wkt
+from reference_flow_fixtures import X0, linear_velocity, reach_mesh, utm34_wkt
 
 
 def _mesh_arrays(layer):

@@ -155,7 +155,8 @@ def _free_port():
         return s.getsockname()[1]
 
 
-def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(datasets, tmp_path):
+@pytest.mark.parametrize("sequence_length", [3, 2])  # 2: two-frame RAFT, the Fuse-GRU gets no gradient
+def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(datasets, tmp_path, sequence_length):
     out = tmp_path / "ddp.safetensors"
     config = tmp_path / "tiny.json"
     config.write_text(json.dumps(TINY_CONFIG))
@@ -165,7 +166,8 @@ def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(dataset
     cmd = ["/usr/bin/python3", "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_addr", "127.0.0.1",
            "--master_port", str(_free_port()), "--redirects", "1", "--tee", "1", "--log_dir", str(tmp_path / "logs"),
            "-m", "riverflow.models.train", "--train", datasets[0], "--val", datasets[1], "--output", str(out),
-           "--epochs", "1", "--batch-size", "1", "--iterations", "2", "--sequence-length", "3", "--device", "cpu",
+           "--epochs", "1", "--batch-size", "1", "--iterations", "2", "--sequence-length", str(sequence_length),
+           "--device", "cpu",
            "--seed", "5", "--config", str(config)]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -176,7 +178,7 @@ def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(dataset
     model, meta = load_model(str(out))
     assert state_digest(model) == digests["rank 0"]
     # 4 training instances over 2 ranks, batch 1: 2 steps per rank per epoch
-    assert meta["recipe"]["world_size"] == 2
+    assert meta["recipe"]["world_size"] == 2 and meta["sequence_length"] == sequence_length
     assert len(read_log(str(tmp_path / "ddp.log.csv"))) == 1
 
 
@@ -209,3 +211,18 @@ def test_trainmodel_explains_an_empty_dataset_folder(run_alg, tmp_path):
                                          "OUTPUT_MODEL": str(tmp_path / "m.safetensors"),
                                          "OUTPUT_LOG": str(tmp_path / "log.csv")})
     assert not (tmp_path / "m.safetensors").exists() and not (tmp_path / "log.csv").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.qgis_process
+def test_trainmodel_runs_from_qgis_process(qgis_process, datasets64, tmp_path):
+    out, log = tmp_path / "qp.safetensors", tmp_path / "qp.csv"
+    res = qgis_process("riverflow:trainmodel", {
+        "TRAIN_DATA": datasets64[0], "VALIDATION_DATA": datasets64[1], "EPOCHS": 1, "BATCH_SIZE": 2,
+        "ITERATIONS": 2, "SEQUENCE_LENGTH": 3, "DEVICE": 1, "AUGMENT": "false",
+        "OUTPUT_MODEL": str(out), "OUTPUT_LOG": str(log)})
+    results = res["results"]
+    assert results["EPOCHS_DONE"] == 1
+    assert results["VAL_EPE"] == pytest.approx(read_log(str(log))[0]["val_epe"], rel=1e-5)
+    model, meta = load_model(str(out))
+    assert meta["sequence_length"] == 3 and meta["recipe"]["iterations"] == 2

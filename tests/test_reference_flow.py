@@ -229,3 +229,18 @@ def test_csv_columns_not_found_lists_the_columns(tmp_path):
     bad.write_text("a,b,c\n1,2,3\n")
     with pytest.raises(RiverFlowError, match="x coordinate.*Columns found: a, b, c"):
         read_point_table(str(bad))
+
+
+def test_non_convex_quad_is_split_along_its_inner_diagonal():
+    # A dart: node 1 is reflex, so the 0-2 diagonal runs outside the quad.
+    nodes = np.array([[0.0, 0.0], [2.0, 1.0], [4.0, 0.0], [2.0, 4.0]])
+    values = np.column_stack([nodes[:, 0] * 0.1, nodes[:, 1] * 0.1])
+    grid = Grid.from_extent(-0.5, -0.5, 4.5, 4.5, 0.05)
+    out = interpolate_on_grid(grid, nodes, np.array([[0, 1, 2, 3]]), values)
+    x, y = grid.cell_centres()
+    # inside the dart: above the lower edges 0-1 / 1-2 (peaking at node 1) and below 2-3 / 3-0
+    inside = (y > np.where(x < 2, x / 2, (4 - x) / 2)) & (y < 4 - 2 * abs(x - 2)) & (x > 0) & (x < 4)
+    edge = np.minimum.reduce([np.abs(y - x / 2), np.abs(y - (4 - x) / 2), np.abs(y - (4 - 2 * abs(x - 2)))]) < 0.02
+    assert np.all(np.isfinite(out[0][inside & ~edge]))
+    assert np.all(np.isnan(out[0][~inside & ~edge]))
+    assert np.nanmax(np.abs(out[0] - 0.1 * x)) < 1e-6

@@ -198,6 +198,26 @@ def test_point_layer_with_speed_and_azimuth(run_alg, reach_files):
     assert out["POINTS"] == len(nodes)
 
 
+def test_face_centred_quad_dataset_is_constant_per_face(run_alg, reach_files):
+    nodes, quads = reach_mesh(quads=True)
+    tmp = reach_files["tmp"]
+    mesh = mf.write_2dm(str(tmp / "quads.2dm"), nodes, quads, crs_wkt=utm34_wkt())
+    face_u = 0.1 + 0.001 * np.arange(len(quads))
+    dat = mf.write_dat_vector(str(tmp / "quads_els.dat"), "cell velocity", [0.0],
+                              np.column_stack([face_u, -2 * face_u])[None], n_nodes=len(nodes))
+    out = run_alg("riverflow:meshtoraster", {"INPUT": mesh, "DATASET_FILE": dat, "REFERENCE": reach_files["reference"],
+                                             "OUTPUT": str(tmp / "faces.tif")})
+    vr = read_velocity_raster(out["OUTPUT"])
+    inside, _, _ = _truth(reach_files["grid"])
+    np.testing.assert_array_equal(vr.valid, inside)
+    # the cell at 5.1 m east, 14.9 m north lies in lattice quad (row 7, col 2) = 142; the 8 island
+    # quads of rows 4 and 5 have no face, so it is face 134
+    col, row = (int(c) for c in vr.grid.map_to_pixel(X0 + 5.1, Y0 + 14.9))
+    assert vr.u[row, col] == pytest.approx(face_u[134], abs=1e-7)
+    assert vr.v[row, col] == pytest.approx(-2 * face_u[134], abs=1e-7)
+    assert len(np.unique(vr.u[inside])) == len(quads)
+
+
 # ---------------------------------------------------------------- bad input
 
 def _fails(run_alg, alg, params, match):
@@ -281,3 +301,26 @@ def test_meshtoraster_from_qgis_process(qgis_process, reach_files):
     # time step 0 holds 3x the field
     assert np.max(np.abs(vr.u[inside] - 3 * u[inside])) < 3e-6
     assert result["results"]["VALID_CELLS"] == 12288
+
+
+def test_dataset_file_of_another_mesh_is_refused(run_alg, reach_files):
+    tmp = reach_files["tmp"]
+    dat = mf.write_dat_vector(str(tmp / "other.dat"), "velocity", [0.0], np.zeros((1, 7, 2)), n_faces=3)
+    _fails(run_alg, "riverflow:meshtoraster", {"INPUT": reach_files["2dm"], "DATASET_FILE": dat, "RESOLUTION": 1,
+                                               "OUTPUT": str(tmp / "never.tif")},
+           "cannot be attached to this mesh: its node or element count does not match")
+
+
+def test_cancel_leaves_no_output(run_alg, reach_files):
+    import os
+
+    from qgis.core import QgsProcessingException, QgsProcessingFeedback
+
+    feedback = QgsProcessingFeedback()
+    feedback.cancel()
+    dest = reach_files["tmp"] / "cancelled.tif"
+    with pytest.raises(QgsProcessingException, match="Cancelled by the user; no output was written"):
+        run_alg("riverflow:meshtoraster", {"INPUT": reach_files["slf"], "REFERENCE": reach_files["reference"],
+                                           "OUTPUT": str(dest)}, feedback=feedback)
+    assert not dest.exists()
+    assert not [n for n in os.listdir(reach_files["tmp"]) if n.startswith(".cancelled")]

@@ -370,6 +370,24 @@ def test_toolbox_run_writes_raster_and_arrows_inside_the_mask(tmp_path, run_alg)
     assert all(f.geometry().asPoint().x() < 500000.75 for f in feats)
 
 
+def test_outputs_loaded_on_completion_get_the_shipped_styles(tmp_path, riverflow_provider):
+    import processing
+    from qgis.core import QgsProcessingContext, QgsProcessingFeedback, QgsProject
+
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 3, 1.0, 0.0))
+    out, arrows = str(tmp_path / "v.tif"), str(tmp_path / "a.gpkg")
+    context = QgsProcessingContext()
+    context.setProject(QgsProject.instance())
+    for path in (out, arrows):  # what the dialog does for outputs with "open output file" ticked
+        context.addLayerToLoadOnCompletion(path, QgsProcessingContext.LayerDetails("x", QgsProject.instance(), ""))
+    processing.run("riverflow:estimatevelocity", {"FRAMES": str(tmp_path / "s.tif"), "METHOD": 4,
+                                                  "FRAME_STRIDE": 1, "OUTPUT": out, "OUTPUT_VECTORS": arrows},
+                   context=context, feedback=QgsProcessingFeedback())
+    details = context.layersToLoadOnCompletion()
+    assert details[out].name == "Surface speed" and details[out].postProcessor() is not None
+    assert details[arrows].name == "Velocity vectors" and details[arrows].postProcessor() is not None
+
+
 @pytest.mark.qgis_process
 def test_qgis_process_runs_lspiv_and_refuses_a_stack_without_fps(tmp_path, qgis_process):
     write_stack(tmp_path / "s.tif", moving_frames((128, 128), 7, 2.0, 0.0), res=0.02, fps=10.0)
@@ -400,8 +418,14 @@ def test_styles_load_in_qgis_speed_ramp_on_band_3_and_arrows_rotated_by_directio
     points = QgsVectorLayer("Point?crs=EPSG:32634&field=speed:double&field=direction:double", "p", "memory")
     msg, ok = points.loadNamedStyle(os.path.join(styles, "velocity_arrows.qml"))
     assert ok, msg
+    from qgis.core import QgsRasterMinMaxOrigin, QgsSimpleMarkerSymbolLayerBase
+
+    # colour range follows the speeds on screen (2-98 % cut), so slow and fast rivers both show contrast
+    origin = raster.renderer().minMaxOrigin()
+    assert origin.extent() == QgsRasterMinMaxOrigin.UpdatedCanvas
+    assert origin.limits() == QgsRasterMinMaxOrigin.CumulativeCut
     layer = points.renderer().symbol().symbolLayer(0)
-    assert layer.shape() == layer.Arrow if hasattr(layer, "shape") else True
+    assert layer.shape() == QgsSimpleMarkerSymbolLayerBase.Arrow
     props = layer.dataDefinedProperties()
     assert '"direction"' in props.property(layer.PropertyAngle).expressionString()
     assert '"speed"' in props.property(layer.PropertySize).expressionString()
@@ -409,9 +433,77 @@ def test_styles_load_in_qgis_speed_ramp_on_band_3_and_arrows_rotated_by_directio
 
 # ---------------------------------------------------------------- end to end on a synthetic survey
 
-@pytest.mark.slow
-def test_synthetic_survey_end_to_end(tmp_path):
+# On the 'small' synthetic survey (0.05 m/px, 10 fps, 12 frames, 0.41 m/s mean, up to 2 px/frame, bed
+# visible through the water) the median end-point error over the water measured 0.068 (Farneback),
+# 0.063 (DIS) and 0.115 m/s (LSPIV, 16 px windows) with the temporal-median background removed; the
+# median speed ratio to the truth 0.86, 0.91, 0.84 (12 frames are few for the median background).
+# Without the removal the static bed pulls it to 0.64, 0.64, 0.70.
+SURVEY_BOUNDS = {"farneback": (0.09, 0.78), "dis": (0.09, 0.78), "lspiv": (0.14, 0.76)}
+
+
+@pytest.fixture(scope="module")
+def survey_stack(tmp_path_factory):
     if importlib.util.find_spec("riverflow.engine.synthetic") is None or \
             importlib.util.find_spec("riverflow.engine.georeference") is None:
-        pytest.skip("engine.synthetic / engine.georeference not in this checkout yet (issues 1 and 9)")
-    pytest.skip("end-to-end survey test pending the synthetic survey API")
+        pytest.skip("engine.synthetic / engine.georeference not in this checkout")
+    import json
+
+    from osgeo import ogr
+
+    from riverflow.engine.georeference.run import georeference_video
+    from riverflow.engine.geotiff import read_grid
+    from riverflow.engine.synthetic import create_survey
+    from riverflow.engine.velocity.water_mask import rasterize_polygons
+
+    folder = tmp_path_factory.mktemp("survey")
+    files = create_survey(str(folder / "survey"), preset="small", seed=0)
+    info = json.load(open(files.survey_json))
+    stack = str(folder / "stack.tif")
+    # 4 GCPs: plane homography (PnP needs 6)
+    georeference_video(files.video, files.gcps_csv, stack, camera_path=files.camera, crs_wkt=info["crs_wkt"],
+                       resolution=info["recommended_resolution"], extent=tuple(info["recommended_extent"]))
+    ds = ogr.Open(files.areas)
+    water = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("water")]
+    return stack, rasterize_polygons(read_grid(stack), water), read_velocity_raster(files.true_velocity)
+
+
+@pytest.mark.parametrize("method", sorted(SURVEY_BOUNDS))
+def test_synthetic_survey_each_method_recovers_the_true_field(tmp_path, survey_stack, method):
+    stack, water, truth = survey_stack
+    kw = dict(piv_window=16, piv_search=8) if method == "lspiv" else {}
+    ratios = {}
+    for background in ("none", "median"):
+        estimate_velocity(stack, method, str(tmp_path / f"{background}.tif"), frame_stride=1, mask=water,
+                          background=background, **kw)
+        vel = read_velocity_raster(str(tmp_path / f"{background}.tif"))
+        h = min(vel.grid.height, truth.grid.height)  # the two grids share their origin
+        assert abs(vel.grid.x0 - truth.grid.x0) < 1e-6 and abs(vel.grid.y0 - truth.grid.y0) < 1e-6
+        ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
+        epe = np.hypot(vel.u[:h] - truth.u[:h], vel.v[:h] - truth.v[:h])[ok]
+        ratios[background] = np.median(vel.speed[:h][ok]) / np.median(truth.speed[:h][ok])
+        if background == "median":
+            bound, min_ratio = SURVEY_BOUNDS[method]
+            assert ok.sum() > 0.85 * (water[:h] & np.isfinite(truth.u[:h])).sum()
+            assert np.median(epe) < bound
+            assert min_ratio < ratios["median"] < 1.1
+    assert ratios["none"] < 0.75 and ratios["median"] > ratios["none"] + 0.1
+
+
+@pytest.mark.slow
+def test_synthetic_survey_mfraft_with_bundled_weights_beats_lspiv_and_farneback(tmp_path, survey_stack):
+    pytest.importorskip("torch")
+    from riverflow.models.inference import default_model_path
+
+    if not os.path.isfile(default_model_path() or ""):
+        pytest.skip(f"bundled MF-RAFT weights not in this checkout ({default_model_path()})")
+    stack, water, truth = survey_stack
+    errors = {}
+    for method in ("mf-raft", "farneback", "lspiv"):
+        kw = dict(piv_window=16, piv_search=8) if method == "lspiv" else {}
+        estimate_velocity(stack, method, str(tmp_path / f"{method}.tif"), frame_stride=1, mask=water,
+                          device="cpu", **kw)
+        vel = read_velocity_raster(str(tmp_path / f"{method}.tif"))
+        h = min(vel.grid.height, truth.grid.height)
+        ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
+        errors[method] = np.median(np.hypot(vel.u[:h] - truth.u[:h], vel.v[:h] - truth.v[:h])[ok])
+    assert errors["mf-raft"] < min(errors["farneback"], errors["lspiv"]), errors

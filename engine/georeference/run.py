@@ -1,7 +1,6 @@
 """The georeferencing step end to end: video + GCPs (+ camera) -> orthorectified frame stack."""
 
 import dataclasses
-import os
 import queue
 import threading
 
@@ -86,12 +85,6 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
             xmax, ymax = gcps.world[:, :2].max(axis=0)
             extent = (xmin, ymin, xmax, ymax)
         grid = Grid.from_extent(*extent, resolution, crs)
-        if grid.width * grid.height > MAX_ORTHO_CELLS:
-            raise RiverFlowError(
-                f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
-                f"million; its remap alone needs ~{grid.width * grid.height * 15 / 1024**3:.1f} GiB of memory), over "
-                f"the limit of {MAX_ORTHO_CELLS / 1e6:.0f} million. Use a coarser RESOLUTION or a smaller EXTENT "
-                "(the river reach you measure).")
         indices = video.frame_indices(start_frame, end_frame, frame_step)
         channels = 1 if grayscale else 3
         stack_fps = info.fps / frame_step
@@ -103,6 +96,12 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
                             "RIVERFLOW_START_FRAME": str(indices[0]), "RIVERFLOW_FRAME_STEP": str(frame_step),
                             "RIVERFLOW_SOURCE_FPS": repr(info.fps),
                             "RIVERFLOW_WATER_LEVEL": "" if water_level is None else repr(float(water_level))})
+        if grid.width * grid.height > MAX_ORTHO_CELLS:
+            raise RiverFlowError(
+                f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
+                f"million; its remap alone needs ~{grid.width * grid.height * 15 / 1024**3:.1f} GiB of memory), over "
+                f"the limit of {MAX_ORTHO_CELLS / 1e6:.0f} million. Use a coarser RESOLUTION or a smaller EXTENT "
+                "(the river reach you measure).")
         ortho = build_ortho_map(geometry, grid, progress.sub(0.0, 0.05))
         progress.info(f"ortho grid {grid.width} x {grid.height} cells at {grid.res} m/px, "
                       f"{100 * ortho.valid_fraction:.1f}% seen by the camera; {len(indices)} frames")

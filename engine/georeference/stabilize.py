@@ -31,8 +31,10 @@ class Registration:
 class FrameRegistration:
     """Registration of frames to a reference (the first frame of the stack)."""
 
-    def __init__(self, reference_gray, stable_mask=None, max_features=800, ransac_px=1.0,
-                 min_inlier_fraction=0.3, window=21, levels=3):
+    # 400 corners in 15 px windows: ~3x cheaper than 800 in 21 px at the same
+    # accuracy (~0.05 px on a 1080p frame, benchmarks/results/georeference.md).
+    def __init__(self, reference_gray, stable_mask=None, max_features=400, ransac_px=1.0,
+                 min_inlier_fraction=0.3, window=15, levels=3):
         import cv2
 
         self.window = (window, window)

@@ -24,7 +24,7 @@ from ..progress import NO_PROGRESS
 #: Barycentric tolerance: a cell centre on an edge (to rounding) belongs to the face.
 INSIDE_TOLERANCE = 1e-9
 
-DEFAULT_BLOCK_CELLS = 2_000_000
+DEFAULT_BLOCK_CELLS = 1_000_000
 
 
 @dataclasses.dataclass
@@ -59,7 +59,17 @@ def triangulate_faces(nodes_xy, faces):
     src = [ids]
     if faces.shape[1] == 4:
         quad = faces[:, 3] >= 0
-        tris.append(faces[quad][:, [0, 2, 3]])
+        q = faces[quad]
+
+        def twice_area(a, b, c):
+            pa, pb, pc = xy[q[:, a]], xy[q[:, b]], xy[q[:, c]]
+            return (pb[:, 0] - pa[:, 0]) * (pc[:, 1] - pa[:, 1]) - (pc[:, 0] - pa[:, 0]) * (pb[:, 1] - pa[:, 1])
+
+        use_13 = np.sign(twice_area(0, 1, 2)) != np.sign(twice_area(0, 2, 3))
+        tris[0] = tris[0].copy()
+        first = np.flatnonzero(quad)[use_13]
+        tris[0][first] = q[use_13][:, [0, 1, 3]]
+        tris.append(np.where(use_13[:, None], q[:, [1, 2, 3]], q[:, [0, 2, 3]]))
         src.append(ids[quad])
     tris = np.concatenate(tris)
     src = np.concatenate(src)
@@ -89,9 +99,8 @@ class _TriangleTable:
     """Per-triangle plane coefficients, row spans geometry and cell-row ranges, sorted by first row."""
 
     def __init__(self, grid, xy, triangles):
-        p0, p1, p2 = xy[triangles[:, 0]], xy[triangles[:, 1]], xy[triangles[:, 2]]
-        xs = np.stack([p0[:, 0], p1[:, 0], p2[:, 0]], 1)
-        ys = np.stack([p0[:, 1], p1[:, 1], p2[:, 1]], 1)
+        xs = xy[:, 0][triangles]
+        ys = xy[:, 1][triangles]
         # Cell rows whose centre line can cross the triangle (centre row r at y0 - (r + .5) res).
         r0 = np.maximum(np.ceil((grid.y0 - ys.max(1)) / grid.res - 0.5 - INSIDE_TOLERANCE), 0)
         r1 = np.minimum(np.floor((grid.y0 - ys.min(1)) / grid.res - 0.5 + INSIDE_TOLERANCE), grid.height - 1)
@@ -100,30 +109,45 @@ class _TriangleTable:
         keep = (r1 >= r0) & (c1 >= np.maximum(c0, 0)) & (np.minimum(c1, grid.width - 1) >= c0)
         keep_index = np.flatnonzero(keep)
         keep_index = keep_index[np.argsort(r0[keep_index], kind="stable")]
+        del c0, c1, keep
+        self.xy = xy
         self.keep_index = keep_index
-        self.r0 = r0[keep_index].astype(np.int64)
-        self.r1 = r1[keep_index].astype(np.int64)
+        # int32 rows and nodes: a million-node mesh costs ~100 bytes a triangle here
+        self.r0 = r0[keep_index].astype(np.int32)
+        self.r1 = r1[keep_index].astype(np.int32)
+        del r0, r1
         self.r1_running_max = np.maximum.accumulate(self.r1) if len(self.r1) else self.r1
-        tris = triangles[keep_index]
+        self.triangles = triangles[keep_index].astype(np.int32)
         xs, ys = xs[keep_index], ys[keep_index]
-        self.triangles = tris
-        # Barycentric l1, l2 of a point q: solve [p1-p0, p2-p0] [l1 l2]^T = q - p0,
-        # relative to p0 so that UTM-sized coordinates lose no digits.
-        self.origin = np.stack([xs[:, 0], ys[:, 0]], 1)
-        a, b = xs[:, 1] - xs[:, 0], xs[:, 2] - xs[:, 0]
-        c, d = ys[:, 1] - ys[:, 0], ys[:, 2] - ys[:, 0]
-        det = a * d - b * c
-        self.inv = np.stack([d / det, -b / det, -c / det, a / det], axis=1)
         # Vertices ordered top (largest y; tie: smallest x), mid, bottom: every edge
         # then runs from its upper end, the same way in both faces that share it.
         order = _top_mid_bottom(xs, ys)
-        rows = np.arange(len(tris))[:, None]
+        rows = np.arange(len(xs))[:, None]
         sx, sy = xs[rows, order], ys[rows, order]
         self.top = np.stack([sx[:, 0], sy[:, 0]], 1)
         self.mid = np.stack([sx[:, 1], sy[:, 1]], 1)
         self.slope_long = _slope(sx[:, 0], sy[:, 0], sx[:, 2], sy[:, 2])
         self.slope_top_mid = _slope(sx[:, 0], sy[:, 0], sx[:, 1], sy[:, 1])
         self.slope_mid_bottom = _slope(sx[:, 1], sy[:, 1], sx[:, 2], sy[:, 2])
+
+    def planes(self, idx, values):
+        """Per triangle ``idx`` and band: value at node 0 and gradient (d/dx, d/dy).
+
+        Barycentric l1, l2 of q solve [p1-p0, p2-p0] [l1 l2]^T = q - p0; the
+        interpolant v0 + l1 (v1 - v0) + l2 (v2 - v0) is then a plane. Relative
+        to p0, so UTM-sized coordinates lose no digits.
+        """
+        nodes = self.triangles[idx]
+        p0 = self.xy[nodes[:, 0]]
+        e1 = self.xy[nodes[:, 1]] - p0
+        e2 = self.xy[nodes[:, 2]] - p0
+        det = e1[:, 0] * e2[:, 1] - e2[:, 0] * e1[:, 1]
+        v0 = values[nodes[:, 0]]
+        d1 = values[nodes[:, 1]] - v0
+        d2 = values[nodes[:, 2]] - v0
+        gx = (e2[:, 1, None] * d1 - e1[:, 1, None] * d2) / det[:, None]
+        gy = (e1[:, 0, None] * d2 - e2[:, 0, None] * d1) / det[:, None]
+        return p0, v0, gx, gy
 
     def in_rows(self, row0, row1):
         """Indices of triangles whose cell rows meet [row0, row1)."""
@@ -180,13 +204,13 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     per triangle of ``table`` (constant over the face).
 
     Inside a triangle the linear (barycentric) interpolant is a plane, so on
-    one raster row it is ``K + S * col`` over the span of columns the row
-    crosses. Each span adds ``K`` and ``S`` at its first column and removes
-    them after its last (a difference array, summed by ``np.bincount``); a
-    cumulative sum along the rows then gives every cell its plane without a
-    per-cell gather. A count of covering spans does the same: cells with none
-    are nodata, and a centre exactly on an edge shared by two faces takes the
-    mean of two equal values.
+    one raster row it is a straight line over the span of columns the row
+    crosses: zero second difference inside the span. Each span therefore puts
+    four numbers into a second-difference array (``np.bincount``), and two
+    cumulative sums along the rows give every cell its value without a
+    per-cell gather. A constant 1 done the same way counts the covering spans:
+    cells with none are nodata, and a centre exactly on an edge shared by two
+    faces takes the mean of two equal values.
     """
     k = values.shape[1]
     height = row1 - row0
@@ -194,22 +218,17 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
         return
     # Plane of each triangle and component: value(x, y) = v0 + gx (x - x0') + gy (y - y0').
     if per_triangle:
+        origin = table.xy[table.triangles[idx, 0]]
         v0 = values[idx]
         gx = np.zeros_like(v0)
         gy = np.zeros_like(v0)
     else:
-        nodes = table.triangles[idx]
-        v0 = values[nodes[:, 0]]
-        d1 = values[nodes[:, 1]] - v0
-        d2 = values[nodes[:, 2]] - v0
-        inv = table.inv[idx]
-        gx = inv[:, 0, None] * d1 + inv[:, 2, None] * d2
-        gy = inv[:, 1, None] * d1 + inv[:, 3, None] * d2
+        origin, v0, gx, gy = table.planes(idx, values)
     # A face with a NaN node (dry, no data) covers nothing: its cells stay nodata, and its
     # NaN never enters the running sums of its row.
     finite = np.all(np.isfinite(v0) & np.isfinite(gx) & np.isfinite(gy), axis=1)
     if not finite.all():
-        idx, v0, gx, gy = idx[finite], v0[finite], gx[finite], gy[finite]
+        idx, origin, v0, gx, gy = idx[finite], origin[finite], v0[finite], gx[finite], gy[finite]
     r0 = np.maximum(table.r0[idx], row0)
     r1 = np.minimum(table.r1[idx], row1 - 1)
     nrows = np.maximum(r1 - r0 + 1, 0)
@@ -223,40 +242,44 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     local, rows, c0, c1 = local[keep], rows[keep], c0[keep], c1[keep]
     if not len(c0):
         return
-    # Difference arrays, one extra column so that "after the last" always exists. Layer 0 counts
-    # the covering spans; layers 1 + 2 band and 2 + 2 band hold K and S of each band.
-    stride = grid.width + 1
+    # Second differences along each row, two spare columns so that "after the last" (+1) never
+    # spills into the next row. Layer 0 counts the covering spans, layer 1 + band holds the band.
+    stride = grid.width + 2
     size = height * stride
     first = (rows - row0) * stride + c0
     after = first + (c1 - c0 + 1)
-    tri = idx[local]
-    # K: the plane's value at column 0 of the row; S: its change per column.
-    dx0 = grid.x0 + 0.5 * grid.res - table.origin[tri, 0]
-    dyr = grid.y0 - (rows + 0.5) * grid.res - table.origin[tri, 1]
-    n_spans = len(first)
-    weights = np.empty((1 + 2 * k, n_spans))
-    weights[0] = 1.0
+    # value on the span: alpha at its first cell, + slope per column, to end at its last cell
+    dx = grid.x0 + (c0 + 0.5) * grid.res - origin[local, 0]
+    dy = grid.y0 - (rows + 0.5) * grid.res - origin[local, 1]
+    span = (c1 - c0).astype(np.float64)
+    where = np.concatenate([first, first + 1, after, after + 1])
+    ones = np.ones(len(first))
+    zeros = np.zeros(len(first))
+    layers = [np.concatenate([ones, zeros - ones, zeros - ones, ones])]
     for band in range(k):
-        g_x = gx[local, band]
-        weights[1 + 2 * band] = v0[local, band] + g_x * dx0 + gy[local, band] * dyr
-        weights[2 + 2 * band] = g_x * grid.res
-    layers = np.arange(1 + 2 * k)[:, None] * size
-    where = np.concatenate([(first + layers).ravel(), (after + layers).ravel()])
-    diff = np.bincount(where, np.concatenate([weights.ravel(), -weights.ravel()]), minlength=(1 + 2 * k) * size)
-    del where, weights
-    sums = np.cumsum(diff.reshape(1 + 2 * k, height, stride), axis=2, out=diff.reshape(1 + 2 * k, height, stride))
-    count = sums[0, :, :-1]
+        slope = gx[local, band] * grid.res
+        alpha = v0[local, band] + gx[local, band] * dx + gy[local, band] * dy
+        end = alpha + slope * span
+        layers.append(np.concatenate([alpha, slope - alpha, -end - slope, end]))
+    del dx, dy, span, ones, zeros
+    n_layers = 1 + k
+    offsets = np.arange(n_layers)[:, None] * size
+    diff = np.bincount((where[None, :] + offsets).ravel(), np.concatenate(layers), minlength=n_layers * size)
+    del where, layers
+    sums = diff.reshape(n_layers, height, stride)
+    np.cumsum(sums, axis=2, out=sums)
+    np.cumsum(sums, axis=2, out=sums)
+    count = sums[0, :, :grid.width]
     uncovered = count < 0.5
-    cols = np.arange(grid.width, dtype=np.float64)
+    # only centres exactly on a shared edge are covered twice: there, take the mean
+    shared = bool(count.max() > 1.5)
     for band in range(k):
-        plane = sums[1 + 2 * band, :, :-1]
-        change = sums[2 + 2 * band, :, :-1]
-        change *= cols
-        plane += change
-        with np.errstate(invalid="ignore", divide="ignore"):
-            plane /= count
-        plane[uncovered] = np.nan
-        out[band] = plane
+        plane = sums[1 + band, :, :grid.width]
+        if shared:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                plane /= count
+        np.copyto(out[band], plane, casting="unsafe")
+        np.copyto(out[band], np.nan, where=uncovered)
 
 
 def interpolate_on_grid(grid, nodes_xy, faces, values, location="vertices", block_sink=None,

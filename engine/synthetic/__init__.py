@@ -5,5 +5,6 @@ writes a complete survey folder; see :mod:`.survey` for the files and
 :mod:`.presets` for the presets and every option.
 """
 
-from .presets import PRESETS, SurveyParameters, preset_names, resolve_parameters  # noqa: F401
+from .presets import (PRESETS, SurveyParameters, preset_names, randomised_appearance,  # noqa: F401
+                      resolve_parameters)
 from .survey import SurveyFiles, build_world, create_survey  # noqa: F401

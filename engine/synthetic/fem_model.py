@@ -66,6 +66,14 @@ def build_fem_mesh(reach, flow, params, rng):
         y = reach.centreline(x) + etas * 0.5 * w
         X, Y = reach.to_map(np.full_like(y, x), y)
         pts.append(np.column_stack([X, Y]))
+        # near the banks, where the shear is, also half-way between sections
+        xm = x + 0.5 * h
+        wm = float(reach.width(xm))
+        em = _cross_section_etas(wm, h)
+        em = em[np.abs(em) > 0.6]
+        ym = reach.centreline(xm) + em * 0.5 * wm
+        X, Y = reach.to_map(np.full_like(ym, xm), ym)
+        pts.append(np.column_stack([X, Y]))
     pts = np.vstack(pts)
     # refine round boulders: rings from the rock outwards, spacing growing to h
     keep = np.ones(len(pts), dtype=bool)

@@ -23,6 +23,7 @@ class GroundControl:
     ids: list
     xyz: np.ndarray      # (N, 3) map coordinates and elevation
     pixels: np.ndarray   # (N, 2) col, row (OpenCV: pixel centres at integers)
+    marker_size: float   # m, side of the chequered square
 
 
 @dataclasses.dataclass
@@ -45,17 +46,31 @@ def azimuth(u, v):
 
 
 def place_gcps(reach, camera, params, visible_half_length):
+    """Markers along both banks inside the picture; smaller markers nearer the shore if space is short."""
+    best = None
+    for scale in (1.0, 0.75, 0.5):
+        gcps = _try_gcps(reach, camera, params, visible_half_length, params.gcp_size * scale)
+        if len(gcps.ids) >= min(4, 2 * max(1, params.gcp_per_bank)) and len(gcps.ids) >= 4:
+            return gcps
+        if best is None or len(gcps.ids) > len(best.ids):
+            best = gcps
+    raise RiverFlowError(
+        f"Only {len(best.ids)} GCP markers fit on the banks inside the picture; georeferencing needs at "
+        "least 4. Use a larger gsd (wider view), a narrower river (width), a smaller tilt or a smaller gcp_size.")
+
+
+def _try_gcps(reach, camera, params, visible_half_length, size):
     p = params
     margin = max(6.0, 0.04 * min(camera.width, camera.height))
     z = p.water_level + p.bank_height
     n = max(1, p.gcp_per_bank)
     fractions = np.linspace(-0.7, 0.7, n) if n > 1 else np.array([0.0])
     xyz, pix = [], []
-    half = 0.5 * p.gcp_size * 1.25
+    half = 0.5 * size * 1.25
     for side in (-1.0, 1.0):
         for i, f in enumerate(fractions):
             x = f * visible_half_length + (0.15 * visible_half_length / n) * (side * (i % 2 - 0.5))
-            for offset in (0.9, 0.6, 0.35, 0.15):
+            for offset in (0.9, 0.6, 0.35, 0.15, 0.05):
                 y = reach.centreline(x) + side * (0.5 * reach.width(x) + half + offset)
                 X, Y = reach.to_map(x, y)
                 pt = np.array([[float(X), float(Y), z]])
@@ -70,12 +85,8 @@ def place_gcps(reach, camera, params, visible_half_length):
                 xyz.append(pt[0])
                 pix.append(camera.project(pt)[0])
                 break
-    if len(xyz) < 4:
-        raise RiverFlowError(
-            f"Only {len(xyz)} GCP markers fit on the banks inside the picture; georeferencing needs at "
-            "least 4. Use a smaller gsd (wider view), a narrower river (width) or a smaller gcp_size.")
     ids = [f"GCP{k + 1:02d}" for k in range(len(xyz))]
-    return GroundControl(ids, np.array(xyz), np.array(pix))
+    return GroundControl(ids, np.array(xyz).reshape(-1, 3), np.array(pix).reshape(-1, 2), size)
 
 
 def sample_field_points(reach, flow, camera, params, rng):

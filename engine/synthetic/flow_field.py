@@ -3,11 +3,11 @@
 ``u = d psi / d y``, ``v = - d psi / d x`` (map east / north) is
 divergence-free for any smooth ``psi``; we build ``psi`` so that
 
-* across the channel ``psi = Q G(zeta)``, ``G(zeta) = (zeta - zeta^5/5 + 4/5) / (8/5)``:
-  constant on each bank (no flow through it), ``G' = (1 - zeta^4) / 1.6``
-  vanishes at the banks and peaks on the thalweg (``zeta = 0``), so the
-  surface speed is ~0 at the banks and ``1.25 Q / W`` over the thalweg, with
-  ``Q / W`` the section mean;
+* across the channel ``psi = Q G(eta)`` with ``G' = (1 - eta^4)(1 + c eta) / 1.6``:
+  ``psi`` is constant on each bank (no flow through it), the speed vanishes at
+  the banks and peaks on the thalweg, about ``1.25 Q / W`` with ``Q / W`` the
+  section mean; the skew ``c(x)`` moves the thalweg towards the outer bank of
+  each bend without changing the flux;
 * an emergent boulder of radius ``a`` centred at ``B`` replaces ``psi`` by
   ``psi_B + (psi - psi_B) g(r)``, ``g = 1 - exp(-((r - a) / L)^2)`` for
   ``r > a`` and 0 inside: ``psi`` is constant inside (zero velocity) and
@@ -44,8 +44,14 @@ class SurfaceFlow:
 
     # --- stream function ----------------------------------------------------
     def base_psi(self, X, Y):
-        z = self.reach.zeta(X, Y)
-        return self.discharge_per_depth * (z - z ** 5 / 5.0 + 0.8) / 1.6
+        eta, x = self.reach.eta(X, Y)
+        e = np.clip(eta, -1.0, 1.0)
+        c = self.reach.skew(x)
+        # integral of the profile (1 - e^4)(1 + c e); the c terms are even, so the flux
+        # between the banks is Q whatever the skew
+        F = e - e ** 5 / 5.0 + c * (e ** 2 / 2.0 - e ** 6 / 6.0)
+        F_right = -1.0 + 0.2 + c * (0.5 - 1.0 / 6.0)
+        return self.discharge_per_depth * (F - F_right) / 1.6
 
     def psi(self, X, Y):
         X = np.asarray(X, dtype=np.float64)
@@ -60,7 +66,7 @@ class SurfaceFlow:
         dx = X - b.x
         dy = Y - b.y
         along = dx * t[0] + dy * t[1]
-        L = length * (1.0 + (S - 1.0) * _logistic(1.0 * along / b.radius - 1.5))
+        L = length * (1.0 + (S - 1.0) * _logistic(1.5 * along / b.radius - 2.0))
         r = np.sqrt(dx * dx + dy * dy)
         if b.emergent:
             s = np.clip(r - b.radius, 0.0, None) / L
@@ -75,7 +81,7 @@ class SurfaceFlow:
         dx = X - b.x
         dy = Y - b.y
         along = dx * t[0] + dy * t[1]
-        L = length * (1.0 + (S - 1.0) * _logistic(1.0 * along / b.radius - 1.5))
+        L = length * (1.0 + (S - 1.0) * _logistic(1.5 * along / b.radius - 2.0))
         r = np.sqrt(dx * dx + dy * dy)
         s = (np.clip(r - b.radius, 0.0, None) if b.emergent else r) / L
         return float(np.max(np.exp(-s * s))) if np.size(s) else 0.0
@@ -109,7 +115,7 @@ class SurfaceFlow:
     def place_boulders(self, rng, visible_half_length, progress_info=None):
         """Random boulders in the visible part of the reach, kept clear of the banks and of each other.
 
-        A boulder's perturbation must have died out (weight < 1e-5) at the
+        A boulder's perturbation must have died out (weight < 1e-4) at the
         banks and at every other boulder, or the banks would leak and the
         rocks would not be still; candidates that violate this are redrawn.
         """
@@ -122,7 +128,7 @@ class SurfaceFlow:
         for emergent in wanted:
             for _ in range(400):
                 a = float(rng.uniform(*p.boulder_radius))
-                x = float(rng.uniform(-0.6, 0.6) * visible_half_length)
+                x = float(rng.uniform(-0.8, 0.8) * visible_half_length)
                 eta = float(rng.uniform(-0.4, 0.4))
                 y = float(reach.centreline(x) + eta * 0.5 * reach.width(x))
                 X, Y = reach.to_map(x, y)
@@ -133,15 +139,17 @@ class SurfaceFlow:
                 u, v = self.velocity(np.array([b.x]), np.array([b.y]))
                 norm = math.hypot(u[0], v[0]) or 1.0
                 t = np.array([u[0] / norm, v[0] / norm])
-                if self._influence(banks[:, 0], banks[:, 1], b, t, length) > 1e-5:
+                if self._influence(banks[:, 0], banks[:, 1], b, t, length) > 1e-4:
                     continue
                 ok = True
                 for ob, _, ot, olen, _ in placed:
                     ring = reach.boulder_ring(ob)
                     ring_new = reach.boulder_ring(b)
-                    if (self._influence(ring[:, 0], ring[:, 1], b, t, length) > 1e-5 or
-                            self._influence(ring_new[:, 0], ring_new[:, 1], ob, ot, olen) > 1e-5 or
-                            math.hypot(ob.x - b.x, ob.y - b.y) < 3 * (ob.radius + a)):
+                    # overlapping perturbations stay divergence-free; only a rock must not feel
+                    # another boulder, or the water inside it would move
+                    if ((ob.emergent and self._influence(ring[:, 0], ring[:, 1], b, t, length) > 1e-4) or
+                            (b.emergent and self._influence(ring_new[:, 0], ring_new[:, 1], ob, ot, olen) > 1e-4)
+                            or math.hypot(ob.x - b.x, ob.y - b.y) < 3 * (ob.radius + a)):
                         ok = False
                         break
                 if not ok:

@@ -92,9 +92,9 @@ PRESETS = {
         dist_coeffs=(-0.04, 0.01, 0.0, 0.0, 0.0)),
     "moderate": SurveyParameters(),
     "fast": SurveyParameters(
-        name="fast", width=11.0, mean_speed=1.05, thalweg_shift=0.3, max_depth=1.4,
+        name="fast", width=11.0, mean_speed=0.95, thalweg_shift=0.3, max_depth=1.4,
         emergent_boulders=3, submerged_boulders=4, boulder_radius=(0.35, 0.6), tilt=25.0,
-        gsd=0.018, tracer_density=2.0, ripple_contrast=0.08, ripple_size=0.35, glint_rate=0.6,
+        gsd=0.018, tracer_density=2.0, ripple_contrast=0.05, ripple_size=0.35, glint_rate=0.6,
         bed_visibility=0.2, noise_sigma=3.0, jitter=0.6, tracer_lifetime=4.0,
         dist_coeffs=(-0.09, 0.03, 0.0006, -0.0004, -0.004)),
     "low_texture": SurveyParameters(
@@ -102,9 +102,9 @@ PRESETS = {
         tracer_density=0.08, tracer_contrast=(0.04, 0.12), ripple_contrast=0.008, bed_visibility=0.3,
         illumination_change=0.08, noise_sigma=2.5),
     "small": SurveyParameters(
-        name="small", reach_length=20.0, width=3.6, meander_amplitude=0.4, meander_wavelength=18.0,
+        name="small", reach_length=20.0, width=4.0, meander_amplitude=0.4, meander_wavelength=18.0,
         mean_speed=0.4, max_depth=0.5, bank_width=3.0, emergent_boulders=1, submerged_boulders=1,
-        boulder_radius=(0.18, 0.22), image_width=256, image_height=160, fps=10.0, duration=1.2,
+        boulder_radius=(0.14, 0.18), wake_stretch=2.5, image_width=256, image_height=160, fps=10.0, duration=1.2,
         gsd=0.05, tilt=10.0, jitter=0.2, tracer_density=2.5, tracer_size=(0.06, 0.11),
         ripple_size=0.3, mesh_spacing=0.3, field_points=12, gcp_per_bank=2, gcp_size=0.4,
         dist_coeffs=(-0.05, 0.01, 0.0, 0.0, 0.0)),
@@ -163,3 +163,44 @@ def resolve_parameters(preset="moderate", **overrides):
     if params.boulder_radius[0] > params.boulder_radius[1] or params.tracer_size[0] > params.tracer_size[1]:
         raise RiverFlowError("Ranges (boulder_radius, tracer_size) must be given as (minimum, maximum).")
     return params
+
+
+def randomised_appearance(seed, preset="moderate"):
+    """Random look of a survey (domain randomisation for MF-RAFT training data).
+
+    Returns ``create_survey`` overrides that change how the water and the
+    picture look (texture style and density, tracer size and contrast,
+    ripples, bed visibility, light, glints, noise, blur, compression,
+    colours, ground resolution, view angle) but not the river, so a network
+    trained on many of them learns the motion, not our renderer's look.
+    The ground resolution is drawn relative to the preset's (0.8 to 1.45 x).
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x5EED]))
+    lo = float(rng.uniform(0.015, 0.05))
+    c_lo = float(rng.uniform(0.03, 0.2))
+    water = rng.uniform([40, 50, 40], [130, 130, 110])
+    return {
+        "texture_style": str(rng.choice(TEXTURE_STYLES)),
+        "tracer_density": float(np.exp(rng.uniform(np.log(0.1), np.log(4.0)))),
+        "tracer_size": (lo, float(lo * rng.uniform(1.2, 3.5))),
+        "tracer_contrast": (c_lo, float(c_lo * rng.uniform(1.2, 3.0))),
+        "bright_tracer_fraction": float(rng.uniform(0.2, 1.0)),
+        "tracer_lifetime": float(rng.uniform(1.5, 10.0)),
+        "ripple_contrast": float(rng.uniform(0.0, 0.08)),
+        "ripple_size": float(rng.uniform(0.12, 0.5)),
+        "bed_visibility": float(rng.uniform(0.0, 0.9)),
+        "glint_rate": float(rng.choice([0.0, rng.uniform(0.05, 1.0)])),
+        "glint_intensity": float(rng.uniform(0.4, 1.0)),
+        "illumination_change": float(rng.uniform(0.0, 0.15)),
+        "cloud_shadow": float(rng.uniform(0.0, 0.25)),
+        "noise_sigma": float(rng.uniform(0.5, 6.0)),
+        "blur_sigma": float(rng.choice([0.0, rng.uniform(0.3, 1.5)])),
+        "vignetting": float(rng.uniform(0.0, 0.35)),
+        "jpeg_quality": int(rng.choice([0, int(rng.integers(40, 95))])),
+        "water_colour": tuple(float(c) for c in water),
+        "gsd": float(resolve_parameters(preset).gsd * rng.uniform(0.8, 1.45)),
+        "tilt": float(rng.uniform(0.0, 25.0)),
+        "jitter": float(rng.uniform(0.0, 1.0)),
+    }

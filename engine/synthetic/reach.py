@@ -4,9 +4,8 @@ The reach lives in a local frame: ``x`` downstream along the reach axis,
 ``y`` to the left (looking downstream). The centreline meanders,
 ``y_c(x) = A sin(2 pi x / lambda + phi)``, the width varies slowly, and the
 normalised cross-channel coordinate ``eta = (y - y_c) / (W / 2)`` runs from
--1 (right bank) to +1 (left bank). In bends the thalweg moves towards the
-outer bank: ``zeta = (eta - s) / (1 - s eta)`` (a Moebius map of [-1, 1] onto
-itself) puts the fastest, deepest line at ``eta = s``.
+-1 (right bank) to +1 (left bank). In bends the thalweg (fastest, deepest
+line) moves towards the outer bank.
 
 Map coordinates: EPSG:3346 (LKS94 / Lithuania TM), the reach axis centred
 near x = 500000, y = 6100000.
@@ -77,12 +76,20 @@ class Reach:
         x, y = self.to_local(X, Y)
         return (y - self.centreline(x)) / (0.5 * self.width(x)), x
 
-    def zeta(self, X, Y):
-        """Cross-channel coordinate with the thalweg at 0, clipped to [-1, 1] on land."""
+    def skew(self, x):
+        """``c`` of the velocity profile ``(1 - eta^4)(1 + c eta)``: > 0 moves the thalweg left."""
+        return np.clip(self.thalweg_offset(x), -0.9, 0.9)
+
+    def section_profile(self, X, Y):
+        """Relative surface speed / depth across the channel, 1 on the thalweg, 0 at the banks."""
         eta, x = self.eta(X, Y)
-        s = self.thalweg_offset(x)
         e = np.clip(eta, -1.0, 1.0)
-        return (e - s) / (1.0 - s * e)
+        c = self.skew(x)
+        # maximum of (1 - e^4)(1 + c e) is at 4 e^3 (1 + c e) = c (1 - e^4); one Newton-free
+        # estimate e* = cbrt(c / 4) (1 - c^2 / 8) is within 1 % of it for |c| < 0.9
+        e_star = np.cbrt(c / 4.0) * (1 - c * c / 8.0)
+        peak = (1 - e_star ** 4) * (1 + c * e_star)
+        return np.clip((1 - e ** 4) * (1 + c * e) / peak, 0.0, 1.0)
 
     # --- water, bed ---------------------------------------------------------
     def in_channel(self, X, Y):
@@ -105,8 +112,7 @@ class Reach:
     def depth(self, X, Y):
         """Water depth (m): parabolic-like section deepest on the thalweg, shallower over boulders."""
         p = self.params
-        z = self.zeta(X, Y)
-        d = p.max_depth * np.clip(1.0 - z * z, 0.0, 1.0) ** 0.8
+        d = p.max_depth * self.section_profile(X, Y) ** 1.5
         d = np.where(self.in_channel(X, Y), d, 0.0)
         for b in self.boulders:
             r2 = (np.asarray(X) - b.x) ** 2 + (np.asarray(Y) - b.y) ** 2

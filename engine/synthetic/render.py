@@ -237,8 +237,9 @@ class SurveyRenderer:
         c1 = min(g.width, int(math.ceil((cols[-1] + pad) / 4)) * 4)
         return (int(r0), int(c0), int(r1), int(c1))
 
-    def set_gcps(self, gcps_xy):
+    def set_gcps(self, gcps_xy, marker_size=None):
         self._gcps = np.asarray(gcps_xy, dtype=np.float64)
+        self._gcp_size = marker_size or self.p.gcp_size
         self._draw_gcp_markers()
 
     def _draw_gcp_markers(self):
@@ -247,7 +248,7 @@ class SurveyRenderer:
         if gcps is None or not len(gcps):
             return
         g = self.grid
-        half = 0.5 * self.p.gcp_size
+        half = 0.5 * self._gcp_size
         ss = 4
         for gx, gy in gcps:
             c, r = g.to_grid(np.array([gx]), np.array([gy]))

@@ -104,17 +104,15 @@ def _rngs(seed):
     return [np.random.default_rng(s) for s in seqs]
 
 
-def build_world(preset="moderate", seed=0, progress=None, **overrides):
-    """Reach, flow, camera, GCPs and renderer of a survey, without writing anything."""
+def build_world(preset="moderate", seed=0, progress=None, with_renderer=True, **overrides):
+    """Reach, flow, camera, GCPs and (``with_renderer``) the renderer of a survey; writes nothing."""
     progress = progress or Progress()
     p = resolve_parameters(preset, **overrides)
     rng_geom, rng_flow, rng_gcp, rng_render, _ = _rngs(seed)
     reach = Reach(p, rng_geom)
     f = 0.5 * p.image_width / math.tan(math.radians(p.horizontal_fov) / 2)
     altitude = p.gsd * f * math.cos(math.radians(p.tilt))
-    target = (reach.origin[0], reach.origin[1], p.water_level)
-    x0 = 0.0
-    tx, ty = reach.to_map(x0, reach.centreline(x0))
+    tx, ty = reach.to_map(0.0, reach.centreline(0.0))
     target = (float(tx), float(ty), p.water_level)
     camera = Camera.looking_at(target, reach.left, altitude, p.tilt, p.horizontal_fov,
                                p.image_width, p.image_height, p.dist_coeffs)
@@ -125,8 +123,10 @@ def build_world(preset="moderate", seed=0, progress=None, **overrides):
     flow = SurfaceFlow(reach)
     flow.place_boulders(rng_flow, visible_half_length, progress.info)
     gcps = place_gcps(reach, camera, p, visible_half_length)
-    renderer = SurveyRenderer(reach, flow, camera, p, rng_render, progress.info)
-    renderer.set_gcps(gcps.xyz[:, :2])
+    renderer = None
+    if with_renderer:
+        renderer = SurveyRenderer(reach, flow, camera, p, rng_render, progress.info)
+        renderer.set_gcps(gcps.xyz[:, :2], gcps.marker_size)
     return SyntheticWorld(p, int(seed), reach, flow, camera, renderer, gcps, crs_wkt(), visible_half_length)
 
 
@@ -143,10 +143,11 @@ def recommended_grid(world):
     rows = np.concatenate([np.full(50, m * (h - 1)), np.linspace(m, 1 - m, 50) * (h - 1),
                            np.full(50, (1 - m) * (h - 1)), np.linspace(1 - m, m, 50) * (h - 1)])
     X, Y = cam.rays_to_plane(cam.normalised_rays(cols, rows), p.water_level)
-    xmin = math.floor(np.min(X) / res) * res
-    ymin = math.floor(np.min(Y) / res) * res
-    xmax = math.ceil(np.max(X) / res) * res
-    ymax = math.ceil(np.max(Y) / res) * res
+    # snapped to whole cells and rounded, so the extent prints as the user would type it
+    xmin = round(math.floor(np.min(X) / res) * res, 6)
+    ymin = round(math.floor(np.min(Y) / res) * res, 6)
+    xmax = round(math.ceil(np.max(X) / res) * res, 6)
+    ymax = round(math.ceil(np.max(Y) / res) * res, 6)
     return Grid.from_extent(xmin, ymin, xmax, ymax, res, world.crs_wkt), np.column_stack([X, Y])
 
 
@@ -403,6 +404,7 @@ def _survey_description(world, grid, footprint, mesh, field, truth_stats, track)
         "flow": dict(truth_stats, mean_section_speed=p.mean_speed,
                      thalweg_speed=1.25 * p.mean_speed,
                      max_px_per_frame=truth_stats["max_speed"] / p.fps / p.gsd),
+        "gcp_marker_size_m": world.gcps.marker_size,
         "gcps": [{"id": i, "x": float(x), "y": float(y), "z": float(z), "col": float(c), "row": float(r)}
                  for i, (x, y, z), (c, r) in zip(world.gcps.ids, world.gcps.xyz, world.gcps.pixels)],
         "fem_mesh": {"nodes": int(len(mesh.nodes)), "triangles": int(len(mesh.triangles)),

@@ -49,8 +49,8 @@ class NetworkFlow:
         path = model_path or self.inference.default_model_path()
         if not path or not os.path.isfile(path):
             if model_path:
-                raise RiverFlowError(f"MODEL file not found: {model_path}. Choose an existing .pt file written by "
-                                     "riverflow:trainmodel, or leave MODEL empty for the bundled weights.")
+                raise RiverFlowError(f"MODEL file not found: {model_path}. Choose an existing .safetensors file "
+                                     "written by riverflow:trainmodel, or leave MODEL empty for the bundled weights.")
             raise RiverFlowError(f"The bundled MF-RAFT weights are missing ({path}). Reinstall the plugin, or "
                                  "give a MODEL file written by riverflow:trainmodel.")
         self.path = path
@@ -63,7 +63,7 @@ class NetworkFlow:
             raise
         except Exception as err:  # noqa: BLE001 (a foreign file can fail in any way inside torch.load)
             raise RiverFlowError(
-                f"MODEL {path} is not RiverFlow MF-RAFT weights ({type(err).__name__}: {err}). Choose a .pt "
+                f"MODEL {path} is not RiverFlow MF-RAFT weights ({type(err).__name__}: {err}). Choose a .safetensors "
                 "file written by riverflow:trainmodel, or leave MODEL empty for the bundled weights.") from err
         metadata = self.metadata if isinstance(self.metadata, dict) else {}
         try:

@@ -177,7 +177,7 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
     blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
     total = max(1, len(tiles) * (len(windows) + (1 if bg_frames is not None else 0)))
     done = 0
-    for tile in tiles:
+    for t, tile in enumerate(tiles):
         tile_mask = mask[tile.slices] if mask is not None else None
         bg = None
         if bg_frames is not None:
@@ -199,7 +199,7 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
                 flow[:, ~tile_mask] = np.nan
             flows[i] = flow
             done += 1
-            progress.update(done / total, f"tile {tiles.index(tile) + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
+            progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
         dx, dy, std, valid = combine_windows(flows)
         del flows
         blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})

@@ -88,13 +88,16 @@ def blend_weights(tile, overlap):
 
 
 class TileBlender:
-    """Weighted accumulation of per-tile bands into full-raster bands (NaN-aware)."""
+    """Weighted accumulation of per-tile bands into full-raster bands (NaN-aware).
+
+    Float32 sums: 32 bytes per raster pixel for the four bands, whatever the tile count.
+    """
 
     def __init__(self, shape, names, overlap):
         self.shape = tuple(shape)
         self.overlap = int(overlap)
-        self._sum = {n: np.zeros(self.shape, dtype=np.float64) for n in names}
-        self._weight = {n: np.zeros(self.shape, dtype=np.float64) for n in names}
+        self._sum = {n: np.zeros(self.shape, dtype=np.float32) for n in names}
+        self._weight = {n: np.zeros(self.shape, dtype=np.float32) for n in names}
 
     def add(self, tile, bands):
         w = blend_weights(tile, self.overlap)

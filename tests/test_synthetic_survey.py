@@ -1,0 +1,223 @@
+"""The survey folder: every file is there, opens in QGIS with the right CRS and agrees with the truth."""
+
+import csv
+import json
+import os
+
+import numpy as np
+import pytest
+
+from riverflow.engine.errors import Cancelled, RiverFlowError
+from riverflow.engine.progress import Progress
+from riverflow.engine.synthetic import build_world, create_survey
+
+NAMES = ["video.mp4", "gcps.points", "gcps.csv", "camera.json", "camera_track.csv", "mesh.2dm", "mesh.prj",
+         "mesh_velocity.dat", "mesh.slf", "comsol_export.txt", "field_points.gpkg", "field_points.csv",
+         "true_velocity.tif", "areas.gpkg", "survey.json", "README.md"]
+
+
+@pytest.fixture(scope="module")
+def survey(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("syn") / "small_seed3"
+    files = create_survey(str(folder), "small", seed=3)
+    with open(files.survey_json) as f:
+        meta = json.load(f)
+    return files, meta, build_world("small", seed=3, with_renderer=False)
+
+
+def test_every_promised_file_is_written(survey):
+    files, meta, _ = survey
+    assert sorted(os.listdir(files.folder)) == sorted(NAMES)
+    assert meta["crs"] == "EPSG:3346" and meta["frame_count"] == 12 and meta["fps"] == 10
+
+
+def test_video_reads_back_with_every_frame(survey):
+    import cv2
+
+    files, meta, _ = survey
+    cap = cv2.VideoCapture(files.video)
+    n = 0
+    while True:
+        ok, frame = cap.read()
+        if not ok:
+            break
+        assert frame.shape == (meta["image_height"], meta["image_width"], 3)
+        n += 1
+    assert n == meta["frame_count"]
+
+
+def test_gcp_files_agree_with_the_camera_and_each_other(survey):
+    import cv2
+
+    files, meta, world = survey
+    with open(files.gcps_points) as f:
+        lines = f.read().splitlines()
+    assert lines[0].startswith("#CRS: PROJCS[") and "3346" in lines[0]
+    assert lines[1] == "mapX,mapY,sourceX,sourceY,enable,dX,dY,residual"
+    pts = np.array([[float(v) for v in ln.split(",")[:4]] for ln in lines[2:]])
+    with open(files.gcps_csv) as f:
+        rows = list(csv.DictReader(f))
+    xyz = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows])
+    pix = np.array([[float(r["col"]), float(r["row"])] for r in rows])
+    np.testing.assert_allclose(pts[:, :2], xyz[:, :2], atol=1e-4)
+    np.testing.assert_allclose(pts[:, 2], pix[:, 0], atol=1e-4)
+    np.testing.assert_allclose(pts[:, 3], -pix[:, 1], atol=1e-4)   # sourceY is minus the row
+    # camera.json + the pose in survey.json reproject the GCPs onto their listed pixels
+    with open(files.camera) as f:
+        cam = json.load(f)
+    K = np.array(cam["camera_matrix"])
+    dist = np.array(cam["dist_coeffs"])
+    assert len(dist) == 5 and cam["image_width"] == 256 and cam["image_height"] == 160
+    rvec = np.array(meta["camera"]["rvec"])
+    C = np.array(meta["camera"]["centre"])
+    proj, _ = cv2.projectPoints((xyz - C).reshape(-1, 1, 3), rvec, np.zeros(3), K, dist)
+    assert np.max(np.hypot(*(proj.reshape(-1, 2) - pix).T)) < 0.01
+    # GCPs are on the banks (bank top elevation), never in the water
+    assert np.allclose(xyz[:, 2], meta["bank_elevation"])
+    assert not world.reach.in_channel(xyz[:, 0], xyz[:, 1]).any()
+
+
+def test_truth_raster_holds_the_field_in_water_and_nodata_elsewhere(survey):
+    from riverflow.engine.geotiff import read_velocity_raster
+
+    files, meta, world = survey
+    vr = read_velocity_raster(files.true_velocity)
+    assert "3346" in vr.grid.crs_wkt and vr.grid.res == meta["recommended_resolution"]
+    X, Y = vr.grid.cell_centres()
+    water = world.reach.in_water(X, Y)
+    assert np.array_equal(vr.valid, water)
+    u, v = world.flow.velocity(X[water], Y[water])
+    assert np.max(np.abs(vr.u[water] - u)) < 1e-6 and np.max(np.abs(vr.v[water] - v)) < 1e-6
+    # the water flows along the reach axis (INTERFACE: u east, v north; azimuth clockwise from north)
+    az = np.degrees(np.arctan2(np.nanmean(vr.u), np.nanmean(vr.v))) % 360
+    assert abs(az - meta["parameters"]["axis_azimuth"]) < 10
+    assert abs(np.nanmean(vr.speed) - meta["flow"]["mean_speed"]) < 1e-6
+
+
+def test_field_points_lie_in_the_water_and_match_the_truth_within_the_noise(survey):
+    from osgeo import ogr
+
+    files, meta, world = survey
+    ds = ogr.Open(files.field_points)
+    layer = ds.GetLayerByName("field_points")
+    assert layer.GetSpatialRef().GetAuthorityCode(None) == "3346"
+    areas = ogr.Open(files.areas)
+    water_feature = areas.GetLayerByName("water").GetNextFeature()   # keep: OGR frees its geometry with it
+    water = water_feature.GetGeometryRef().Clone()
+    assert {areas.GetLayer(i).GetName() for i in range(areas.GetLayerCount())} == {"water", "banks", "boulders"}
+    n = 0
+    sp = meta["parameters"]["field_speed_noise"]
+    sd = meta["parameters"]["field_direction_noise"]
+    speed_err, dir_err = [], []
+    for feat in layer:
+        g = feat.GetGeometryRef()
+        assert water.Contains(g)
+        tu, tv = world.flow.velocity(np.array([g.GetX()]), np.array([g.GetY()]))
+        assert abs(feat["true_speed"] - np.hypot(tu, tv)[0]) < 1e-9
+        speed_err.append(feat["speed"] - feat["true_speed"])
+        dir_err.append((feat["direction"] - feat["true_direction"] + 180) % 360 - 180)
+        assert abs(np.hypot(feat["u"], feat["v"]) - feat["speed"]) < 1e-9
+        n += 1
+    assert n == meta["field_points"]["count"] == 12
+    assert np.max(np.abs(speed_err)) < 4 * sp and np.max(np.abs(dir_err)) < 4 * sd
+    assert 0.3 * sp < np.std(speed_err) < 2.5 * sp   # the noise is really there
+
+
+def test_mesh_loads_in_qgis_as_a_mesh_with_a_vector_dataset_group(survey, qgis_app):
+    from qgis.core import QgsMeshDatasetIndex, QgsMeshLayer
+
+    from riverflow.engine.mesh_formats import read_2dm
+
+    files, meta, world = survey
+    nodes, faces = read_2dm(files.mesh_2dm)[:2]
+    layer = QgsMeshLayer(files.mesh_2dm, "mesh", "mdal")
+    assert layer.isValid()
+    # MDAL (QGIS 3.22) does not read the .prj beside a 2DM; the .prj names the CRS for the user
+    with open(os.path.join(files.folder, "mesh.prj")) as f:
+        assert '"EPSG","3346"' in f.read()
+    assert layer.dataProvider().addDataset(files.mesh_dat)
+    groups = [layer.dataProvider().datasetGroupMetadata(i) for i in range(layer.dataProvider().datasetGroupCount())]
+    vec = [i for i, g in enumerate(groups) if g.isVector()]
+    assert len(vec) == 1 and groups[vec[0]].name() == "velocity"
+    # a node value read through MDAL equals truth + model error written
+    k = int(np.argmax(np.hypot(*world.flow.velocity(nodes[:, 0], nodes[:, 1]))))
+    val = layer.dataProvider().datasetValue(QgsMeshDatasetIndex(vec[0], 0), k)
+    u, v = world.flow.velocity(nodes[k:k + 1, 0], nodes[k:k + 1, 1])
+    ratio = np.hypot(val.x(), val.y()) / np.hypot(u[0], v[0])
+    assert 1.0 <= ratio <= 1.0 + meta["parameters"]["fem_bias"] + 1e-9   # bias 0.6..1.0 x fem_bias
+    ang = np.degrees(np.arctan2(val.y(), val.x()) - np.arctan2(v[0], u[0]))
+    assert abs(ang) <= meta["parameters"]["fem_rotation"] + 1e-6
+    slf = QgsMeshLayer(files.mesh_selafin, "selafin", "mdal")
+    assert slf.isValid()
+    assert slf.dataProvider().vertexCount() == len(nodes) == meta["fem_mesh"]["nodes"]
+    assert slf.dataProvider().faceCount() == meta["fem_mesh"]["triangles"]
+    names = [slf.dataProvider().datasetGroupMetadata(i).name().lower()
+             for i in range(slf.dataProvider().datasetGroupCount())
+             if slf.dataProvider().datasetGroupMetadata(i).isVector()]
+    assert any("velocity" in n for n in names)
+
+
+def test_mesh_covers_only_water_and_is_denser_at_the_banks(survey):
+    from riverflow.engine.mesh_formats import read_2dm
+
+    files, meta, world = survey
+    nodes, faces = read_2dm(files.mesh_2dm)[:2]
+    cen = nodes[faces[:, :3]][:, :, :2].mean(axis=1)
+    assert world.reach.in_water(cen[:, 0], cen[:, 1]).all()
+    a = nodes[faces[:, :3], :2]
+    size = np.sqrt(np.abs(np.cross(a[:, 1] - a[:, 0], a[:, 2] - a[:, 0])))   # ~ edge length
+    eta, _ = world.reach.eta(cen[:, 0], cen[:, 1])
+    far = np.min([np.hypot(cen[:, 0] - b.x, cen[:, 1] - b.y) - b.radius for b in world.reach.boulders], axis=0) > 1.0
+    near_rock = np.min([np.hypot(cen[:, 0] - b.x, cen[:, 1] - b.y) - b.radius for b in world.reach.boulders],
+                       axis=0) < 0.1
+    mid = np.median(size[far & (np.abs(eta) < 0.3)])
+    assert np.median(size[far & (np.abs(eta) > 0.85)]) < 0.6 * mid
+    assert np.median(size[near_rock]) < 0.6 * mid
+    # nodes carry the bed elevation: below the water level, deepest ~ max_depth
+    depth = meta["water_level"] - nodes[:, 2]
+    assert depth.min() >= -1e-9 and abs(depth.max() - meta["parameters"]["max_depth"]) < 0.05
+
+
+def test_a_cancelled_survey_leaves_nothing(tmp_path):
+    calls = {"n": 0}
+
+    def cancelled():
+        calls["n"] += 1
+        return calls["n"] > 10
+
+    target = tmp_path / "survey"
+    with pytest.raises(Cancelled):
+        create_survey(str(target), "small", seed=1, progress=Progress(None, cancelled))
+    assert not target.exists() and os.listdir(tmp_path) == []
+
+
+def test_a_folder_with_other_files_is_not_replaced(tmp_path):
+    (tmp_path / "thesis.docx").write_text("precious")
+    with pytest.raises(RiverFlowError, match="not empty"):
+        create_survey(str(tmp_path), "small", seed=1)
+    assert (tmp_path / "thesis.docx").read_text() == "precious"
+
+
+def test_same_seed_gives_identical_survey_files(survey, tmp_path):
+    files, _, _ = survey
+    again = create_survey(str(tmp_path / "again"), "small", seed=3)
+    for name in ("gcps.points", "gcps.csv", "comsol_export.txt", "field_points.csv", "mesh.2dm",
+                 "mesh_velocity.dat", "mesh.slf", "camera_track.csv"):
+        with open(os.path.join(files.folder, name), "rb") as a, open(os.path.join(again.folder, name), "rb") as b:
+            assert a.read() == b.read(), name
+    from riverflow.engine.geotiff import read_velocity_raster
+
+    a, b = read_velocity_raster(files.true_velocity), read_velocity_raster(again.true_velocity)
+    assert np.array_equal(np.nan_to_num(a.u), np.nan_to_num(b.u))
+
+
+@pytest.mark.qgis_process
+def test_qgis_process_writes_a_small_survey(qgis_process, tmp_path):
+    out = tmp_path / "qp"
+    res = qgis_process("riverflow:syntheticsurvey", {"PRESET": 0, "SEED": 2, "OUTPUT_DIR": str(out)})
+    results = res["results"]
+    assert sorted(os.listdir(out)) == sorted(NAMES)
+    assert results["WATER_LEVEL"] == 100.0 and results["RESOLUTION"] == 0.05
+    with open(out / "survey.json") as f:
+        meta = json.load(f)
+    assert meta["preset"] == "small" and meta["seed"] == 2 and meta["parameters"]["fem_error"] is True
