@@ -14,7 +14,8 @@ import torch.nn.functional as F
 class CorrelationPyramid:
     def __init__(self, fmap_ref, fmap_tgt, levels=4, radius=4):
         if fmap_ref.shape != fmap_tgt.shape:
-            raise ValueError(f"correlated feature maps differ in shape: {tuple(fmap_ref.shape)} vs {tuple(fmap_tgt.shape)}")
+            raise ValueError(f"correlated feature maps differ in shape: {tuple(fmap_ref.shape)} vs "
+                             f"{tuple(fmap_tgt.shape)}")
         self.levels = levels
         self.radius = radius
         batch, dim, h, w = fmap_ref.shape

@@ -257,8 +257,8 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
             rows.append(row)
             if dist.is_main:
                 _save_checkpoint(ckpt, model, optimizer, sequence_length, rows, save_model, recipe, training_data)
-                progress.info(f"epoch {epoch + 1}/{epochs}: train loss {train_loss:.4f} EPE {train_metrics['epe']:.3f} px"
-                              f" | validation loss {val_loss:.4f} EPE {val_metrics['epe']:.3f} px "
+                progress.info(f"epoch {epoch + 1}/{epochs}: train loss {train_loss:.4f} "
+                              f"EPE {train_metrics['epe']:.3f} px | validation loss {val_loss:.4f} EPE {val_metrics['epe']:.3f} px "
                               f"AAE {val_metrics['aae']:.2f} deg FL {val_metrics['fl']:.2f} % "
                               f"({row['seconds']:.0f} s)")
             dist.barrier()
@@ -269,7 +269,10 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
         metrics = {k: final[k] for k in LOG_COLUMNS if k in final}
         if dist.is_main:
             write_log(output_log, rows)
-            plot_curves(curves_path(output_log), rows)
+            try:
+                plot_curves(curves_path(output_log), rows)
+            except ImportError:
+                progress.info("matplotlib is not installed: no PNG of the training curves (the CSV has them).")
             save_model(output_model, model, sequence_length, training_data=training_data, recipe=recipe,
                        metrics=metrics)
         dist.barrier()

@@ -33,7 +33,7 @@ HELP = """<p>Turns a UAV video (mp4/mov/avi/mkv) or an image sequence into an or
 <h3>Parameters</h3>
 <ul>
 <li><b>INPUT</b>: video file, or a folder of numbered images, or the first file of a numbered sequence (frame_0001.png ...).</li>
-<li><b>GCPS</b>: ground control points. A QGIS Georeferencer <i>.points</i> file (mapX, mapY, sourceX, sourceY; sourceY is minus the row; its <i>#CRS:</i> line gives the CRS) or a CSV with header <i>x,y,z,col,row</i> (<i>id</i> optional; col/row in pixels, 0,0 = centre of the top-left pixel; x, y, z in metres).</li>
+<li><b>GCPS</b>: ground control points. A QGIS Georeferencer <i>.points</i> file (mapX, mapY, sourceX, sourceY; sourceY is minus the row; its <i>#CRS:</i> line gives the CRS) or a CSV with header <i>x,y,z,col,row</i> (<i>id</i> optional; col/row in pixels, 0,0 = centre of the top-left pixel; x, y, z in metres). Measure the GCP pixels on the first frame of the stack (START_FRAME): stabilisation registers every later frame to it.</li>
 <li><b>CAMERA</b> (optional): JSON with <i>camera_matrix</i> [[fx,0,cx],[0,fy,cy],[0,0,1]] (pixels) and <i>dist_coeffs</i> [k1,k2,p1,p2,k3] (OpenCV order). Without it the lens is taken as ideal (no distortion).</li>
 <li><b>WATER_LEVEL</b> (optional, m, same vertical datum as the GCP z): with z values for all GCPs this selects the full 3D camera pose from at least 6 GCPs (PnP with CAMERA, a direct linear transform without) and every ortho cell is projected from the water plane z = WATER_LEVEL: use it for oblique views. Empty: a plane homography from at least 4 GCPs (near-nadir views, or GCPs on the water surface).</li>
 <li><b>CRS</b> (optional): CRS of the GCP coordinates and of the output, a projected CRS in metres. Default: the GCP file's.</li>

@@ -44,7 +44,7 @@ HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the 
 
 class TrainModelAlgorithm(RiverFlowAlgorithm):
     group_key = "learning"
-    extra_requirements = ("torch", "matplotlib")
+    extra_requirements = ("torch",)  # matplotlib only for the PNG, skipped without it
 
     def name(self):
         return "trainmodel"

@@ -65,7 +65,7 @@ def test_points_file_reads_qgis_georeferencer_convention(tmp_path):
                  "583000.5,6100001.25,10.5,-20.5,1,0,0,0\n583003,6100001,600.5,-30.5,0,0,0,0\n"
                  "583003,6100004,600.5,-400.5,1,0,0,0\n")
     g = read_gcps(str(p))
-    assert len(g) == 2  # the disabled row is skipped, as in the Georeferencer
+    assert len(g) == 2 and g.ids == ["1", "3"]  # the disabled row is skipped, as in the Georeferencer
     np.testing.assert_allclose(g.pixels, [[10.0, 20.0], [600.0, 400.0]])
     np.testing.assert_allclose(g.world[0, :2], [583000.5, 6100001.25])
     assert g.crs_wkt == "EPSG:3346" and not g.has_z
@@ -217,6 +217,14 @@ def test_frame_that_cannot_be_registered_is_reported_not_silently_warped(nadir, 
     assert r.unregistered == [3]
     assert any("frame 3: not registered" in m for m in messages)
     assert FrameStack(out).metadata["RIVERFLOW_UNREGISTERED_FRAMES"] == "3"
+    # two of six frames (33%) unusable: refused, nothing written
+    cv2.imwrite(str(seq / "frame_0004.png"), noise[::-1])
+    out2 = tmp_path / "refused.tif"
+    with pytest.raises(RiverFlowError, match=r"2 of 6 frames could not be registered .*stack frames 3, 4"):
+        georeference_video(str(seq / "frame_0000.png"), nadir_files["csv"], str(out2),
+                           camera_path=nadir_files["camera"], extent=ortho_grid(nadir).extent, grayscale=True,
+                           water_polygons=[nadir.water_polygon(0.1)])
+    assert not out2.exists() and no_partial_files(tmp_path)
 
 
 # ----------------------------------------------------------------------

@@ -144,8 +144,3 @@ class Camera:
                 f"{width}x{height} px. Use the calibration of this video mode, or scale camera_matrix "
                 "by the size ratio.")
 
-
-def ideal_camera(width, height):
-    """An ideal lens: no distortion (the pixel grid is used as it is)."""
-    f = float(max(width, height))
-    return Camera(np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1]]), [], width, height)

@@ -87,6 +87,7 @@ def _number(text, line_no, column, path):
 def _parse_points(lines, path):
     crs, ids, world, pixels = "", [], [], []
     header_seen = False
+    row = 0  # GCP number as in the Georeferencer's table, disabled rows counted
     for no, raw in enumerate(lines, start=1):
         line = raw.strip()
         if not line:
@@ -104,9 +105,10 @@ def _parse_points(lines, path):
                 "at least mapX,mapY,sourceX,sourceY.")
         mx, my, sx, sy = (_number(fields[i], no, name, path)
                           for i, name in enumerate(("mapX", "mapY", "sourceX", "sourceY")))
+        row += 1
         if len(fields) > 4 and fields[4] != "" and _number(fields[4], no, "enable", path) == 0:
             continue
-        ids.append(str(len(ids) + 1))
+        ids.append(str(row))
         world.append((mx, my, np.nan))
         pixels.append((sx - POINTS_PIXEL_OFFSET, -sy - POINTS_PIXEL_OFFSET))
     return GcpSet(ids, np.array(world, dtype=np.float64).reshape(-1, 3),

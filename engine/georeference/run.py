@@ -120,10 +120,7 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
                 progress.info(f"{info.name} ended after {len(written_sources)} of the {len(indices)} frames its "
                               "container announced; the stack holds those.")
             if len(unregistered) > MAX_UNREGISTERED_FRACTION * max(1, len(written_sources)):
-                raise RiverFlowError(
-                    f"{len(unregistered)} of {len(written_sources)} frames could not be registered to the first "
-                    "one (stack frames " + ", ".join(map(str, unregistered[:20])) + "). Give a water mask so that "
-                    "features come from the banks only, or set STABILIZE to false for a steady camera.")
+                raise _too_many_unregistered(unregistered, len(written_sources))
             if unregistered:
                 writer.extra_metadata["RIVERFLOW_UNREGISTERED_FRAMES"] = ",".join(map(str, unregistered))
     return GeoreferenceResult(
@@ -161,6 +158,8 @@ def _rectify_loop(frames, indices, info, ortho, geometry, writes, stabilize, gra
                 unregistered.append(k)
                 progress.info(f"frame {index}: not registered ({reg.reason}); the last good "
                               "registration is used")
+                if len(unregistered) > MAX_UNREGISTERED_FRACTION * len(indices):
+                    raise _too_many_unregistered(unregistered, len(indices))
                 registration = registrar.last_matrix
             else:
                 registration = reg.matrix
@@ -171,6 +170,14 @@ def _rectify_loop(frames, indices, info, ortho, geometry, writes, stabilize, gra
         written.append(index)
         loop.update((k + 1) / len(indices), f"frame {k + 1}/{len(indices)}")
     return written
+
+
+def _too_many_unregistered(unregistered, frames):
+    return RiverFlowError(
+        f"{len(unregistered)} of {frames} frames could not be registered to the first one (stack frames "
+        + ", ".join(map(str, unregistered[:20])) + (" ..." if len(unregistered) > 20 else "") + "), more than "
+        f"{MAX_UNREGISTERED_FRACTION:.0%}. Give a WATER_MASK so that features come from the banks only, start "
+        "at a sharper frame (START_FRAME), or set STABILIZE to false for a steady camera.")
 
 
 class _BackgroundWrites:
