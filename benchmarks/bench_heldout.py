@@ -37,8 +37,12 @@ RESULT = os.path.join(REPO, "benchmarks", "results", "heldout.md")
 HELDOUT_SEEDS = (301,)
 #: GSD of the held-out clips of the big presets (middle of the training range recipe.GSD_RANGE)
 HELDOUT_GSD = 0.033
-HELDOUT_DURATION = 2.0
-SMALL_DURATION = 3.6
+#: 30 frames: one 6-frame MF-RAFT window at stride 5 spans frames 0-25, the very frames the pairwise
+#: methods (5 windows of 2 frames) see; the small preset: 16 frames at 10 fps (stride 3)
+HELDOUT_DURATION = 1.0
+SMALL_DURATION = 1.6
+#: one tile over the whole held-out grid (about 760 x 670 cells): no tile seams, half the work of 512 px tiles
+TILE_SIZE = 800
 BUNDLED = os.path.join(REPO, "models", "mfraft_bundled.safetensors")
 RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
 #: label -> (engine method, weights, preprocessing (background, contrast))
@@ -117,7 +121,7 @@ def run_method(label, name, sdir, stack, stride, mask):
         began = time.time()
         estimate_velocity(stack, method, out, model_path=weights, frame_stride=stride,
                           sequence_length=recipe.SEQUENCE_LENGTH if method == "mf-raft" else None,
-                          mask=mask, device="cpu", background=background, contrast=contrast)
+                          mask=mask, device="cpu", background=background, contrast=contrast, tile_size=TILE_SIZE)
         seconds = time.time() - began
         with open(timing, "w", encoding="utf-8") as f:
             json.dump({"seconds": seconds}, f)
@@ -199,8 +203,8 @@ def write_markdown(rows, seeds, strides, labels):
              f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {HELDOUT_DURATION} s at 30 fps "
              f"(`small`: 256 x 160 px, {SMALL_DURATION} s at 10 fps); georeferenced with "
              "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
-             "`engine.velocity.run.estimate_velocity` (MF-RAFT: 6-frame windows; RAFT, DIS, Farneback, LSPIV: "
-             "frame pairs, median over windows; networks on raw gray frames, as trained; DIS, Farneback, "
+             "`engine.velocity.run.estimate_velocity` (one tile; MF-RAFT: one 6-frame window; RAFT, DIS, Farneback, "
+             "LSPIV: the same frames as 5 pair windows, median over the windows; networks on raw gray frames, as trained; DIS, Farneback, "
              "LSPIV with the plugin's default median background subtraction and contrast normalisation); "
              "metrics from `engine.validation.compare.compare_rasters` over every water cell (boulders "
              "excluded) valid in both rasters.", "",

@@ -11,10 +11,16 @@ import os
 import shutil
 import tempfile
 
+from .errors import RiverFlowError
+
 
 @contextlib.contextmanager
 def atomic_path(destination):
     """Yield a temporary path; move it onto ``destination`` on success."""
+    if not destination or os.path.isdir(destination):
+        raise RiverFlowError(
+            f"The output '{destination}' is {'empty' if not destination else 'a folder'}: give a file name "
+            "(or leave the output as a temporary file).")
     destination = os.path.abspath(destination)
     folder = os.path.dirname(destination) or "."
     os.makedirs(folder, exist_ok=True)

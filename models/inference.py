@@ -75,23 +75,42 @@ def frames_to_tensor(frames):
     return torch.from_numpy(np.ascontiguousarray(arr, dtype=np.float32)).unsqueeze(0)
 
 
+#: largest correlation pyramid predict_flow builds (float32 bytes); ~ a 1000 x 1000 px window
+MAX_CORRELATION_BYTES = 4 * 2 ** 30
+
+
+def correlation_bytes(height, width):
+    """Memory of the correlation pyramid for an H x W window: (H W / 64)^2 float32 values, +1/3 for the levels."""
+    cells = (-(-int(height) // 8)) * (-(-int(width) // 8))
+    return int(4 * cells * cells * 4 / 3)
+
+
 def predict_flow(model, frames, iterations=12, device=None, flow_init=None):
     """Flow of one window: numpy float32 (2, H, W) = [dx, dy], px per frame step, dx right, dy down.
 
     ``frames``: (N, H, W) or (N, H, W, 3), uint8 or float in 0..255,
     consecutive entries one frame step (stride) apart. ``device``: None (the
     model's own), or a name for :func:`select_device`. ``flow_init``: optional
-    (2, H, W) first guess in the same units.
+    (2, H, W) first guess in the same units. Memory grows with (H W)^2 (the
+    all-pairs correlation, :func:`correlation_bytes`): about 70 MB at 512 x 512 px,
+    1.1 GB at 1024 x 1024; larger windows are refused, tile them.
     """
     import torch
 
+    x = frames_to_tensor(frames)
+    height, width = x.shape[-2:]
+    need = correlation_bytes(height, width)
+    if need > MAX_CORRELATION_BYTES:
+        raise RiverFlowError(f"A window of {height} x {width} px needs about {need / 2 ** 30:.1f} GiB for the "
+                             "all-pairs correlation volume of MF-RAFT. Split the frames into tiles of at most "
+                             "about 768 x 768 px (the velocity engine tiles large stacks).")
     if device is None:
         device = next(model.parameters()).device
     elif not isinstance(device, torch.device):
         device = select_device(device)
     model.to(device)
     model.eval()
-    x = frames_to_tensor(frames).to(device)
+    x = x.to(device)
     init = None
     if flow_init is not None:
         init = torch.from_numpy(np.asarray(flow_init, dtype=np.float32)).unsqueeze(0).to(device)

@@ -80,12 +80,35 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
         ok, why = self.canExecute()
         if not ok:
             raise QgsProcessingException(why)
+        parameters = self._temporary_for_unset_outputs(parameters)
         try:
             return self.run_step(parameters, context, feedback)
         except Cancelled:
             raise QgsProcessingException("Cancelled by the user; no output was written.")
         except RiverFlowError as err:
             raise QgsProcessingException(str(err))
+
+    def _temporary_for_unset_outputs(self, parameters):
+        """A required output left unset becomes a temporary file, as in the toolbox.
+
+        Models run headless (qgis_process) pass an empty value for the model
+        outputs the caller did not name; without this the step would try to
+        write to the current folder.
+        """
+        from qgis.core import QgsProcessingOutputLayerDefinition, QgsProcessingParameterDefinition
+
+        parameters = dict(parameters)
+        for definition in self.destinationParameterDefinitions():
+            if definition.flags() & QgsProcessingParameterDefinition.FlagOptional:
+                continue
+            value = parameters.get(definition.name())
+            if isinstance(value, QgsProcessingOutputLayerDefinition):
+                empty = not value.sink.staticValue()
+            else:
+                empty = value is None or value == ""
+            if empty:
+                parameters[definition.name()] = "TEMPORARY_OUTPUT"
+        return parameters
 
     def run_step(self, parameters, context, feedback):  # pragma: no cover - abstract
         # TRANSITIONAL (removed once every step implements run_step)

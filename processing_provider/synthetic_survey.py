@@ -104,7 +104,8 @@ water level in survey.json. The folder appears only when everything is written.<
         folder = self.parameterAsString(parameters, "OUTPUT_DIR", context)
         from ..engine.synthetic import randomised_appearance
 
-        overrides = randomised_appearance(seed, preset) if self.parameterAsBool(parameters, "RANDOMISE", context) else {}
+        randomise = self.parameterAsBool(parameters, "RANDOMISE", context)
+        overrides = randomised_appearance(seed, preset) if randomise else {}
         overrides.update(parse_options(self.parameterAsString(parameters, "OPTIONS", context) or ""))
         duration = self.parameterAsDouble(parameters, "DURATION", context)
         fps = self.parameterAsDouble(parameters, "FPS", context)

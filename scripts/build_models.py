@@ -108,6 +108,8 @@ def add_child(model, alg_id, child_id, description, sources, outputs, x, y, depe
         mo = q.QgsProcessingModelOutput(label)
         mo.setChildOutputName(out_name)
         mo.setChildId(child_id)
+        # Headless runs (qgis_process, batches) need not name every output.
+        mo.setDefaultValue("TEMPORARY_OUTPUT")
         mo.setPosition(QPointF(x + 200, y + 40 * (i + 1)))
         model_outputs[label] = mo
     child.setModelOutputs(model_outputs)

@@ -315,3 +315,11 @@ def test_a_safetensors_header_whose_length_starts_with_byte_0x80_is_not_taken_fo
     assert path.read_bytes()[0] == 0x80
     tensors, meta = weights_io.read_safetensors(str(path))
     assert tensors["x"].tolist() == [0.0, 1.0, 2.0] and meta["pad"] == "p" * pad
+
+
+def test_a_window_too_large_for_the_correlation_volume_is_refused_before_allocating(small):
+    from riverflow.models.inference import correlation_bytes
+
+    assert correlation_bytes(512, 512) == 4 * 4096 ** 2 * 4 // 3  # 64 x 64 cells at 1/8 resolution
+    with pytest.raises(RiverFlowError, match=r"2048 x 2048 px needs about 21\.3 GiB .*tiles"):
+        predict_flow(small, np.zeros((2, 2048, 2048), np.uint8))

@@ -66,7 +66,8 @@ def test_speed_vanishes_at_banks_and_inside_emergent_boulders_and_peaks_on_thalw
         u, v = flow.velocity(b.x + (b.radius + 0.01) * np.cos(ang), b.y + (b.radius + 0.01) * np.sin(ang))
         assert np.max(np.hypot(u, v)) < 0.05 * p.mean_speed
     # a section far from every boulder: mean speed Q / W within 2 %, maximum on the thalweg (zeta = 0)
-    cand = np.concatenate([np.linspace(12, 0.95 * reach.half_length, 60), -np.linspace(12, 0.95 * reach.half_length, 60)])
+    outer = np.linspace(12, 0.95 * reach.half_length, 60)
+    cand = np.concatenate([outer, -outer])
     far = [x for x in cand if min(abs(x - reach.to_local(b.x, b.y)[0]) for b in reach.boulders) > 4.0]
     xs = max(far, key=lambda x: abs(reach.thalweg_offset(x)))   # a bend apex, far from every boulder
     eta = np.linspace(-1, 1, 2001)[1:-1]

@@ -1,9 +1,6 @@
 """The rendered video obeys the true camera and the true flow."""
 
-import math
-
 import numpy as np
-import pytest
 
 from riverflow.engine.synthetic import build_world
 

@@ -221,3 +221,27 @@ def test_qgis_process_writes_a_small_survey(qgis_process, tmp_path):
     with open(out / "survey.json") as f:
         meta = json.load(f)
     assert meta["preset"] == "small" and meta["seed"] == 2 and meta["parameters"]["fem_error"] is True
+
+
+def test_command_line_runs_the_same_engine(survey, tmp_path):
+    import subprocess
+    import sys
+
+    from conftest import PKGROOT
+
+    out = tmp_path / "cli"
+    proc = subprocess.run([sys.executable, "-m", "riverflow.engine.synthetic", "--preset", "small", "--seed", "3",
+                           "--output", str(out), "--set", "duration=0.3", "--set", "texture_style=foam"],
+                          capture_output=True, text=True, timeout=120, env=dict(os.environ, PYTHONPATH=PKGROOT))
+    assert proc.returncode == 0, proc.stderr
+    with open(out / "survey.json") as f:
+        meta = json.load(f)
+    assert meta["frame_count"] == 3 and meta["parameters"]["texture_style"] == "foam"
+    # same seed, same river and camera as the survey made through create_survey (only the look differs)
+    with open(out / "gcps.csv") as a, open(survey[0].gcps_csv) as b:
+        assert a.read() == b.read()
+    bad = subprocess.run([sys.executable, "-m", "riverflow.engine.synthetic", "--output", str(tmp_path / "x"),
+                          "--set", "tilt=89"], capture_output=True, text=True, timeout=120,
+                         env=dict(os.environ, PYTHONPATH=PKGROOT))
+    assert bad.returncode == 1 and "tilt=89.0 is outside the supported range" in bad.stderr
+    assert not (tmp_path / "x").exists()

@@ -11,7 +11,6 @@ least 0.3 m from banks and rocks and inside the camera view.
 """
 
 import dataclasses
-import math
 
 import numpy as np
 

@@ -171,8 +171,6 @@ class SurveyRenderer:
         return TextureGrid(origin, e1, e2, res, width, height)
 
     def _build_static_textures(self):
-        import cv2
-
         p, g, reach, rng = self.p, self.grid, self.reach, self.rng
         X, Y = g.cell_centres()
         shape = (g.height, g.width)
@@ -216,12 +214,10 @@ class SurveyRenderer:
                 rock_rgb = np.array([128, 124, 118], np.float32) * (shade * (1 + 0.15 * rock_tex))[..., None]
                 water_rgb = np.where(inside[..., None], rock_rgb, water_rgb)
         self.water_rgb = water_rgb.astype(np.float32)
-        # Depth mask for ripples: ripples are strongest over shallow, fast water.
         self._draw_gcp_markers()
         self._cloud = fractal_noise(rng, (max(8, shape[0] // 16), max(8, shape[1] // 16)),
                                     [max(2.0, 5 * cells_per_m / 16)])
         del X, Y
-        _ = cv2  # cv2 used by fractal_noise
 
     def _dynamic_crop(self, channel):
         """Rows/cols of the texture grid that hold water (plus a blur margin), in multiples of 4."""

@@ -35,7 +35,7 @@ from ..errors import RiverFlowError
 from ..progress import Progress
 from .camera import Camera
 from .fem_model import build_fem_mesh
-from .field_campaign import azimuth, place_gcps, sample_field_points
+from .field_campaign import place_gcps, sample_field_points
 from .flow_field import SurfaceFlow
 from .presets import resolve_parameters
 from .reach import CRS_EPSG, Reach
