@@ -124,9 +124,10 @@ class PatchDataset:
         start = int(rng.integers(0, n - length + 1)) if self.augment and n > length else 0
         frames = fit_sequence(frames, length, start)
         frames, flow, valid = self._crop(frames, flow, valid, rng)
+        colour = frames.shape[-1] == 3
         frames = self._to_channels(frames)
         if self.augment:
-            frames, flow, valid = _randomise(frames, flow, valid, rng)
+            frames, flow, valid = _randomise(frames, flow, valid, rng, colour)
         frames = np.clip(frames, 0.0, 255.0)
         return {"frames": torch.from_numpy(np.ascontiguousarray(np.moveaxis(frames, -1, 1))),
                 "flow": torch.from_numpy(np.ascontiguousarray(flow)),
@@ -183,7 +184,7 @@ def apply_symmetry(frames, flow, valid, quarter_turns=0, transpose=False, revers
     return frames, flow, valid
 
 
-def _randomise(frames, flow, valid, rng):
+def _randomise(frames, flow, valid, rng, colour=True):
     """Domain randomisation of one item (see the module text); frames (N, P, P, C) float 0..255."""
     a = AUGMENTATION
     frames, flow, valid = apply_symmetry(frames, flow, valid, quarter_turns=int(rng.integers(0, 4)),
@@ -194,7 +195,7 @@ def _randomise(frames, flow, valid, rng):
     mean = frames.mean()
     contrast = rng.uniform(*a["contrast"])
     frames = (frames - mean) * contrast + mean + rng.uniform(-a["brightness"], a["brightness"])
-    if frames.shape[-1] == 3:
+    if colour and frames.shape[-1] == 3:  # gray sources stay gray
         frames *= 1.0 + rng.uniform(-a["channel_gain"], a["channel_gain"], size=3).astype(np.float32)
     frames *= 1.0 + rng.uniform(-a["flicker"], a["flicker"], size=(frames.shape[0], 1, 1, 1)).astype(np.float32)
     frames = 255.0 * (np.clip(frames, 0.0, 255.0) / 255.0) ** rng.uniform(*a["gamma"])
@@ -202,7 +203,8 @@ def _randomise(frames, flow, valid, rng):
         frames = _gaussian_blur(frames, rng.uniform(*a["blur_sigma"]))
     sigma = rng.uniform(*a["noise_sigma"])
     if sigma > 0:
-        frames = frames + rng.normal(0.0, sigma, size=frames.shape).astype(np.float32)
+        shape = frames.shape if colour else frames.shape[:-1] + (1,)
+        frames = frames + rng.normal(0.0, sigma, size=shape).astype(np.float32)
     return frames.astype(np.float32), flow.astype(np.float32), np.ascontiguousarray(valid)
 
 

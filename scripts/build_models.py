@@ -247,13 +247,22 @@ def survey_to_training_patches():
                                                      "survey"), 50, 290)
     add_input(model, q.QgsProcessingParameterNumber("points", "Target points K", q.QgsProcessingParameterNumber.Integer,
                                                      180, minValue=1), 50, 350)
+    add_input(model, q.QgsProcessingParameterString("resolutions", "Patch ground resolutions (m/px, comma separated)",
+                                                     "0.010,0.012,0.014,0.016,0.018,0.020"), 50, 410)
+    add_input(model, q.QgsProcessingParameterString("strides", "Frame strides (comma separated)", "4,5,6"), 50, 470)
+    add_input(model, q.QgsProcessingParameterNumber("sequence_length", "Frames per instance",
+                                                     q.QgsProcessingParameterNumber.Integer, 10, minValue=2), 50, 530)
+    add_input(model, q.QgsProcessingParameterNumber("patch_size", "Patch size (px)",
+                                                     q.QgsProcessingParameterNumber.Integer, 512, minValue=32), 50, 590)
     add_child(model, "riverflow:meshtoraster", "fem", "Rasterize FEM velocity field",
               {"INPUT": src_param("mesh"), "DATASET_FILE": src_param("mesh_dataset"),
                "REFERENCE": src_param("frames")},
               {"OUTPUT": "FEM velocity raster"}, 350, 100)
     add_child(model, "riverflow:extractpatches", "patches", "Extract training patches",
               {"FRAMES": src_param("frames"), "REFERENCE_FLOW": src_child("fem", "OUTPUT"),
-               "ZONE": src_param("zone"), "SURVEY_ID": src_param("survey_id"), "POINTS": src_param("points")},
+               "ZONE": src_param("zone"), "SURVEY_ID": src_param("survey_id"), "POINTS": src_param("points"),
+               "RESOLUTIONS": src_param("resolutions"), "STRIDES": src_param("strides"),
+               "SEQUENCE_LENGTH": src_param("sequence_length"), "PATCH_SIZE": src_param("patch_size")},
               {"OUTPUT_DIR": "Training patches", "OUTPUT_POINTS": "Patch target points"}, 650, 150)
     model.setHelpContent({
         "ALG_DESC": "Frame stack + FEM mesh -> FEM velocity on the stack's grid -> rotated multi-resolution "

@@ -226,3 +226,20 @@ def test_trainmodel_runs_from_qgis_process(qgis_process, datasets64, tmp_path):
     assert results["VAL_EPE"] == pytest.approx(read_log(str(log))[0]["val_epe"], rel=1e-5)
     model, meta = load_model(str(out))
     assert meta["sequence_length"] == 3 and meta["recipe"]["iterations"] == 2
+
+
+def test_domain_randomisation_keeps_flow_consistent_and_gray_sources_gray(datasets):
+    """With augmentation each item's flow is a symmetry of the stored (dx, dy) (|d| kept), and a gray
+    dataset replicated to RGB keeps three equal channels."""
+    data = PatchDataset(datasets[0], sequence_length=3, channels=3, augment=True, seed=9)
+    for epoch in range(3):
+        data.set_epoch(epoch)
+        for i, (dx, dy) in enumerate(SHIFTS):
+            item = data[i]
+            f = item["flow"]
+            assert torch.allclose(torch.hypot(f[0], f[1]), torch.full((32, 32), float(np.hypot(dx, dy))), atol=1e-5)
+            assert sorted(np.abs([float(f[0, 0, 0]), float(f[1, 0, 0])]).round(5)) == \
+                sorted(np.abs([dx, dy]).round(5))
+            frames = item["frames"]
+            assert torch.equal(frames[:, 0], frames[:, 1]) and torch.equal(frames[:, 1], frames[:, 2])
+            assert 0.0 <= float(frames.min()) and float(frames.max()) <= 255.0
