@@ -199,7 +199,8 @@ def compression(riverflow_stack, folder, repeats=5):
     frame = FrameStack(riverflow_stack).read_frame(0)
     h, w, _ = frame.shape
     base = ["TILED=YES", "BLOCKXSIZE=256", "BLOCKYSIZE=256", "INTERLEAVE=BAND", "NUM_THREADS=ALL_CPUS"]
-    settings = [("ZSTD level 1, no predictor (FrameStackWriter default)", base + ["COMPRESS=ZSTD", "ZSTD_LEVEL=1"]),
+    settings = [("ZSTD level 1, no predictor (FrameStackWriter's compression; 256 px tiles here)",
+                 base + ["COMPRESS=ZSTD", "ZSTD_LEVEL=1"]),
                 ("ZSTD level 1 + PREDICTOR=2", base + ["COMPRESS=ZSTD", "ZSTD_LEVEL=1", "PREDICTOR=2"]),
                 ("ZSTD default level (9) + PREDICTOR=2 (geotiff.creation_options)",
                  creation_options() + ["INTERLEAVE=BAND"]),
@@ -343,6 +344,26 @@ def write_table(rows, geo, gdal_s, acc, comp):
         "|:---|---:|---:|",
     ]
     lines += [f"| {name} | {1000 * s:.0f} | {mb:.2f} |" for name, s, mb in comp]
+    by_count = {frames: r for frames, stab, bands, r in rows if not stab and bands == "RGB"}
+    if len(by_count) >= 2:
+        (n0, r0), (n1, r1) = sorted(by_count.items())[0], sorted(by_count.items())[-1]
+        growth = r1["maxrss_mb"] - r0["maxrss_mb"]
+        lines += [
+            "",
+            "## Notes",
+            "",
+            f"- Peak memory {r0['maxrss_mb']:.0f} MB at {n0} frames, {r1['maxrss_mb']:.0f} MB at {n1} "
+            f"(+{growth:.0f} MB, {1024 * growth / max(1, n1 - n0):.0f} KiB per frame). Decoding, remapping and the "
+            "bounded read/write queues do not grow; GDAL keeps one tile buffer per written band until the file is "
+            "closed (measured with plain GDAL: 64 KiB per band at 256 px tiles, 16 KiB at 128 px), so the frame "
+            "stack uses 128 px tiles: 3 x 16 KiB = 48 KiB per RGB frame.",
+            "- The aim of 20 frames/s is met for gray stacks only; RGB is limited by decoding, the 3-band remap "
+            "and ZSTD on two cores shared with other jobs (see the load average). The precomputed remap itself is "
+            "faster than per-frame cv2.undistort + cv2.warpPerspective and does both corrections in one "
+            "interpolation.",
+            "- gdalwarp has no lens model: a 2nd-order polynomial through the GCPs leaves metres of error in the "
+            "frame corners (shift and correlation above).",
+        ]
     lines += [""]
     os.makedirs(os.path.dirname(RESULTS), exist_ok=True)
     with open(RESULTS, "w") as f:

@@ -5,7 +5,6 @@ Thin skin over :func:`..models.training.train`, the engine the command line
 """
 
 from qgis.core import (
-    QgsProcessingAlgorithm,
     QgsProcessingOutputFile,
     QgsProcessingOutputNumber,
     QgsProcessingParameterBoolean,
@@ -99,15 +98,7 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
                             ("VAL_AAE", "Final validation AAE (deg)"), ("VAL_FL", "Final validation FL (%)")):
             self.addOutput(QgsProcessingOutputNumber(name, label))
 
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # base.py names the subclass hook run(), which shadows QgsProcessingAlgorithm.run(parameters,
-        # context, feedback, configuration, catchExceptions) that processing.run() calls: hand that
-        # call back to QGIS, which then comes here through processAlgorithm().
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._train(parameters, context, feedback)
-
-    def _train(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         from ..models.training import train
 
         init_model = self.parameterAsFile(parameters, "INIT_MODEL", context) or None

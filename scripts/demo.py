@@ -27,8 +27,11 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 QGIS_PROCESS = os.path.join(REPO, "scripts", "qgis-process.sh")
 STYLES = os.path.join(REPO, "resources", "styles")
 
+PRESETS = ["small", "calm", "moderate", "fast", "low_texture"]  # the PRESET enum of syntheticsurvey
 #: A survey that renders, georeferences and runs MF-RAFT on two CPU cores in a few minutes.
-DEMO_SURVEY = {"PRESET": "moderate", "DURATION": 2.0, "IMAGE_WIDTH": 1280, "IMAGE_HEIGHT": 720}
+DEMO_SURVEY = {"DURATION": 2.0, "OPTIONS": "image_width=1280; image_height=720; gsd=0.0225"}
+#: Frame stride chosen so that the mean surface motion is about this many pixels per stride.
+TARGET_PX_PER_STRIDE = 4.0
 
 
 def qgis_process(alg_id, params, step):
@@ -48,7 +51,7 @@ def qgis_process(alg_id, params, step):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--output", default=os.path.join(REPO, "demo_output"))
-    parser.add_argument("--preset", default=DEMO_SURVEY["PRESET"])
+    parser.add_argument("--preset", default="moderate", choices=PRESETS)
     parser.add_argument("--seed", type=int, default=2026)
     parser.add_argument("--method", default="MF-RAFT",
                         choices=["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"])
@@ -59,7 +62,7 @@ def main(argv=None):
     os.makedirs(results, exist_ok=True)
 
     # 1. Synthetic survey
-    params = dict(DEMO_SURVEY, PRESET=args.preset, SEED=args.seed, OUTPUT_DIR=survey)
+    params = dict(DEMO_SURVEY, PRESET=PRESETS.index(args.preset), SEED=args.seed, OUTPUT_DIR=survey)
     qgis_process("riverflow:syntheticsurvey", params, "1/4 survey")
     meta = json.load(open(os.path.join(survey, "survey.json")))
 
@@ -89,7 +92,7 @@ def main(argv=None):
         "extent": f"{xmin},{xmax},{ymin},{ymax} [{meta['crs']}]",
         "end_frame": -1,
         "method": methods.index(args.method),
-        "frame_stride": meta.get("recommended_frame_stride", 3),
+        "frame_stride": frame_stride(meta),
         "water_mask": os.path.join(survey, "areas.gpkg") + "|layername=water",
         "mesh": os.path.join(survey, "mesh.slf"),
         "field_points": os.path.join(survey, "field_points.gpkg") + "|layername=field_points",
@@ -124,6 +127,22 @@ def main(argv=None):
 
     print_summary(res, discharge, meta, files, project)
     return 0
+
+
+def frame_stride(meta):
+    """Stack frames between compared frames so the mean motion is ~TARGET_PX_PER_STRIDE px."""
+    px_per_frame = meta["flow"]["mean_speed"] / meta["fps"] / meta["recommended_resolution"]
+    return max(1, int(round(TARGET_PX_PER_STRIDE / max(px_per_frame, 1e-6))))
+
+
+def headline(table_csv):
+    """The 'Prediction vs measured, all points' row of the validation table."""
+    import csv
+
+    for row in csv.DictReader(open(table_csv)):
+        if row["comparison"].lower().startswith("prediction vs measured") and row["subset"] == "all points":
+            return row
+    return {}
 
 
 def write_project(path, survey, files, meta):
@@ -168,23 +187,24 @@ def write_project(path, survey, files, meta):
 
 
 def print_summary(res, discharge, meta, files, project):
+    row = headline(files["table"]) if os.path.exists(files["table"]) else {}
+
     def num(key, fmt="{:.3f}"):
-        value = res.get(key)
-        return fmt.format(value) if isinstance(value, (int, float)) else "n/a"
+        try:
+            return fmt.format(float(row[key]))
+        except (KeyError, ValueError):
+            return "n/a"
 
     print()
-    print("RiverFlow demo: synthetic survey "
-          f"'{meta['preset']}' (seed {meta['seed']}), true mean surface speed "
-          f"{meta['flow'].get('mean_speed', float('nan')):.3f} m/s")
-    print(f"  GCP RMSE                       {num('georeference:RMSE_PX', '{:.2f}')} px "
-          f"({num('georeference:RMSE_M', '{:.4f}')} m), {num('georeference:FRAMES', '{:.0f}')} frames")
-    print("  Velocity vs field points (measured vs prediction):")
-    print(f"    EPE_phys                     {num('validate:EPE_MEAN')} ± {num('validate:EPE_STD')} m/s")
-    print(f"    AAE                          {num('validate:AAE_MEAN', '{:.1f}')} deg")
-    print(f"    MAPE                         {num('validate:MAPE', '{:.1f}')} %")
-    print(f"    RMSE (speed)                 {num('validate:RMSE')} m/s  over {num('validate:COUNT', '{:.0f}')} points")
+    print(f"RiverFlow demo: synthetic survey '{meta['preset']}' (seed {meta['seed']}), "
+          f"true mean surface speed {meta['flow']['mean_speed']:.3f} m/s")
+    print(f"  Velocity vs {num('count', '{:.0f}')} field points (prediction vs measured):")
+    print(f"    EPE_phys      {num('epe_phys_mean_ms')} +/- {num('epe_phys_std_ms')} m/s")
+    print(f"    AAE           {num('aae_mean_deg', '{:.1f}')} deg ({row.get('aae_kind', '')})")
+    print(f"    MAPE          {num('mape_pct', '{:.1f}')} %")
+    print(f"    RMSE (speed)  {num('rmse_speed_ms')} m/s")
     if discharge:
-        print(f"  Discharge                      {discharge['DISCHARGE']:.3f} m3/s "
+        print(f"  Discharge       {discharge['DISCHARGE']:.3f} m3/s "
               f"[{discharge['DISCHARGE_LOW']:.3f}, {discharge['DISCHARGE_HIGH']:.3f}]"
               + (f"  (true {meta['true_discharge']:.3f} m3/s)" if meta.get("true_discharge") else ""))
     print()

@@ -245,3 +245,38 @@ def test_command_line_runs_the_same_engine(survey, tmp_path):
                          env=dict(os.environ, PYTHONPATH=PKGROOT))
     assert bad.returncode == 1 and "tilt=89.0 is outside the supported range" in bad.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_the_compressed_video_carries_the_true_motion(survey):
+    """Farneback optical flow on the decoded mp4 recovers the true pixel motion (end to end)."""
+    import cv2
+
+    files, meta, world = survey
+    cap = cv2.VideoCapture(files.video)
+    frames = []
+    while True:
+        ok, f = cap.read()
+        if not ok:
+            break
+        frames.append(cv2.cvtColor(f, cv2.COLOR_BGR2GRAY))
+    with open(files.camera_track) as f:
+        track = [np.array([float(r["jitter_rx"]), float(r["jitter_ry"]), float(r["jitter_rz"])])
+                 for r in csv.DictReader(f)]
+    p = world.params
+    cam0 = world.camera
+    cols, rows = np.meshgrid(np.arange(cam0.width), np.arange(cam0.height))
+    pix = np.column_stack([cols.ravel(), rows.ravel()]).astype(float)
+    epe, motion = [], []
+    for k in range(len(frames) - 1):
+        a, b = cam0.rotated(track[k]), cam0.rotated(track[k + 1])   # the true camera of each frame
+        X, Y = a.rays_to_plane(a.normalised_rays(pix[:, 0], pix[:, 1]), p.water_level)
+        eta, _ = world.reach.eta(X, Y)
+        water = (np.abs(eta) < 0.7) & ~world.reach.in_emergent_boulder(X, Y, margin=0.4)
+        Xb, Yb = world.flow.advect(X, Y, 1.0 / p.fps)
+        true = b.project(np.column_stack([Xb, Yb, np.full(len(Xb), p.water_level)])) - pix
+        flow = cv2.calcOpticalFlowFarneback(frames[k], frames[k + 1], None, 0.5, 3, 15, 5, 7, 1.5, 0)
+        epe.append(np.median(np.hypot(*(flow.reshape(-1, 2) - true)[water].T)))
+        motion.append(np.median(np.hypot(*true[water].T)))
+    # ~1 px per frame of motion, recovered to a few tenths of a pixel through noise, jitter and mp4v
+    assert np.mean(motion) > 0.7
+    assert np.mean(epe) < 0.4 and np.mean(epe) < 0.4 * np.mean(motion)

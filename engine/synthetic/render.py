@@ -104,7 +104,10 @@ class Particles:
 
 
 class SurveyRenderer:
-    def __init__(self, reach, flow, camera, params, rng, progress_info=None):
+    def __init__(self, reach, flow, camera, params, rng, progress=None):
+        from ..progress import Progress
+
+        progress = progress or Progress()
         self.reach = reach
         self.flow = flow
         self.camera = camera
@@ -112,6 +115,7 @@ class SurveyRenderer:
         self.rng = rng
         self.z_water = params.water_level
         self.z_bank = params.water_level + params.bank_height
+        progress.update(0.0, "pixel rays")
         cols, rows = np.meshgrid(np.arange(camera.width, dtype=np.float64),
                                  np.arange(camera.height, dtype=np.float64))
         rays = camera.normalised_rays(cols, rows)
@@ -119,11 +123,13 @@ class SurveyRenderer:
         self._xn = rays[:, 0].reshape(shape).astype(np.float32)
         self._yn = rays[:, 1].reshape(shape).astype(np.float32)
         del rays, cols, rows
+        progress.update(0.3, "ground textures")
         self.grid = self._texture_grid()
-        self._build_static_textures()
+        self._build_static_textures(progress.sub(0.3, 0.9))
         self._init_particles()
         self._jitter = self._jitter_model()
         self._vignette = self._vignetting()
+        progress.update(1.0)
 
     # ------------------------------------------------------------------ set-up
     def _texture_grid(self):
@@ -170,7 +176,7 @@ class SurveyRenderer:
         origin = a0 * e1 + b0 * e2
         return TextureGrid(origin, e1, e2, res, width, height)
 
-    def _build_static_textures(self):
+    def _build_static_textures(self, progress):
         p, g, reach, rng = self.p, self.grid, self.reach, self.rng
         X, Y = g.cell_centres()
         shape = (g.height, g.width)
@@ -181,6 +187,7 @@ class SurveyRenderer:
         self.dynamic_mask = (channel & ~rock).astype(np.float32)
         self.land_mask = (~channel).astype(np.float32)
         self._crop = self._dynamic_crop(channel)
+        progress.update(0.1)
         # Banks: grass and soil patches, fine detail for feature matching (stabilisation).
         patches = fractal_noise(rng, shape, [4 * cells_per_m, 1.5 * cells_per_m])
         detail = fractal_noise(rng, shape, [0.08 * cells_per_m, 0.03 * cells_per_m])
@@ -190,6 +197,7 @@ class SurveyRenderer:
         land = grass * mix + soil * (1 - mix)
         land = land * (1 + 0.18 * detail[..., None])
         self.land_rgb = land.astype(np.float32)
+        progress.update(0.4)
         self.wall_rgb = np.array([70, 58, 44], np.float32)
         # Water seen from above: deep colour, the bed showing through shallow water.
         depth = reach.depth(X, Y)
@@ -204,6 +212,7 @@ class SurveyRenderer:
         clarity = (p.bed_visibility * np.exp(-depth / 0.35)).astype(np.float32)[..., None]
         water = np.array(p.water_colour, np.float32)
         water_rgb = water * (1 - clarity) + bed * clarity
+        progress.update(0.7)
         # Emergent rocks: grey, lit from one side, on the water plane.
         rock_tex = fractal_noise(rng, shape, [0.1 * cells_per_m, 0.04 * cells_per_m])
         for b in reach.boulders:

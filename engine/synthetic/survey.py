@@ -122,10 +122,11 @@ def build_world(preset="moderate", seed=0, progress=None, with_renderer=True, **
     reach.half_length = max(reach.half_length, 0.5 * footprint * 1.3 + 3.0 + p.mean_speed * 4.0)
     flow = SurfaceFlow(reach)
     flow.place_boulders(rng_flow, visible_half_length, progress.info)
+    progress.update(0.1, "GCP markers")
     gcps = place_gcps(reach, camera, p, visible_half_length)
     renderer = None
     if with_renderer:
-        renderer = SurveyRenderer(reach, flow, camera, p, rng_render, progress.info)
+        renderer = SurveyRenderer(reach, flow, camera, p, rng_render, progress.sub(0.1, 1.0))
         renderer.set_gcps(gcps.xyz[:, :2], gcps.marker_size)
     return SyntheticWorld(p, int(seed), reach, flow, camera, renderer, gcps, crs_wkt(), visible_half_length)
 
@@ -167,25 +168,25 @@ def create_survey(output_dir, preset="moderate", seed=0, progress=None, **overri
         raise RiverFlowError(f"{output_dir} is not empty and holds no earlier survey; the survey replaces "
                              "the whole folder, so choose a new or empty folder.")
     progress.update(0.0, "building the reach")
-    world = build_world(preset, seed, progress.sub(0.0, 0.04), **overrides)
+    world = build_world(preset, seed, progress.sub(0.0, 0.12), **overrides)
     p = world.params
     with atomic_directory(output_dir) as tmp:
         files = SurveyFiles.in_folder(tmp)
         grid, footprint = recommended_grid(world)
-        progress.update(0.04, "true velocity raster")
-        truth_stats = _write_truth(files.true_velocity, world, grid, progress.sub(0.04, 0.10))
-        progress.update(0.10, "FEM mesh")
+        progress.update(0.12, "true velocity raster")
+        truth_stats = _write_truth(files.true_velocity, world, grid, progress.sub(0.12, 0.14))
+        progress.update(0.14, "FEM mesh")
         mesh = build_fem_mesh(world.reach, world.flow, p, _rngs(seed)[4])
         _write_mesh(files, mesh, world)
-        progress.update(0.13, "field campaign")
+        progress.update(0.15, "field campaign")
         field = sample_field_points(world.reach, world.flow, world.camera, p, _rngs(seed)[2])
         _write_field_points(files, field, world.crs_wkt)
         _write_gcps(files, world)
         _write_areas(files.areas, world)
         with open(files.camera, "w", encoding="utf-8") as out:
             json.dump(world.camera.to_json(), out, indent=2)
-        progress.update(0.15, "rendering the video")
-        track = _write_video(files.video, world, progress.sub(0.15, 0.99))
+        progress.update(0.16, "rendering the video")
+        track = _write_video(files.video, world, progress.sub(0.16, 0.99))
         _write_camera_track(files.camera_track, track)
         survey = _survey_description(world, grid, footprint, mesh, field, truth_stats, track)
         with open(files.survey_json, "w", encoding="utf-8") as out:
