@@ -348,6 +348,8 @@ def write_table(rows, geo, gdal_s, acc, comp):
     if len(by_count) >= 2:
         (n0, r0), (n1, r1) = sorted(by_count.items())[0], sorted(by_count.items())[-1]
         growth = r1["maxrss_mb"] - r0["maxrss_mb"]
+        gray_fps = next(r["frames"] / r["loop_s"] for _, _, bands, r in rows if bands == "gray")
+        rgb_fps = r0["frames"] / r0["loop_s"]
         lines += [
             "",
             "## Notes",
@@ -357,12 +359,13 @@ def write_table(rows, geo, gdal_s, acc, comp):
             "bounded read/write queues do not grow; GDAL keeps one tile buffer per written band until the file is "
             "closed (measured with plain GDAL: 64 KiB per band at 256 px tiles, 16 KiB at 128 px), so the frame "
             "stack uses 128 px tiles: 3 x 16 KiB = 48 KiB per RGB frame.",
-            "- The aim of 20 frames/s is met for gray stacks only; RGB is limited by decoding, the 3-band remap "
-            "and ZSTD on two cores shared with other jobs (see the load average). The precomputed remap itself is "
+            f"- Aim 20 frames/s: gray stacks reach {gray_fps:.1f}, RGB {rgb_fps:.1f} frames/s here, limited by "
+            "decoding, the 3-band remap and ZSTD on two cores shared with other jobs (see the load average). "
+            "The precomputed remap itself is "
             "faster than per-frame cv2.undistort + cv2.warpPerspective and does both corrections in one "
             "interpolation.",
-            "- gdalwarp has no lens model: a 2nd-order polynomial through the GCPs leaves metres of error in the "
-            "frame corners (shift and correlation above).",
+            "- gdalwarp has no lens model: a 2nd-order polynomial through the GCPs cannot follow lens distortion "
+            "plus perspective: the ortho is shifted by pixels and decorrelated (shift and correlation above).",
         ]
     lines += [""]
     os.makedirs(os.path.dirname(RESULTS), exist_ok=True)

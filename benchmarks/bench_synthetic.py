@@ -41,7 +41,9 @@ def main():
     last = {"msg": None, "t": t0}
 
     def callback(percent, message):
-        name = (message or "").split(" ")[0] if message and message.startswith("frame") else message
+        if not message:
+            return   # an update inside the current stage
+        name = "frame" if message.startswith("frame") else message
         if name != last["msg"]:
             now = time.perf_counter()
             if last["msg"] is not None:
@@ -68,6 +70,7 @@ def main():
     load = os.getloadavg()[0]
     frames = meta["frame_count"]
     render = sum(t for name, t in stages if name in ("frame", "rendering the video"))
+    setup = sum(t for name, t in stages if name not in ("frame", "rendering the video"))
     lines = [
         "# Synthetic survey benchmark",
         "",
@@ -86,7 +89,7 @@ def main():
         "",
         "| stage | wall time (s) |",
         "|---|---|",
-    ] + [f"| {name} | {t:.1f} |" for name, t in stages if t >= 0.05] + [""]
+    ] + [f"| {'video frames' if name == 'frame' else name} | {t:.1f} |" for name, t in stages if t >= 0.05] + [""]
     os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
     path = os.path.join(HERE, "results", "synthetic.md")
     with open(path, "w") as f:

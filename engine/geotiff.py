@@ -289,8 +289,8 @@ class FrameStackWriter:
         self.frame_times = frame_times
         self.extra_metadata = dict(extra_metadata or {})
         # ZSTD level 1 without the horizontal predictor keeps writing at the pace
-        # of decoding: on UAV frames level 9 + PREDICTOR=2 is ~25% smaller but
-        # ~7x slower (benchmarks/results/georeference.md). predictor=True for archives.
+        # of decoding: level 9 + PREDICTOR=2 is ~20% smaller but ~6x slower
+        # (benchmarks/results/georeference.md). predictor=True for archives.
         self.compress_level = compress_level
         self.predictor = predictor
         n_bytes = grid.width * grid.height * channels * self.frame_count * self.dtype.itemsize

@@ -1,7 +1,6 @@
 """riverflow:georeferencevideo: UAV video -> orthorectified frame stack (paper sec. 2.1, 2.4)."""
 
 from qgis.core import (
-    QgsProcessingAlgorithm,
     QgsCoordinateReferenceSystem,
     QgsCoordinateTransform,
     QgsFeature,
@@ -116,15 +115,7 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
                            ("FRAMES", "Frames written"), ("FPS", "Frame rate of the stack (frames/s)")):
             self.addOutput(QgsProcessingOutputNumber(name, desc))
 
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # QgsProcessingAlgorithm.run(parameters, context, feedback, configuration, catchExceptions)
-        # has the same name as the base class's hook; Python callers of the QGIS method
-        # (processing.run -> AlgorithmExecutor) pass its two extra arguments.
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._georeference(parameters, context, feedback)
-
-    def _georeference(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         from ..engine.georeference import georeference_video
         from ..engine.georeference.gcps import read_gcps
 

@@ -122,7 +122,7 @@ def main(argv=None):
 
     # 4. QGIS project with every layer styled
     project = os.path.join(out, "riverflow_demo.qgz")
-    write_project(project, survey, files, meta)
+    write_project(project, survey, files, meta, args.method)
     print("[4/4] project written")
 
     print_summary(res, discharge, meta, files, project)
@@ -145,7 +145,7 @@ def headline(table_csv):
     return {}
 
 
-def write_project(path, survey, files, meta):
+def write_project(path, survey, files, meta, method):
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     from qgis.core import (QgsApplication, QgsCoordinateReferenceSystem, QgsMeshLayer, QgsProject,
                            QgsRasterLayer, QgsVectorLayer)
@@ -157,7 +157,7 @@ def write_project(path, survey, files, meta):
     layers = [
         ("Frame stack (first frame)", "raster", files["frames"], None),
         ("FEM velocity (m/s)", "raster", files["fem"], "velocity_speed.qml"),
-        ("MF-RAFT velocity (m/s)", "raster", files["velocity"], "velocity_speed.qml"),
+        (f"{method} velocity (m/s)", "raster", files["velocity"], "velocity_speed.qml"),
         ("Water, banks, boulders: water", "vector", os.path.join(survey, "areas.gpkg") + "|layername=water", None),
         ("Ortho footprint", "vector", files["footprint"], "footprint.qml"),
         ("Velocity arrows", "vector", files["arrows"], "velocity_arrows.qml"),
@@ -178,12 +178,38 @@ def write_project(path, survey, files, meta):
         elif kind == "vector" and layer.geometryType() == 2:
             layer.renderer().symbol().setOpacity(0.25)
         project.addMapLayer(layer)
+        if name.startswith(("FEM velocity", "Water, banks")):  # for comparison, off in the picture
+            project.layerTreeRoot().findLayer(layer.id()).setItemVisibilityChecked(False)
     mesh = QgsMeshLayer(os.path.join(survey, "mesh.slf"), "FEM mesh", "mdal")
     if mesh.isValid():
         project.addMapLayer(mesh)
         project.layerTreeRoot().findLayer(mesh.id()).setItemVisibilityChecked(False)
     project.write(path)
+    render_overview(project, os.path.splitext(path)[0] + ".png")
     app.exitQgis()
+
+
+def render_overview(project, png):
+    """A picture of the project's map (velocity, arrows, points), for people who would rather look."""
+    from qgis.core import QgsMapRendererParallelJob, QgsMapSettings, QgsRectangle
+    from qgis.PyQt.QtCore import QSize
+    from qgis.PyQt.QtGui import QColor
+
+    root = project.layerTreeRoot()
+    layers = [lt.layer() for lt in root.findLayers() if lt.isVisible() and lt.layer() is not None]
+    velocity = [lyr for lyr in layers if lyr.name().endswith("velocity (m/s)")]
+    settings = QgsMapSettings()
+    settings.setLayers(layers)
+    settings.setDestinationCrs(project.crs())
+    extent = QgsRectangle(velocity[0].extent()) if velocity else layers[0].extent()
+    extent.scale(1.05)
+    settings.setExtent(extent)
+    settings.setOutputSize(QSize(1600, int(1600 * extent.height() / max(extent.width(), 1e-9))))
+    settings.setBackgroundColor(QColor("white"))
+    job = QgsMapRendererParallelJob(settings)
+    job.start()
+    job.waitForFinished()
+    job.renderedImage().save(png)
 
 
 def print_summary(res, discharge, meta, files, project):
@@ -209,6 +235,7 @@ def print_summary(res, discharge, meta, files, project):
               + (f"  (true {meta['true_discharge']:.3f} m3/s)" if meta.get("true_discharge") else ""))
     print()
     print(f"  QGIS project        {project}")
+    print(f"  Map picture         {os.path.splitext(project)[0] + '.png'}")
     print(f"  Validation report   {files['report']}")
     if discharge:
         print(f"  Discharge report    {files['discharge_report']}")

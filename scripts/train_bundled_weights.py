@@ -69,6 +69,13 @@ SMALL_CLIP = {"duration": 2.4}
 #: GSD range of the big presets at 640 px (their 1920 px default is 0.015-0.018 m/px)
 GSD_RANGE = (0.028, 0.038)
 CONFIG = "small"
+#: AdamW learning rate. The paper's 1e-4 (section 3.1, 100 epochs on H100s) left the network at the
+#: zero-flow predictor after 200 steps of this CPU budget (validation EPE 1.99 px = the mean target
+#: magnitude); RAFT's own 4e-4 (with clipping at 1.0) is used for a budget of about a thousand steps.
+LEARNING_RATE = 4e-4
+#: random square crops (px) of the PATCH_SIZE patches for training, centre crops for validation:
+#: 64 px is the least the small configuration takes (4 correlation levels) and halves the step time
+CROP_SIZE = 64
 
 
 def import_package():
@@ -259,7 +266,7 @@ def variants():
     return {"mfraft": SEQUENCE_LENGTH, "raft2": 2}
 
 
-def train_one(variant, epochs, steps, batch, threads, seed):
+def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, crop=CROP_SIZE):
     """Train one variant in this process (called through a subprocess by :func:`train_all`)."""
     import_package()
     import torch
@@ -288,9 +295,9 @@ def train_one(variant, epochs, steps, batch, threads, seed):
     out = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
     os.makedirs(os.path.dirname(out), exist_ok=True)
     result = train(dataset_dirs("train"), dataset_dirs("val"), out, os.path.join(WORK, "runs", variant, "log.csv"),
-                   epochs, batch, lr=1e-4, iterations=12, gamma=0.8, sequence_length=variants()[variant],
+                   epochs, batch, lr=lr, iterations=12, gamma=0.8, sequence_length=variants()[variant],
                    config=CONFIG, device="cpu", seed=seed, progress=progress, augment=True,
-                   steps_per_epoch=steps, resume=True)
+                   steps_per_epoch=steps, resume=True, crop_size=crop or None)
     log(f"{variant}: {result['metrics']}")
 
 
@@ -306,7 +313,8 @@ def train_all(args):
             continue
         cmd = [sys.executable, os.path.abspath(__file__), "--train-one", variant, "--epochs", str(args.epochs),
                "--steps-per-epoch", str(args.steps_per_epoch), "--batch-size", str(args.batch_size),
-               "--seed", str(args.seed), "--threads", "0" if args.sequential else "1"]
+               "--seed", str(args.seed), "--threads", "0" if args.sequential else "1", "--lr", str(args.lr),
+               "--crop-size", str(args.crop_size)]
         os.makedirs(os.path.join(WORK, "runs", variant), exist_ok=True)
         logf = open(os.path.join(WORK, "runs", variant, "train.out"), "a", encoding="utf-8")
         p = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT)
@@ -361,10 +369,12 @@ def bundle():
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--stage", default="all", choices=("all", "data", "train", "bundle"))
-    p.add_argument("--epochs", type=int, default=6)
+    p.add_argument("--epochs", type=int, default=8)
     p.add_argument("--steps-per-epoch", type=int, default=150)
     p.add_argument("--batch-size", type=int, default=4)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--lr", type=float, default=LEARNING_RATE)
+    p.add_argument("--crop-size", type=int, default=CROP_SIZE, help="0 = whole patches")
     p.add_argument("--sequential", action="store_true", help="train the variants one after the other")
     p.add_argument("--only", choices=tuple(variants()), default=None)
     p.add_argument("--more", action="store_true", help="train on (raised --epochs) although weights exist")
@@ -372,7 +382,8 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.train_one:
-        train_one(args.train_one, args.epochs, args.steps_per_epoch, args.batch_size, args.threads, args.seed)
+        train_one(args.train_one, args.epochs, args.steps_per_epoch, args.batch_size, args.threads, args.seed,
+                  args.lr, args.crop_size)
         return 0
     if args.stage in ("all", "data"):
         build_data()

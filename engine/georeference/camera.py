@@ -118,8 +118,9 @@ class Camera:
         except FileNotFoundError:
             raise RiverFlowError(f"Camera file not found: {path}.") from None
         except (ValueError, UnicodeDecodeError) as err:
-            raise RiverFlowError(f"Camera file {path} is not valid JSON ({err}). Expected "
-                                 '{"camera_matrix": [[fx,0,cx],[0,fy,cy],[0,0,1]], "dist_coeffs": [k1,k2,p1,p2,k3]}.') from None
+            raise RiverFlowError(
+                f"Camera file {path} is not valid JSON ({err}). Expected "
+                '{"camera_matrix": [[fx,0,cx],[0,fy,cy],[0,0,1]], "dist_coeffs": [k1,k2,p1,p2,k3]}.') from None
         if not isinstance(data, dict) or "camera_matrix" not in data:
             raise RiverFlowError(f"Camera file {path} lacks 'camera_matrix' (3x3 list [[fx,0,cx],[0,fy,cy],[0,0,1]]).")
         try:

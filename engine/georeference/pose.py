@@ -57,8 +57,9 @@ def _pnp(obj, gcps, camera, origin, water_level, width, height):
         if in_front and (best is None or err < best[0]):
             best = (err, R, tvec.ravel())
     if best is None:
-        raise RiverFlowError("No camera pose fits these GCPs (PnP failed). Check that the GCP elevations z are in "
-                             "the same vertical datum and units as x, y, and that the camera file belongs to this video.")
+        raise RiverFlowError(
+            "No camera pose fits these GCPs (PnP failed). Check that the GCP elevations z are in the same "
+            "vertical datum and units as x, y, and that the camera file belongs to this video.")
     _, R, t = best
     P = camera.matrix @ np.column_stack([R, t])
     return ViewGeometry(P, camera, origin, float(water_level), "pose", width, height)
