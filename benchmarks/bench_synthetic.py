@@ -70,7 +70,6 @@ def main():
     load = os.getloadavg()[0]
     frames = meta["frame_count"]
     render = sum(t for name, t in stages if name in ("frame", "rendering the video"))
-    setup = sum(t for name, t in stages if name not in ("frame", "rendering the video"))
     lines = [
         "# Synthetic survey benchmark",
         "",

@@ -111,9 +111,6 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
         return parameters
 
     def run_step(self, parameters, context, feedback):  # pragma: no cover - abstract
-        # TRANSITIONAL (removed once every step implements run_step)
-        if type(self).run is not QgsProcessingAlgorithm.run:
-            return self.run(parameters, context, feedback)
         raise NotImplementedError
 
 

@@ -1,6 +1,6 @@
 """riverflow:estimatevelocity: surface velocity from a frame stack (INTERFACE.md)."""
 
-from qgis.core import (QgsFeature, QgsProcessingAlgorithm, QgsFeatureRequest, QgsFeatureSink, QgsField, QgsFields,
+from qgis.core import (QgsFeature, QgsFeatureRequest, QgsFeatureSink, QgsField, QgsFields,
                        QgsGeometry, QgsPointXY, QgsProcessing, QgsProcessingException,
                        QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
@@ -109,15 +109,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
     def extra_requirements_for(self, method):
         return ("scipy",) + (("torch",) if method < 2 else ())
 
-    def run(self, parameters, context, feedback, *qgis_run_args):
-        # base.py names the hook run(), which shadows QgsProcessingAlgorithm.run(parameters, context,
-        # feedback, configuration, catchExceptions) that processing.run() calls: hand that call back
-        # to QGIS, which comes here again through processAlgorithm().
-        if qgis_run_args:
-            return QgsProcessingAlgorithm.run(self, parameters, context, feedback, *qgis_run_args)
-        return self._estimate(parameters, context, feedback)
-
-    def _estimate(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         from ..engine.dependencies import install_hint, missing
         from ..engine.velocity.run import estimate_velocity
         from ..engine.velocity.water_mask import rasterize_polygons

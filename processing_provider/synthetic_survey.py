@@ -93,7 +93,7 @@ water level in survey.json. The folder appears only when everything is written.<
         self.addOutput(QgsProcessingOutputNumber("RESOLUTION", "Recommended resolution (m/px)"))
         self.addOutput(QgsProcessingOutputString("EXTENT", "Recommended extent (xmin,xmax,ymin,ymax [EPSG:3346])"))
 
-    def run(self, parameters, context, feedback):
+    def run_step(self, parameters, context, feedback):
         import json
 
         from ..engine.errors import RiverFlowError

@@ -163,3 +163,22 @@ def test_randomised_appearance_is_valid_seeded_and_varied():
     # a randomised small survey still fits its GCPs and boulders
     world = build_world("small", seed=9, with_renderer=False, **randomised_appearance(9, "small"))
     assert len(world.gcps.ids) >= 4
+
+
+def test_fem_model_error_is_smooth_bounded_and_switchable():
+    from riverflow.engine.synthetic.fem_model import build_fem_mesh
+
+    world = build_world("small", seed=2, with_renderer=False)
+    p = world.params
+    exact = build_fem_mesh(world.reach, world.flow, resolve_parameters("small", fem_error=False),
+                           np.random.default_rng(0))
+    assert np.array_equal(exact.u, exact.u_true) and np.array_equal(exact.v, exact.v_true)
+    mesh = build_fem_mesh(world.reach, world.flow, p, np.random.default_rng(0))
+    moving = np.hypot(mesh.u_true, mesh.v_true) > 0.05
+    ratio = np.hypot(mesh.u, mesh.v)[moving] / np.hypot(mesh.u_true, mesh.v_true)[moving]
+    turn = np.degrees(np.angle((mesh.u + 1j * mesh.v)[moving] / (mesh.u_true + 1j * mesh.v_true)[moving]))
+    assert 1 + 0.2 * p.fem_bias - 1e-9 <= ratio.min() and ratio.max() <= 1 + p.fem_bias + 1e-9
+    assert np.max(np.abs(turn)) <= p.fem_rotation + 1e-9 and np.std(turn) > 0.2 * p.fem_rotation
+    # smooth: neighbouring nodes (one triangle edge apart) differ by a small fraction of the amplitude
+    e = mesh.triangles[:, :2]
+    assert np.max(np.abs(mesh.rotation[e[:, 0]] - mesh.rotation[e[:, 1]])) < 0.25 * p.fem_rotation

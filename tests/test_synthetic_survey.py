@@ -144,7 +144,7 @@ def test_mesh_loads_in_qgis_as_a_mesh_with_a_vector_dataset_group(survey, qgis_a
     val = layer.dataProvider().datasetValue(QgsMeshDatasetIndex(vec[0], 0), k)
     u, v = world.flow.velocity(nodes[k:k + 1, 0], nodes[k:k + 1, 1])
     ratio = np.hypot(val.x(), val.y()) / np.hypot(u[0], v[0])
-    assert 1.0 <= ratio <= 1.0 + meta["parameters"]["fem_bias"] + 1e-9   # bias 0.6..1.0 x fem_bias
+    assert 1.0 <= ratio <= 1.0 + meta["parameters"]["fem_bias"] + 1e-9   # bias 0.2..1.0 x fem_bias
     ang = np.degrees(np.arctan2(val.y(), val.x()) - np.arctan2(v[0], u[0]))
     assert abs(ang) <= meta["parameters"]["fem_rotation"] + 1e-6
     slf = QgsMeshLayer(files.mesh_selafin, "selafin", "mdal")
@@ -155,6 +155,9 @@ def test_mesh_loads_in_qgis_as_a_mesh_with_a_vector_dataset_group(survey, qgis_a
              for i in range(slf.dataProvider().datasetGroupCount())
              if slf.dataProvider().datasetGroupMetadata(i).isVector()]
     assert any("velocity" in n for n in names)
+    # over all nodes the model error stays within its stated bounds
+    assert 0 < meta["fem_mesh"]["bias_mean_pct"] <= 100 * meta["parameters"]["fem_bias"]
+    assert meta["fem_mesh"]["rotation_abs_max_deg"] <= meta["parameters"]["fem_rotation"] + 1e-9
 
 
 def test_mesh_covers_only_water_and_is_denser_at_the_banks(survey):

@@ -40,14 +40,14 @@ def _cross_section_etas(width, spacing):
 
 
 def _smooth_field(rng, X, Y, wavelength, origin):
-    """A smooth random field of unit amplitude (sum of three plane waves)."""
+    """A smooth random field within [-1, 1] (mean of three plane waves)."""
     out = np.zeros_like(X)
     for _ in range(3):
         ang = rng.uniform(0, 2 * math.pi)
         k = 2 * math.pi / (wavelength * rng.uniform(0.7, 1.4))
         out += np.sin(k * ((X - origin[0]) * math.cos(ang) + (Y - origin[1]) * math.sin(ang))
                       + rng.uniform(0, 2 * math.pi))
-    return out / 3.0 * math.sqrt(2.0)
+    return out / 3.0
 
 
 def build_fem_mesh(reach, flow, params, rng):

@@ -46,7 +46,7 @@ class SurveyParameters:
     horizontal_fov: float = 70.0        # deg
     tilt: float = 12.0                  # deg off nadir, looking across the river
     dist_coeffs: tuple = (-0.06, 0.015, 0.0004, -0.0003, 0.0)  # OpenCV k1 k2 p1 p2 k3
-    jitter: float = 0.4                 # px, RMS camera shake (rotation) relative to frame 0
+    jitter: float = 0.4                 # px, scale of the camera shake (rotation) relative to frame 0
     # --- water-surface texture
     texture_style: str = "mixed"
     tracer_density: float = 1.5         # tracers per m2 of water
@@ -68,8 +68,8 @@ class SurveyParameters:
     water_colour: tuple = (88, 96, 78)  # RGB of deep water
     # --- FEM model, field campaign, truth raster
     fem_error: bool = True              # add a smooth model error to the mesh velocities
-    fem_bias: float = 0.04              # relative magnitude bias amplitude
-    fem_rotation: float = 3.0           # deg, rotation amplitude
+    fem_bias: float = 0.04              # relative magnitude bias, at most (0.2 to 1 x this, mean 0.6 x)
+    fem_rotation: float = 3.0           # deg, rotation, at most (varies in space between -/+ this)
     mesh_spacing: float = 0.5           # m, node spacing in mid-channel (denser at banks and boulders)
     field_points: int = 25
     field_speed_noise: float = 0.01     # m/s, instrument noise (1 sigma) of the speed

@@ -378,7 +378,7 @@ def _survey_description(world, grid, footprint, mesh, field, truth_stats, track)
     p, cam, reach = world.params, world.camera, world.reach
     params = dataclasses.asdict(p)
     jitter = np.array([np.linalg.norm(r[2] - track[0][2]) for r in track]) * cam.focal if track else [0]
-    xmin, ymin, xmax, ymax = grid.extent
+    xmin, ymin, xmax, ymax = (round(v, 6) for v in grid.extent)
     return {
         "generator": "RiverFlow synthetic survey",
         "preset": p.name, "seed": world.seed, "parameters": params,
@@ -390,7 +390,7 @@ def _survey_description(world, grid, footprint, mesh, field, truth_stats, track)
                             "coordinates: the centre of the top-left pixel is (0, 0), as in camera.json",
         "recommended_resolution": grid.res,
         "recommended_extent": [xmin, ymin, xmax, ymax],
-        "recommended_grid": {"x0": grid.x0, "y0": grid.y0, "res": grid.res, "width": grid.width,
+        "recommended_grid": {"x0": round(grid.x0, 6), "y0": round(grid.y0, 6), "res": grid.res, "width": grid.width,
                              "height": grid.height},
         "footprint_water_plane": [[float(x), float(y)] for x, y in footprint[::10]],
         "camera": {"centre": cam.C.tolist(), "rotation_world_to_camera": cam.R.tolist(),
