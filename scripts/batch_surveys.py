@@ -5,7 +5,7 @@ Each sub-folder of SURVEYS is one survey and holds (names as the synthetic
 survey writes them; other names are found by extension):
 
     video.mp4 (or any .mp4/.mov/.avi/.mkv)    the UAV video
-    gcps.points or gcps.csv                  ground control points
+    gcps.csv (x,y,z,col,row) or gcps.points  ground control points
     camera.json                              optional lens calibration
     survey.json                              optional: water_level, recommended_resolution,
                                              recommended_extent, crs
@@ -45,7 +45,8 @@ def find_inputs(folder):
     videos = [p for p in sorted(glob.glob(os.path.join(folder, "*"))) if p.endswith(VIDEO_EXT)]
     if not videos:
         raise SurveyError("no video (.mp4/.mov/.avi/.mkv) in the folder")
-    gcps = [os.path.join(folder, n) for n in ("gcps.points", "gcps.csv") if os.path.exists(os.path.join(folder, n))]
+    # the CSV first: its z values let georeferencing solve the full camera pose with WATER_LEVEL
+    gcps = [os.path.join(folder, n) for n in ("gcps.csv", "gcps.points") if os.path.exists(os.path.join(folder, n))]
     gcps = gcps or sorted(glob.glob(os.path.join(folder, "*.points")))
     if not gcps:
         raise SurveyError("no GCP file (gcps.points / gcps.csv / *.points) in the folder")

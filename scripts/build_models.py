@@ -113,9 +113,8 @@ def add_child(model, alg_id, child_id, description, sources, outputs, x, y, depe
         mo.setPosition(QPointF(x + 200, y + 40 * (i + 1)))
         model_outputs[label] = mo
     child.setModelOutputs(model_outputs)
-    if depends:
-        child.setDependencies([q.QgsProcessingModelChildDependency(d) for d in depends]
-                              if hasattr(q, "QgsProcessingModelChildDependency") else list(depends))
+    if depends:  # (child id, conditional branch name or "")
+        child.setDependencies([q.QgsProcessingModelChildDependency(c, b) for c, b in depends])
     model.addChildAlgorithm(child)
     return child_id
 
@@ -227,6 +226,26 @@ def survey_to_validated_velocity():
                "PREDICTION": src_child("velocity", "OUTPUT"), "REFERENCE": src_child("fem", "OUTPUT")},
               {"OUTPUT": "Field points with errors", "OUTPUT_REPORT": "Validation report",
                "OUTPUT_TABLE": "Validation table"}, 950, 300)
+    # Optional discharge (issue: discharge joins this model): runs only when sections are given.
+    add_input(model, q.QgsProcessingParameterVectorLayer("sections", "Cross-sections for discharge (optional)",
+                                                          [q.QgsProcessing.TypeVectorLine], optional=True), 50, 950)
+    add_input(model, q.QgsProcessingParameterVectorLayer("bathymetry", "Bed elevation points (optional)",
+                                                          [q.QgsProcessing.TypeVectorPoint], optional=True), 50, 1010)
+    add_input(model, q.QgsProcessingParameterField("elevation_field", "Bed elevation field", "elevation",
+                                                    "bathymetry", q.QgsProcessingParameterField.Numeric,
+                                                    optional=True), 50, 1070)
+    add_child(model, "native:condition", "has_sections", "Cross-sections given?", {}, {}, 650, 600)
+    branch = model.childAlgorithm("has_sections")
+    branch.setConfiguration({"conditions": [
+        {"name": "sections given", "expression": "@sections_minx IS NOT NULL"}]})
+    model.setChildAlgorithm(branch)
+    add_child(model, "riverflow:discharge", "discharge", "Discharge through cross-sections",
+              {"VELOCITY": src_child("velocity", "OUTPUT"), "SECTIONS": src_param("sections"),
+               "BATHYMETRY": src_param("bathymetry"), "ELEVATION_FIELD": src_param("elevation_field"),
+               "WATER_LEVEL": src_param("water_level")},
+              {"OUTPUT_PROFILE": "Discharge profile", "OUTPUT_TABLE": "Discharge table",
+               "OUTPUT_REPORT": "Discharge report"}, 950, 600,
+              depends=[("has_sections", "sections given")])
     model.setHelpContent({
         "ALG_DESC": "The paper's full evaluation: frame stack, MF-RAFT velocity, the FEM model on the same "
                     "grid, and the three-way comparison with field measurements (Table 6) in an HTML report.",

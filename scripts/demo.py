@@ -6,11 +6,10 @@
    and bathymetry);
 2. the model ``riverflow:survey_to_validated_velocity`` georeferences the
    video, estimates the surface velocity with the bundled MF-RAFT weights,
-   rasterises the FEM velocity on the same grid and validates both against
-   the field points (HTML report);
-3. ``riverflow:discharge`` integrates the discharge through the survey's
-   cross-section;
-4. a QGIS project (``riverflow_demo.qgz``) is written with every layer styled,
+   rasterises the FEM velocity on the same grid, validates both against
+   the field points (HTML report) and integrates the discharge through the
+   survey's cross-section (the model's optional discharge step);
+3. a QGIS project (``riverflow_demo.qgz``) is written with every layer styled,
    and the headline numbers are printed.
 
     bash scripts/run-demo.sh [--output demo_output] [--preset moderate] [--seed 2026]
@@ -63,7 +62,7 @@ def main(argv=None):
 
     # 1. Synthetic survey
     params = dict(DEMO_SURVEY, PRESET=PRESETS.index(args.preset), SEED=args.seed, OUTPUT_DIR=survey)
-    qgis_process("riverflow:syntheticsurvey", params, "1/4 survey")
+    qgis_process("riverflow:syntheticsurvey", params, "1/3 survey")
     meta = json.load(open(os.path.join(survey, "survey.json")))
 
     # 2. Survey to validated velocity (model)
@@ -85,7 +84,7 @@ def main(argv=None):
     methods = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
     model_params = {
         "video": os.path.join(survey, "video.mp4"),
-        "gcps": os.path.join(survey, "gcps.points"),
+        "gcps": os.path.join(survey, "gcps.csv"),  # with z: full camera pose on the water plane
         "camera": os.path.join(survey, "camera.json"),
         "water_level": meta["water_level"],
         "resolution": meta["recommended_resolution"],
@@ -106,27 +105,34 @@ def main(argv=None):
         "validate:Field points with errors": files["field"],
         "validate:Validation report": files["report"],
         "validate:Validation table": files["table"],
+        "sections": os.path.join(survey, "sections.gpkg") + "|layername=sections",
+        "bathymetry": os.path.join(survey, "bathymetry.gpkg") + "|layername=bathymetry",
+        "elevation_field": "elevation",
+        "discharge:Discharge profile": files["profile"],
+        "discharge:Discharge table": files["discharge_table"],
+        "discharge:Discharge report": files["discharge_report"],
     }
-    res = qgis_process("riverflow:survey_to_validated_velocity", model_params, "2/4 model")
+    res = qgis_process("riverflow:survey_to_validated_velocity", model_params, "2/3 model")
 
-    # 3. Discharge through the survey's cross-section
-    discharge = None
-    sections = os.path.join(survey, "sections.gpkg")
-    if os.path.exists(sections):
-        discharge = qgis_process("riverflow:discharge", {
-            "VELOCITY": files["velocity"], "SECTIONS": sections + "|layername=sections",
-            "BATHYMETRY": os.path.join(survey, "bathymetry.gpkg") + "|layername=bathymetry",
-            "ELEVATION_FIELD": "elevation", "WATER_LEVEL": meta["water_level"],
-            "OUTPUT_PROFILE": files["profile"], "OUTPUT_TABLE": files["discharge_table"],
-            "OUTPUT_REPORT": files["discharge_report"]}, "3/4 discharge")
+    discharge = discharge_row(files["discharge_table"])
 
     # 4. QGIS project with every layer styled
     project = os.path.join(out, "riverflow_demo.qgz")
     write_project(project, survey, files, meta, args.method)
-    print("[4/4] project written")
+    print("[3/3] project written")
 
     print_summary(res, discharge, meta, files, project)
     return 0
+
+
+def discharge_row(table_csv):
+    """The first section of the model's discharge table (None when no section was given)."""
+    import csv
+
+    if not os.path.exists(table_csv):
+        return None
+    row = next(csv.DictReader(open(table_csv)), None)
+    return {k: float(row[k]) for k in ("discharge", "discharge_low", "discharge_high")} if row else None
 
 
 def frame_stride(meta):
@@ -230,8 +236,8 @@ def print_summary(res, discharge, meta, files, project):
     print(f"    MAPE          {num('mape_pct', '{:.1f}')} %")
     print(f"    RMSE (speed)  {num('rmse_speed_ms')} m/s")
     if discharge:
-        print(f"  Discharge       {discharge['DISCHARGE']:.3f} m3/s "
-              f"[{discharge['DISCHARGE_LOW']:.3f}, {discharge['DISCHARGE_HIGH']:.3f}]"
+        print(f"  Discharge       {discharge['discharge']:.3f} m3/s "
+              f"[{discharge['discharge_low']:.3f}, {discharge['discharge_high']:.3f}] (5-95 %)"
               + (f"  (true {meta['true_discharge']:.3f} m3/s)" if meta.get("true_discharge") else ""))
     print()
     print(f"  QGIS project        {project}")

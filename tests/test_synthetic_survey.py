@@ -13,7 +13,7 @@ from riverflow.engine.synthetic import build_world, create_survey
 
 NAMES = ["video.mp4", "gcps.points", "gcps.csv", "camera.json", "camera_track.csv", "mesh.2dm", "mesh.prj",
          "mesh_velocity.dat", "mesh.slf", "comsol_export.txt", "field_points.gpkg", "field_points.csv",
-         "true_velocity.tif", "areas.gpkg", "survey.json", "README.md"]
+         "true_velocity.tif", "areas.gpkg", "survey.json", "README.md", "sections.gpkg", "bathymetry.gpkg"]
 
 
 @pytest.fixture(scope="module")
@@ -56,12 +56,14 @@ def test_gcp_files_agree_with_the_camera_and_each_other(survey):
     assert lines[1] == "mapX,mapY,sourceX,sourceY,enable,dX,dY,residual"
     pts = np.array([[float(v) for v in ln.split(",")[:4]] for ln in lines[2:]])
     with open(files.gcps_csv) as f:
+        assert f.readline().startswith("#CRS: PROJCS[")
         rows = list(csv.DictReader(f))
     xyz = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows])
     pix = np.array([[float(r["col"]), float(r["row"])] for r in rows])
     np.testing.assert_allclose(pts[:, :2], xyz[:, :2], atol=1e-4)
-    np.testing.assert_allclose(pts[:, 2], pix[:, 0], atol=1e-4)
-    np.testing.assert_allclose(pts[:, 3], -pix[:, 1], atol=1e-4)   # sourceY is minus the row
+    # .points counts from the top-left pixel corner (QGIS Georeferencer), the CSV from its centre
+    np.testing.assert_allclose(pts[:, 2], pix[:, 0] + 0.5, atol=1e-4)
+    np.testing.assert_allclose(pts[:, 3], -(pix[:, 1] + 0.5), atol=1e-4)   # sourceY is minus the row
     # camera.json + the pose in survey.json reproject the GCPs onto their listed pixels
     with open(files.camera) as f:
         cam = json.load(f)

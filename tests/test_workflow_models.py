@@ -35,7 +35,7 @@ def survey_inputs(folder):
     meta = json.load(open(os.path.join(folder, "survey.json")))
     xmin, ymin, xmax, ymax = meta["recommended_extent"]
     return meta, {
-        "video": os.path.join(folder, "video.mp4"), "gcps": os.path.join(folder, "gcps.points"),
+        "video": os.path.join(folder, "video.mp4"), "gcps": os.path.join(folder, "gcps.csv"),
         "camera": os.path.join(folder, "camera.json"), "water_level": meta["water_level"],
         "resolution": meta["recommended_resolution"],
         "extent": f"{xmin},{xmax},{ymin},{ymax} [{meta['crs']}]",
@@ -63,11 +63,17 @@ def test_survey_to_validated_velocity_writes_every_output(qgis_process, small_su
         "validate:Field points with errors": tmp_path / "field.gpkg",
         "validate:Validation report": tmp_path / "report.html",
         "validate:Validation table": tmp_path / "table.csv",
+        "discharge:Discharge profile": tmp_path / "profile.gpkg",
+        "discharge:Discharge table": tmp_path / "discharge.csv",
+        "discharge:Discharge report": tmp_path / "discharge.html",
     }
     params.update({
         "mesh": os.path.join(small_survey, "mesh.slf"),
         "field_points": os.path.join(small_survey, "field_points.gpkg") + "|layername=field_points",
-        "speed_field": "speed", "direction_field": "direction"})
+        "speed_field": "speed", "direction_field": "direction",
+        "sections": os.path.join(small_survey, "sections.gpkg") + "|layername=sections",
+        "bathymetry": os.path.join(small_survey, "bathymetry.gpkg") + "|layername=bathymetry",
+        "elevation_field": "elevation"})
     params.update({k: str(v) for k, v in outputs.items()})
     result = qgis_process("riverflow:survey_to_validated_velocity", params)
     for key, path in outputs.items():
@@ -84,6 +90,24 @@ def test_survey_to_validated_velocity_writes_every_output(qgis_process, small_su
     assert rows, "validation table is empty"
     html = open(tmp_path / "report.html", encoding="utf-8").read()
     assert "EPE_phys" in html and "data:image/png;base64," in html
+    # The optional discharge step ran (sections given): LSPIV surface speeds read low on
+    # this tiny clip, so the bound is loose; the exact-truth check is in test_synthetic_gauging.
+    q = float(next(csv.DictReader(open(tmp_path / "discharge.csv")))["discharge"])
+    assert q == pytest.approx(meta["true_discharge"], rel=0.25)
+
+
+def test_discharge_step_is_skipped_without_sections(qgis_process, small_survey, tmp_path):
+    meta, params = survey_inputs(small_survey)
+    params.update({
+        "mesh": os.path.join(small_survey, "mesh.slf"),
+        "field_points": os.path.join(small_survey, "field_points.gpkg") + "|layername=field_points",
+        "speed_field": "speed", "direction_field": "direction",
+        "discharge:Discharge table": str(tmp_path / "discharge.csv"),
+        "velocity:Velocity raster": str(tmp_path / "velocity.tif")})
+    result = qgis_process("riverflow:survey_to_validated_velocity", params)
+    assert os.path.exists(tmp_path / "velocity.tif")
+    assert not os.path.exists(tmp_path / "discharge.csv")
+    assert "Condition sections given failed" in " ".join(result["log"]["info"])
 
 
 def test_survey_to_velocity_and_training_patches(qgis_process, small_survey, tmp_path):

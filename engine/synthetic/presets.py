@@ -106,7 +106,7 @@ PRESETS = {
         mean_speed=0.4, max_depth=0.5, bank_width=3.0, emergent_boulders=1, submerged_boulders=1,
         boulder_radius=(0.14, 0.18), wake_stretch=2.5, image_width=256, image_height=160, fps=10.0, duration=1.2,
         gsd=0.05, tilt=10.0, jitter=0.2, tracer_density=2.5, tracer_size=(0.06, 0.11),
-        ripple_size=0.3, mesh_spacing=0.3, field_points=12, gcp_per_bank=2, gcp_size=0.4,
+        ripple_size=0.3, mesh_spacing=0.3, field_points=12, gcp_per_bank=3, gcp_size=0.4,
         dist_coeffs=(-0.05, 0.01, 0.0, 0.0, 0.0)),
 }
 

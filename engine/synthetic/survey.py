@@ -37,6 +37,7 @@ from .camera import Camera
 from .fem_model import build_fem_mesh
 from .field_campaign import place_gcps, sample_field_points
 from .flow_field import SurfaceFlow
+from .gauging import ALPHA_TRUE, gauging_section, write_gauging_files
 from .presets import resolve_parameters
 from .reach import CRS_EPSG, Reach
 from .render import SurveyRenderer
@@ -65,6 +66,8 @@ class SurveyFiles:
     areas: str
     survey_json: str
     readme: str
+    sections: str
+    bathymetry: str
 
     @classmethod
     def in_folder(cls, folder):
@@ -72,7 +75,8 @@ class SurveyFiles:
         return cls(folder, j("video.mp4"), j("gcps.points"), j("gcps.csv"), j("camera.json"),
                    j("camera_track.csv"), j("mesh.2dm"), j("mesh_velocity.dat"), j("mesh.slf"),
                    j("comsol_export.txt"), j("field_points.gpkg"), j("field_points.csv"),
-                   j("true_velocity.tif"), j("areas.gpkg"), j("survey.json"), j("README.md"))
+                   j("true_velocity.tif"), j("areas.gpkg"), j("survey.json"), j("README.md"),
+                   j("sections.gpkg"), j("bathymetry.gpkg"))
 
 
 @dataclasses.dataclass
@@ -183,12 +187,21 @@ def create_survey(output_dir, preset="moderate", seed=0, progress=None, **overri
         _write_field_points(files, field, world.crs_wkt)
         _write_gcps(files, world)
         _write_areas(files.areas, world)
+        section = gauging_section(world)
+        write_gauging_files(files.sections, files.bathymetry, section, world.crs_wkt)
         with open(files.camera, "w", encoding="utf-8") as out:
             json.dump(world.camera.to_json(), out, indent=2)
         progress.update(0.16, "rendering the video")
         track = _write_video(files.video, world, progress.sub(0.16, 0.99))
         _write_camera_track(files.camera_track, track)
         survey = _survey_description(world, grid, footprint, mesh, field, truth_stats, track)
+        survey["true_discharge"] = section.true_discharge
+        survey["gauging_section"] = {
+            "line": section.line.tolist(), "true_discharge_m3s": section.true_discharge,
+            "true_area_m2": section.true_area, "true_width_m": section.true_width,
+            "alpha_true": ALPHA_TRUE, "bed_points": int(len(section.bed_elevation)),
+            "note": "true_discharge = sum(alpha_true * normal surface velocity * depth * dw); "
+                    "sections.gpkg (layer sections), bathymetry.gpkg (layer bathymetry, field elevation)"}
         with open(files.survey_json, "w", encoding="utf-8") as out:
             json.dump(survey, out, indent=2)
         _write_readme(files.readme, survey)
@@ -278,17 +291,15 @@ def _write_field_points(files, field, crs):
 
 
 def _write_gcps(files, world):
+    # The georeferencing step's own writers, so both files follow exactly the conventions it reads:
+    # .points counts from the top-left pixel corner (QGIS Georeferencer), the CSV from its centre.
+    from ..georeference.gcps import GcpSet, write_gcps_csv, write_points
+
     g = world.gcps
-    wkt = world.crs_wkt
-    with open(files.gcps_points, "w", encoding="utf-8", newline="\n") as out:
-        out.write(f"#CRS: {wkt}\n")
-        out.write("mapX,mapY,sourceX,sourceY,enable,dX,dY,residual\n")
-        for (x, y, _), (c, r) in zip(g.xyz, g.pixels):
-            out.write(f"{x:.4f},{y:.4f},{c:.4f},{-r:.4f},1,0,0,0\n")
-    with open(files.gcps_csv, "w", encoding="utf-8", newline="\n") as out:
-        out.write("id,x,y,z,col,row\n")
-        for gid, (x, y, z), (c, r) in zip(g.ids, g.xyz, g.pixels):
-            out.write(f"{gid},{x:.4f},{y:.4f},{z:.4f},{c:.4f},{r:.4f}\n")
+    gcps = GcpSet([str(i) for i in g.ids], np.asarray(g.xyz, dtype=np.float64),
+                  np.asarray(g.pixels, dtype=np.float64), world.crs_wkt)
+    write_points(files.gcps_points, gcps)
+    write_gcps_csv(files.gcps_csv, gcps)
 
 
 def _write_areas(path, world):
@@ -386,8 +397,9 @@ def _survey_description(world, grid, footprint, mesh, field, truth_stats, track)
         "fps": p.fps, "frame_count": p.frame_count, "duration_s": p.frame_count / p.fps,
         "image_width": p.image_width, "image_height": p.image_height,
         "water_level": p.water_level, "bank_elevation": p.water_level + p.bank_height,
-        "pixel_convention": "col,row in gcps.csv and sourceX,-sourceY in gcps.points are OpenCV image "
-                            "coordinates: the centre of the top-left pixel is (0, 0), as in camera.json",
+        "pixel_convention": "col,row in gcps.csv are OpenCV image coordinates (the centre of the top-left "
+                            "pixel is (0, 0), as in camera.json); gcps.points follows the QGIS Georeferencer "
+                            "(the top-left pixel corner is (0, 0): sourceX = col + 0.5, sourceY = -(row + 0.5))",
         "recommended_resolution": grid.res,
         "recommended_extent": [xmin, ymin, xmax, ymax],
         "recommended_grid": {"x0": round(grid.x0, 6), "y0": round(grid.y0, 6), "res": grid.res, "width": grid.width,
@@ -428,7 +440,7 @@ with one exactly known surface velocity field; `true_velocity.tif` is that truth
 
 - `video.mp4`: {s['image_width']}x{s['image_height']}, {s['fps']:g} fps, {s['frame_count']} frames
 - `gcps.points` (QGIS Georeferencer) and `gcps.csv` (id,x,y,z,col,row): {len(s['gcps'])} markers
-  on the banks at z = {s['bank_elevation']:.3f} m; pixel (0, 0) is the centre of the top-left pixel
+  on the banks at z = {s['bank_elevation']:.3f} m; in gcps.csv pixel (0, 0) is the centre of the top-left pixel, in gcps.points its corner (QGIS Georeferencer)
 - `camera.json`: intrinsics and OpenCV distortion (k1,k2,p1,p2,k3); `camera_track.csv`: jitter per frame
 - water level {s['water_level']:.3f} m; CRS {s['crs']}
 - `mesh.2dm` + `mesh_velocity.dat`, `mesh.slf`, `comsol_export.txt`: the FEM model
@@ -438,6 +450,8 @@ with one exactly known surface velocity field; `true_velocity.tif` is that truth
 - `true_velocity.tif`: u, v, speed (m/s) at {s['recommended_resolution']} m/px,
   the recommended georeferencing grid
 - `areas.gpkg`: layers water, banks, boulders
+- `sections.gpkg` (layer sections) and `bathymetry.gpkg` (layer bathymetry, field elevation): a gauging
+  cross-section with its bed survey; true discharge {s['true_discharge']:.4f} m3/s with a velocity index of 0.85
 
 Surface speed: mean {f['mean_speed']:.3f} m/s, max {f['max_speed']:.3f} m/s
 (up to {f['max_px_per_frame']:.2f} px per frame). All parameters: `survey.json`.
