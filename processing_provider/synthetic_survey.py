@@ -62,7 +62,7 @@ training). Every option and its unit is listed in survey.json of any survey.</p>
 video.mp4, gcps.points (QGIS Georeferencer), gcps.csv (id,x,y,z,col,row), camera.json, camera_track.csv,
 mesh.2dm + mesh_velocity.dat, mesh.slf (Selafin), comsol_export.txt, field_points.gpkg/.csv (speed m/s,
 direction = azimuth clockwise from north, towards), true_velocity.tif (u east, v north, speed, m/s),
-areas.gpkg (water, banks, boulders), survey.json and README.md. CRS EPSG:3346; elevations in metres,
+areas.gpkg (water, banks, boulders), sections.gpkg + bathymetry.gpkg (a gauging cross-section and its bed survey, true discharge in survey.json), survey.json and README.md. CRS EPSG:3346; elevations in metres,
 water level in survey.json. The folder appears only when everything is written.</p>"""
 
     def initAlgorithm(self, config=None):
@@ -84,12 +84,16 @@ water level in survey.json. The folder appears only when everything is written.<
                                                        defaultValue="", optional=True))
         self.addParameter(QgsProcessingParameterFolderDestination("OUTPUT_DIR", "Survey folder"))
         self.addOutput(QgsProcessingOutputFile("VIDEO", "Video"))
-        self.addOutput(QgsProcessingOutputFile("GCPS", "GCP file (.points)"))
+        self.addOutput(QgsProcessingOutputFile("GCPS", "GCP file (CSV with elevations: full camera pose)"))
+        self.addOutput(QgsProcessingOutputFile("GCPS_POINTS", "GCP file (QGIS Georeferencer .points)"))
         self.addOutput(QgsProcessingOutputFile("CAMERA", "Camera calibration (JSON)"))
         self.addOutput(QgsProcessingOutputFile("MESH", "FEM mesh (Selafin)"))
         self.addOutput(QgsProcessingOutputFile("TRUE_VELOCITY", "True velocity raster"))
         self.addOutput(QgsProcessingOutputFile("FIELD_POINTS", "Field points (GeoPackage)"))
         self.addOutput(QgsProcessingOutputNumber("WATER_LEVEL", "Water level (m)"))
+        self.addOutput(QgsProcessingOutputFile("SECTIONS", "Gauging cross-section (GeoPackage)"))
+        self.addOutput(QgsProcessingOutputFile("BATHYMETRY", "Bed elevation points (GeoPackage)"))
+        self.addOutput(QgsProcessingOutputNumber("TRUE_DISCHARGE", "True discharge (m3/s, velocity index 0.85)"))
         self.addOutput(QgsProcessingOutputNumber("RESOLUTION", "Recommended resolution (m/px)"))
         self.addOutput(QgsProcessingOutputString("EXTENT", "Recommended extent (xmin,xmax,ymin,ymax [EPSG:3346])"))
 
@@ -122,7 +126,9 @@ water level in survey.json. The folder appears only when everything is written.<
         xmin, ymin, xmax, ymax = survey["recommended_extent"]
         feedback.pushInfo(f"Survey written to {files.folder}: {survey['frame_count']} frames, "
                           f"mean surface speed {survey['flow']['mean_speed']:.3f} m/s.")
-        return {"OUTPUT_DIR": files.folder, "VIDEO": files.video, "GCPS": files.gcps_points,
+        return {"OUTPUT_DIR": files.folder, "VIDEO": files.video, "GCPS": files.gcps_csv,
+                "GCPS_POINTS": files.gcps_points, "SECTIONS": files.sections, "BATHYMETRY": files.bathymetry,
+                "TRUE_DISCHARGE": survey["true_discharge"],
                 "CAMERA": files.camera, "MESH": files.mesh_selafin, "TRUE_VELOCITY": files.true_velocity,
                 "FIELD_POINTS": files.field_points, "WATER_LEVEL": survey["water_level"],
                 "RESOLUTION": survey["recommended_resolution"],
