@@ -49,12 +49,17 @@ RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
 METHODS = {
     "MF-RAFT": ("mf-raft", BUNDLED, ("none", False)),
     "RAFT (2 frames)": ("raft", RAFT2, ("none", False)),
-    "MF-RAFT, default preprocessing": ("mf-raft", BUNDLED, ("median", True)),
+    "MF-RAFT (default preprocessing)": ("mf-raft", BUNDLED, ("median", True)),
     "DIS": ("dis", None, ("median", True)),
     "Farneback": ("farneback", None, ("median", True)),
     "LSPIV": ("lspiv", None, ("median", True)),
+    # the classical methods on the raw frames the networks see (on 30-frame clips the temporal median
+    # still holds part of the moving pattern, so the default background subtraction can hurt them)
+    "DIS (raw frames)": ("dis", None, ("none", False)),
+    "Farneback (raw frames)": ("farneback", None, ("none", False)),
 }
-DEFAULT_METHODS = ("MF-RAFT", "RAFT (2 frames)", "DIS", "Farneback", "LSPIV")
+DEFAULT_METHODS = ("MF-RAFT", "RAFT (2 frames)", "MF-RAFT (default preprocessing)", "DIS", "Farneback", "LSPIV",
+                   "DIS (raw frames)", "Farneback (raw frames)")
 
 
 def log(msg):
@@ -243,7 +248,8 @@ def aims(rows):
     """The issue's aims, checked per preset and stride against the TRUE field."""
     out = ["## Aims (issue 5), per preset and stride, against the TRUE field", "",
            "| Preset | Stride | AAE Eq. 11 < 10 deg | Angle < 10 deg | EPE_phys < 10 % of mean speed | "
-           "better EPE than RAFT (2 frames) | than DIS | than Farneback |", "|---|---|---|---|---|---|---|---|"]
+           "better EPE than RAFT (2 frames) | than DIS | than Farneback | than LSPIV |",
+           "|---|---|---|---|---|---|---|---|---|"]
     keys = sorted({(r["preset"], r["seed"], r["stride"]) for r in rows}, key=lambda k: (rows and k))
     yes = {True: "yes", False: "**no**", None: "n/a"}
     for preset, seed, stride in keys:
@@ -258,7 +264,7 @@ def aims(rows):
 
         out.append(f"| {preset} | {stride} | {yes[t['aae11'] < 10]} | {yes[t['angle'] < 10]} | "
                    f"{yes[t['epe_ms'] < 0.1 * mf['mean_speed']]} | {yes[better('RAFT (2 frames)')]} | "
-                   f"{yes[better('DIS')]} | {yes[better('Farneback')]} |")
+                   f"{yes[better('DIS')]} | {yes[better('Farneback')]} | {yes[better('LSPIV')]} |")
     out.append("")
     return out
 

@@ -7,6 +7,7 @@ a private folder and put that on ``sys.path`` (and on ``QGIS_PLUGINPATH`` for
 """
 
 import gc
+import hashlib
 import json
 import os
 import subprocess
@@ -16,7 +17,8 @@ import tempfile
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PKGROOT = os.path.join(tempfile.gettempdir(), f"riverflow-pkgroot-{os.getuid()}-{abs(hash(REPO)) % 10**8}")
+PKGROOT = os.path.join(tempfile.gettempdir(),
+                       f"riverflow-pkgroot-{os.getuid()}-{hashlib.sha1(REPO.encode()).hexdigest()[:10]}")
 
 
 def _link_package():
