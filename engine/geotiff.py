@@ -176,6 +176,73 @@ class VelocityRaster:
         return np.isfinite(self.u) & np.isfinite(self.v)
 
 
+class VelocityRasterWriter:
+    """Write a velocity raster block of rows by block of rows, atomically (INTERFACE layout).
+
+    Memory is bounded by the block, whatever the grid: the mesh rasteriser
+    streams 10k x 10k grids through it. Use as a context manager; the file
+    appears at ``path`` only when the ``with`` block succeeds.
+
+    ``extra_bands``: names of the bands after ``u``, ``v``, ``speed``
+    (``speed_std``, ``valid_fraction``, ...).
+    """
+
+    def __init__(self, path, grid, extra_bands=(), metadata=None):
+        self.path = path
+        self.grid = grid
+        self.names = ["u", "v", "speed"] + list(extra_bands)
+        self.metadata = {"RIVERFLOW_KIND": "velocity", "RIVERFLOW_UNITS": "m/s"}
+        self.metadata.update({k: str(val) for k, val in (metadata or {}).items()})
+        self._ctx = None
+        self._ds = None
+
+    def __enter__(self):
+        gdal, _ = _gdal()
+        n_bytes = self.grid.width * self.grid.height * len(self.names) * 4
+        opts = [o for o in creation_options(bigtiff=n_bytes > 3.5 * 1024**3, compress="DEFLATE")
+                if not o.startswith("PREDICTOR")] + ["PREDICTOR=3"]
+        self._ctx = atomic_path(self.path)
+        tmp = self._ctx.__enter__()
+        try:
+            ds = gdal.GetDriverByName("GTiff").Create(tmp, self.grid.width, self.grid.height, len(self.names),
+                                                      gdal.GDT_Float32, options=opts)
+            ds.SetGeoTransform(self.grid.geotransform)
+            if self.grid.crs_wkt:
+                ds.SetProjection(self.grid.crs_wkt)
+            ds.SetMetadata(self.metadata)
+            for i, name in enumerate(self.names, start=1):
+                band = ds.GetRasterBand(i)
+                band.SetNoDataValue(NODATA)
+                band.SetDescription(name)
+        except BaseException as err:
+            self._ctx.__exit__(type(err), err, err.__traceback__)
+            raise
+        self._ds = ds
+        return self
+
+    def write(self, row0, u, v, extra_bands=None, mask=None):
+        """Rows ``row0 ..`` of u, v (m/s, NaN = no data); ``mask`` False -> nodata."""
+        u = np.asarray(u, dtype=np.float64)
+        v = np.asarray(v, dtype=np.float64)
+        invalid = ~(np.isfinite(u) & np.isfinite(v))
+        if mask is not None:
+            invalid |= ~np.asarray(mask, dtype=bool)
+        arrays = [u, v, np.hypot(u, v)] + [np.asarray((extra_bands or {})[n], dtype=np.float64)
+                                           for n in self.names[3:]]
+        for i, arr in enumerate(arrays, start=1):
+            if arr.shape != u.shape:
+                raise ValueError(f"band {self.names[i - 1]} {arr.shape} does not match u {u.shape}")
+            out = np.where(invalid | ~np.isfinite(arr), NODATA, arr).astype(np.float32)
+            self._ds.GetRasterBand(i).WriteArray(out, 0, int(row0))
+
+    def __exit__(self, exc_type, exc, tb):
+        if self._ds is not None:
+            if exc_type is None:
+                self._ds.FlushCache()
+            self._ds = None
+        return self._ctx.__exit__(exc_type, exc, tb)
+
+
 def write_velocity_raster(path, grid, u, v, extra_bands=None, metadata=None, mask=None):
     """Write a velocity raster atomically (INTERFACE conventions).
 
@@ -183,38 +250,13 @@ def write_velocity_raster(path, grid, u, v, extra_bands=None, metadata=None, mas
     boolean array, False cells become nodata. ``extra_bands``: ordered mapping
     description -> array. Returns ``path``.
     """
-    gdal, _ = _gdal()
     u = np.asarray(u, dtype=np.float64)
     v = np.asarray(v, dtype=np.float64)
     if u.shape != grid.shape or v.shape != grid.shape:
         raise ValueError(f"u {u.shape} / v {v.shape} do not match the grid {grid.shape}")
-    invalid = ~(np.isfinite(u) & np.isfinite(v))
-    if mask is not None:
-        invalid |= ~np.asarray(mask, dtype=bool)
-    bands = [("u", u), ("v", v), ("speed", np.hypot(u, v))]
-    for name, arr in (extra_bands or {}).items():
-        arr = np.asarray(arr, dtype=np.float64)
-        if arr.shape != grid.shape:
-            raise ValueError(f"band {name} {arr.shape} does not match the grid {grid.shape}")
-        bands.append((name, arr))
-    with atomic_path(path) as tmp:
-        ds = gdal.GetDriverByName("GTiff").Create(
-            tmp, grid.width, grid.height, len(bands), gdal.GDT_Float32,
-            options=creation_options(compress="DEFLATE")[:-1] + ["PREDICTOR=3"])
-        ds.SetGeoTransform(grid.geotransform)
-        if grid.crs_wkt:
-            ds.SetProjection(grid.crs_wkt)
-        md = {"RIVERFLOW_KIND": "velocity", "RIVERFLOW_UNITS": "m/s"}
-        md.update({k: str(val) for k, val in (metadata or {}).items()})
-        ds.SetMetadata(md)
-        for i, (name, arr) in enumerate(bands, start=1):
-            out = np.where(invalid | ~np.isfinite(arr), NODATA, arr).astype(np.float32)
-            band = ds.GetRasterBand(i)
-            band.SetNoDataValue(NODATA)
-            band.SetDescription(name)
-            band.WriteArray(out)
-        ds.FlushCache()
-        ds = None
+    extra_bands = dict(extra_bands or {})
+    with VelocityRasterWriter(path, grid, list(extra_bands), metadata) as writer:
+        writer.write(0, u, v, extra_bands, mask)
     return path
 
 

@@ -11,14 +11,7 @@ area up to the stack's cell size along the zone boundary.
 import numpy as np
 
 from ..errors import RiverFlowError
-
-
-def _ogr():
-    from osgeo import gdal, ogr, osr
-
-    gdal.UseExceptions()
-    ogr.UseExceptions()
-    return gdal, ogr, osr
+from ..polygon_mask import rasterize_polygons as _rasterize
 
 
 def _as_wkt_list(polygons):
@@ -29,35 +22,9 @@ def _as_wkt_list(polygons):
     return [p for p in polygons if p and str(p).strip()]
 
 
-def rasterize_polygons(polygons, grid):
+def rasterize_polygons(polygons, grid, what="ZONE"):
     """Boolean (height, width) mask of cells whose centre lies in any polygon (WKT, grid CRS)."""
-    gdal, ogr, osr = _ogr()
-    wkts = _as_wkt_list(polygons)
-    mask = np.zeros(grid.shape, dtype=np.uint8)
-    if not wkts:
-        return mask.astype(bool)
-    ds = gdal.GetDriverByName("MEM").Create("", grid.width, grid.height, 1, gdal.GDT_Byte)
-    ds.SetGeoTransform(grid.geotransform)
-    srs = None
-    if grid.crs_wkt:
-        srs = osr.SpatialReference()
-        srs.ImportFromWkt(grid.crs_wkt)
-        ds.SetProjection(grid.crs_wkt)
-    vds = ogr.GetDriverByName("Memory").CreateDataSource("zone")
-    layer = vds.CreateLayer("zone", srs, ogr.wkbUnknown)
-    for wkt in wkts:
-        try:
-            geom = ogr.CreateGeometryFromWkt(str(wkt))
-        except RuntimeError as err:
-            raise RiverFlowError(f"A zone polygon is not valid WKT ({err}): {str(wkt)[:80]}...") from err
-        if geom is None or geom.IsEmpty():
-            continue
-        feat = ogr.Feature(layer.GetLayerDefn())
-        feat.SetGeometry(geom)
-        layer.CreateFeature(feat)
-    gdal.RasterizeLayer(ds, [1], layer, burn_values=[1])
-    mask = ds.GetRasterBand(1).ReadAsArray()
-    return mask.astype(bool)
+    return _rasterize(grid, _as_wkt_list(polygons), what=what, allow_empty=True)
 
 
 def target_mask(zone, exclude, grid):

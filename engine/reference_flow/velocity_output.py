@@ -8,9 +8,9 @@ same metadata and creation options), so memory stays bounded by the block.
 
 import numpy as np
 
-from ..atomic import atomic_path
 from ..errors import RiverFlowError
-from ..geotiff import NODATA, check_output_size, creation_options, write_velocity_raster
+from ..geotiff import VelocityRasterWriter, check_output_size, write_velocity_raster
+from ..polygon_mask import PolygonMask
 from ..progress import NO_PROGRESS
 from .rasterize import DEFAULT_BLOCK_CELLS, interpolate_on_grid
 
@@ -37,84 +37,6 @@ def check_projected(crs_wkt, what="The output grid"):
         raise RiverFlowError(
             f"{what} uses the CRS '{srs.GetName()}' whose unit is {srs.GetLinearUnitsName()}, not metres. "
             "Choose a CRS in metres so that RESOLUTION is m/px and velocities m/s.")
-
-
-class PolygonMask:
-    """Polygons (WKT, in the grid CRS) rasterised one block of rows at a time.
-
-    A cell is inside when its centre is (GDAL's default rasterisation rule).
-    """
-
-    def __init__(self, grid, polygons_wkt):
-        from osgeo import gdal, ogr, osr
-
-        gdal.UseExceptions()
-        self.grid = grid
-        self._ds = ogr.GetDriverByName("Memory").CreateDataSource("mask")
-        srs = None
-        if grid.crs_wkt:
-            srs = osr.SpatialReference()
-            srs.ImportFromWkt(grid.crs_wkt)
-        self._layer = self._ds.CreateLayer("mask", srs, ogr.wkbUnknown)
-        count = 0
-        for wkt in polygons_wkt:
-            geom = ogr.CreateGeometryFromWkt(wkt)
-            if geom is None or geom.IsEmpty():
-                continue
-            if ogr.GT_Flatten(geom.GetGeometryType()) not in (ogr.wkbPolygon, ogr.wkbMultiPolygon):
-                raise RiverFlowError(f"MASK must hold polygons; got a {geom.GetGeometryName()}. "
-                                     "Use the water-area polygons of the reach.")
-            feat = ogr.Feature(self._layer.GetLayerDefn())
-            feat.SetGeometry(geom)
-            self._layer.CreateFeature(feat)
-            count += 1
-        if count == 0:
-            raise RiverFlowError("MASK holds no polygon: give the water-area polygons or leave MASK empty.")
-
-    def block(self, row0, rows):
-        from osgeo import gdal
-
-        g = self.grid
-        mem = gdal.GetDriverByName("MEM").Create("", g.width, rows, 1, gdal.GDT_Byte)
-        mem.SetGeoTransform((g.x0, g.res, 0.0, g.y0 - row0 * g.res, 0.0, -g.res))
-        if g.crs_wkt:
-            mem.SetProjection(g.crs_wkt)
-        gdal.RasterizeLayer(mem, [1], self._layer, burn_values=[1])
-        return mem.GetRasterBand(1).ReadAsArray().astype(bool)
-
-
-class _StreamedVelocityRaster:
-    """Block-by-block writer with the layout of ``write_velocity_raster``."""
-
-    def __init__(self, tmp, grid, metadata):
-        from osgeo import gdal
-
-        gdal.UseExceptions()
-        n_bytes = grid.width * grid.height * 3 * 4
-        opts = [o for o in creation_options(bigtiff=n_bytes > 3.5 * 1024**3, compress="DEFLATE")
-                if not o.startswith("PREDICTOR")] + ["PREDICTOR=3"]
-        self.ds = gdal.GetDriverByName("GTiff").Create(tmp, grid.width, grid.height, 3, gdal.GDT_Float32,
-                                                       options=opts)
-        self.ds.SetGeoTransform(grid.geotransform)
-        if grid.crs_wkt:
-            self.ds.SetProjection(grid.crs_wkt)
-        md = {"RIVERFLOW_KIND": "velocity", "RIVERFLOW_UNITS": "m/s"}
-        md.update({k: str(v) for k, v in (metadata or {}).items()})
-        self.ds.SetMetadata(md)
-        for i, name in enumerate(("u", "v", "speed"), start=1):
-            band = self.ds.GetRasterBand(i)
-            band.SetNoDataValue(NODATA)
-            band.SetDescription(name)
-
-    def write(self, row0, u, v):
-        speed = np.hypot(u, v)
-        invalid = ~(np.isfinite(u) & np.isfinite(v))
-        for i, arr in enumerate((u, v, speed), start=1):
-            self.ds.GetRasterBand(i).WriteArray(np.where(invalid, NODATA, arr).astype(np.float32), 0, row0)
-
-    def close(self):
-        self.ds.FlushCache()
-        self.ds = None
 
 
 def write_mesh_velocity_raster(path, grid, nodes_xy, faces, u, v, location="vertices", mask_polygons=None,
@@ -153,16 +75,12 @@ def write_mesh_velocity_raster(path, grid, nodes_xy, faces, u, v, location="vert
         progress.update(0.9, "writing")
         write_velocity_raster(path, grid, full[0], full[1], metadata=md)
     else:
-        with atomic_path(path) as tmp:
-            out = _StreamedVelocityRaster(tmp, grid, md)
-            try:
-                interpolate_on_grid(grid, nodes_xy, faces, values, location,
-                                    block_sink=lambda r0, b: out.write(r0, *masked(r0, b)),
-                                    progress=progress.sub(0, 0.98), block_cells=block_cells)
-                if valid[0] == 0:
-                    raise _no_valid_cells()
-            finally:
-                out.close()
+        with VelocityRasterWriter(path, grid, metadata=md) as out:
+            interpolate_on_grid(grid, nodes_xy, faces, values, location,
+                                block_sink=lambda r0, b: out.write(r0, *masked(r0, b)),
+                                progress=progress.sub(0, 0.98), block_cells=block_cells)
+            if valid[0] == 0:
+                raise _no_valid_cells()
     progress.update(1.0)
     return {"valid_cells": valid[0], "cells": cells}
 

@@ -3,38 +3,12 @@
 import numpy as np
 
 from ..errors import RiverFlowError
+from ..polygon_mask import rasterize_polygons as _rasterize
 
 
 def rasterize_polygons(grid, wkt_polygons):
-    """Boolean (h, w): True for cells whose centre lies inside any polygon.
-
-    ``wkt_polygons`` are in the grid's CRS (the caller reprojects).
-    """
-    from osgeo import gdal, ogr, osr
-
-    gdal.UseExceptions()
-    ds = gdal.GetDriverByName("MEM").Create("", grid.width, grid.height, 1, gdal.GDT_Byte)
-    ds.SetGeoTransform(grid.geotransform)
-    srs = None
-    if grid.crs_wkt:
-        srs = osr.SpatialReference()
-        srs.ImportFromWkt(grid.crs_wkt)
-        ds.SetProjection(grid.crs_wkt)
-    vds = ogr.GetDriverByName("Memory").CreateDataSource("mask")
-    layer = vds.CreateLayer("mask", srs, ogr.wkbMultiPolygon)
-    count = 0
-    for wkt in wkt_polygons:
-        geom = ogr.CreateGeometryFromWkt(wkt)
-        if geom is None or geom.IsEmpty():
-            continue
-        feat = ogr.Feature(layer.GetLayerDefn())
-        feat.SetGeometry(geom)
-        layer.CreateFeature(feat)
-        count += 1
-    if count == 0:
-        raise RiverFlowError("The MASK layer has no polygon. Draw the water area as polygons, or leave MASK empty.")
-    gdal.RasterizeLayer(ds, [1], layer, burn_values=[1])
-    return ds.GetRasterBand(1).ReadAsArray().astype(bool)
+    """Boolean (h, w): True for cells whose centre lies inside any MASK polygon (grid CRS)."""
+    return _rasterize(grid, wkt_polygons, what="MASK")
 
 
 def check_overlap(mask, grid):
