@@ -35,23 +35,7 @@ Both sequences run as one batch (2B), N - 2 GRU steps in all.
 import torch
 from torch import nn
 
-
-class ConvGRUCell(nn.Module):
-    """h' = (1 - z) h + z q, with z, r, q from 2-D convolutions of [h, x] (Cho et al. 2014)."""
-
-    def __init__(self, channels, kernel_size=3):
-        super().__init__()
-        pad = kernel_size // 2
-        self.convz = nn.Conv2d(2 * channels, channels, kernel_size, padding=pad)
-        self.convr = nn.Conv2d(2 * channels, channels, kernel_size, padding=pad)
-        self.convq = nn.Conv2d(2 * channels, channels, kernel_size, padding=pad)
-
-    def forward(self, h, x):
-        hx = torch.cat([h, x], dim=1)
-        z = torch.sigmoid(self.convz(hx))
-        r = torch.sigmoid(self.convr(hx))
-        q = torch.tanh(self.convq(torch.cat([r * h, x], dim=1)))
-        return (1 - z) * h + z * q
+from .update import ConvGRU
 
 
 class FuseGRU(nn.Module):
@@ -59,7 +43,8 @@ class FuseGRU(nn.Module):
 
     def __init__(self, channels, kernel_size=3):
         super().__init__()
-        self.cell = ConvGRUCell(channels, kernel_size)
+        # the same convolutional GRU cell as RAFT's update block (Cho et al. 2014), over frames
+        self.cell = ConvGRU(channels, channels, kernel_size)
 
     def forward(self, features):
         if features.dim() != 5 or features.shape[1] < 2:

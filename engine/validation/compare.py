@@ -24,7 +24,7 @@ from ..errors import RiverFlowError
 from ..geotiff import NODATA, VelocityRaster
 from ..progress import Progress
 from .metrics import low_speed_subset_name, summarize, summarize_with_low_speed_removed, vector_errors
-from .rasters import pixel_scale, read_checked_velocity
+from .rasters import pixel_scale, pixel_scale_note, read_checked_velocity
 
 #: (label, lower bound, upper bound, lower inclusive, upper inclusive) of Table 5's groups
 COVERAGE_GROUPS = (("<60%", 0.0, 0.6, False, False),
@@ -97,12 +97,7 @@ def compare_rasters(prediction_path, reference_path, window=64, percentile=15.0,
     reference = on_grid_of(reference, prediction, notes, reference_path, prediction_path)
     progress.update(0.4, "computing the metrics")
     scale = pixel_scale(prediction, resolution, dt)
-    if scale is None:
-        notes.append("The prediction carries no RIVERFLOW_DT (frame interval), so pixel displacements are unknown: "
-                     "the angular error shown is the plain angle between directions, not Eq. 11, and FL outliers "
-                     "are not computed. Give FRAME_INTERVAL (and GROUND_RESOLUTION) to get them.")
-    else:
-        notes.append(f"Pixel displacements for Eq. 9, 11 and FL from {scale.source}.")
+    notes.append(pixel_scale_note(scale))
     common = prediction.valid & reference.valid
     if not common.any():
         raise RiverFlowError(

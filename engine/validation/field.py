@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import RiverFlowError
 from ..progress import Progress
 from .metrics import direction_to_components, summarize_with_low_speed_removed, vector_errors
-from .rasters import pixel_scale, read_checked_velocity
+from .rasters import pixel_scale, pixel_scale_note, read_checked_velocity
 from .sampling import BILINEAR, OK, OUTSIDE, sample_band, sample_velocity
 
 
@@ -116,12 +116,7 @@ def validate_field(measurements, prediction_path, reference_path=None, method=BI
         reference, ref_notes = read_checked_velocity(reference_path, "REFERENCE")
         notes += ref_notes
     scale = pixel_scale(prediction, resolution, dt)
-    if scale is None:
-        notes.append("The prediction carries no RIVERFLOW_DT (frame interval), so pixel displacements are unknown: "
-                     "the angular error shown is the plain angle between directions, not Eq. 11, and FL outliers "
-                     "are not computed. Give FRAME_INTERVAL (and GROUND_RESOLUTION) to get them.")
-    else:
-        notes.append(f"Pixel displacements for Eq. 9, 11 and FL from {scale.source}.")
+    notes.append(pixel_scale_note(scale))
     progress.update(0.1, "sampling the prediction")
     m = measurements
     n = m.x.size

@@ -104,3 +104,12 @@ def pixel_scale(raster, resolution=None, dt=None):
         sources.append(f"R = {r:g} m/px ({'given' if res_user else 'RIVERFLOW_RESOLUTION'})")
     sources.append(f"dT = {t:g} s ({'given' if dt_user else 'prediction metadata'})")
     return PixelScale(r, t, ", ".join(sources))
+
+
+def pixel_scale_note(scale):
+    """The report's line on where the pixel scale of Eq. 9, 11 and FL came from (or why it is missing)."""
+    if scale is None:
+        return ("The prediction carries no RIVERFLOW_DT (frame interval), so pixel displacements are unknown: "
+                "the angular error shown is the plain angle between directions, not Eq. 11, and FL outliers "
+                "are not computed. Give FRAME_INTERVAL (and GROUND_RESOLUTION) to get them.")
+    return f"Pixel displacements for Eq. 9, 11 and FL from {scale.source}."
