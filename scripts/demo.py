@@ -29,6 +29,9 @@ STYLES = os.path.join(REPO, "resources", "styles")
 PRESETS = ["small", "calm", "moderate", "fast", "low_texture"]  # the PRESET enum of syntheticsurvey
 #: A survey that renders, georeferences and runs MF-RAFT on two CPU cores in a few minutes.
 DEMO_SURVEY = {"DURATION": 2.0, "OPTIONS": "image_width=1280; image_height=720; gsd=0.0225"}
+#: Ground resolution of the demo's frame stack (m/px): close to the bundled weights' training
+#: resolutions, and small enough a grid for MF-RAFT on two CPU cores in a few minutes.
+DEMO_RESOLUTION = 0.03
 #: Frame stride chosen so that the mean surface motion is about this many pixels per stride.
 TARGET_PX_PER_STRIDE = 4.0
 
@@ -87,7 +90,7 @@ def main(argv=None):
         "gcps": os.path.join(survey, "gcps.csv"),  # with z: full camera pose on the water plane
         "camera": os.path.join(survey, "camera.json"),
         "water_level": meta["water_level"],
-        "resolution": meta["recommended_resolution"],
+        "resolution": resolution(meta),
         "extent": f"{xmin},{xmax},{ymin},{ymax} [{meta['crs']}]",
         "end_frame": -1,
         "method": methods.index(args.method),
@@ -135,9 +138,13 @@ def discharge_row(table_csv):
     return {k: float(row[k]) for k in ("discharge", "discharge_low", "discharge_high")} if row else None
 
 
+def resolution(meta):
+    return max(meta["recommended_resolution"], DEMO_RESOLUTION)
+
+
 def frame_stride(meta):
     """Stack frames between compared frames so the mean motion is ~TARGET_PX_PER_STRIDE px."""
-    px_per_frame = meta["flow"]["mean_speed"] / meta["fps"] / meta["recommended_resolution"]
+    px_per_frame = meta["flow"]["mean_speed"] / meta["fps"] / resolution(meta)
     return max(1, int(round(TARGET_PX_PER_STRIDE / max(px_per_frame, 1e-6))))
 
 
