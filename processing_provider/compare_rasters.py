@@ -1,18 +1,13 @@
 """riverflow:comparerasters: a predicted velocity raster against a reference raster (paper Tables 3-5)."""
 
-import math
 import os
 
-from qgis.core import (QgsProcessingOutputNumber, QgsProcessingOutputString,
-                       QgsProcessingParameterFileDestination, QgsProcessingParameterNumber,
+from qgis.core import (QgsProcessingParameterFileDestination, QgsProcessingParameterNumber,
                        QgsProcessingParameterRasterLayer)
 
 from ..engine.errors import RiverFlowError
 from .base import RiverFlowAlgorithm
-
-
-def _finite_or_none(x):
-    return float(x) if x is not None and math.isfinite(float(x)) else None
+from .validation_results import add_metric_outputs, metric_results
 
 
 class CompareRastersAlgorithm(RiverFlowAlgorithm):
@@ -67,12 +62,7 @@ class CompareRastersAlgorithm(RiverFlowAlgorithm):
             "OUTPUT_TABLE", "Comparison table (CSV)", "CSV files (*.csv)", optional=True))
         self.addParameter(QgsProcessingParameterFileDestination(
             "OUTPUT_REPORT", "Comparison report (HTML)", "HTML files (*.html)", optional=True))
-        for name, label in (("EPE_MEAN", "Mean EPE_phys (m/s)"), ("EPE_STD", "Std of EPE_phys (m/s)"),
-                            ("AAE_MEAN", "Mean angular error (deg, see AAE_KIND)"), ("MAPE", "MAPE (%)"),
-                            ("RMSE", "RMSE of speed (m/s)"), ("COUNT", "Cells compared"),
-                            ("ANGLE_MEAN", "Mean angle between directions (deg)"), ("FL_PCT", "FL outliers (%)")):
-            self.addOutput(QgsProcessingOutputNumber(name, label))
-        self.addOutput(QgsProcessingOutputString("AAE_KIND", "Which angular error AAE_MEAN is"))
+        add_metric_outputs(self, "Cells compared")
 
     def run_step(self, parameters, context, feedback):
         from ..engine.validation.compare import compare_rasters
@@ -107,8 +97,4 @@ class CompareRastersAlgorithm(RiverFlowAlgorithm):
         s = result.full
         feedback.pushInfo(f"Prediction vs reference on {s.count} cells: EPE_phys {s.epe_mean:.3f} ± {s.epe_std:.3f}"
                           f" m/s, MAPE {s.mape:.1f} %, {s.aae_kind} {s.aae_mean:.2f} deg, RMSE {s.rmse:.3f} m/s.")
-        return {"OUTPUT_TABLE": table_path or None, "OUTPUT_REPORT": report_path or None,
-                "EPE_MEAN": _finite_or_none(s.epe_mean), "EPE_STD": _finite_or_none(s.epe_std),
-                "AAE_MEAN": _finite_or_none(s.aae_mean), "MAPE": _finite_or_none(s.mape),
-                "RMSE": _finite_or_none(s.rmse), "COUNT": s.count, "ANGLE_MEAN": _finite_or_none(s.angle_mean),
-                "FL_PCT": _finite_or_none(s.fl_pct) if s.fl_pct is not None else None, "AAE_KIND": s.aae_kind}
+        return dict(metric_results(s), OUTPUT_TABLE=table_path or None, OUTPUT_REPORT=report_path or None)

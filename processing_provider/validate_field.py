@@ -5,7 +5,7 @@ import os
 
 from qgis.core import (QgsCoordinateTransform, QgsFeature, QgsFeatureSink, QgsField, QgsFields, QgsGeometry,
                        QgsPointXY, QgsProcessing, QgsProcessingException,
-                       QgsProcessingOutputNumber, QgsProcessingOutputString, QgsProcessingParameterEnum,
+                       QgsProcessingOutputNumber, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterField, QgsProcessingParameterFileDestination,
                        QgsProcessingParameterNumber, QgsProcessingParameterRasterLayer, QgsWkbTypes)
@@ -13,6 +13,7 @@ from qgis.PyQt.QtCore import QVariant
 
 from ..engine.errors import RiverFlowError
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .validation_results import add_metric_outputs, metric_results
 
 SAMPLING_OPTIONS = ["Bilinear interpolation at the point", "Mean of the cells within SAMPLING_RADIUS"]
 
@@ -45,10 +46,6 @@ REFERENCE_FIELDS = [
     ("rp_epe_ms", QVariant.Double, "EPE_phys, prediction vs reference (m/s)"),
     ("rp_ae_deg", QVariant.Double, "angular error, prediction vs reference (deg)"),
 ]
-
-
-def _finite_or_none(x):
-    return float(x) if x is not None and math.isfinite(float(x)) else None
 
 
 class ValidateFieldAlgorithm(RiverFlowAlgorithm):
@@ -127,13 +124,8 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
             "OUTPUT_REPORT", "Validation report (HTML)", "HTML files (*.html)", optional=True))
         self.addParameter(QgsProcessingParameterFileDestination(
             "OUTPUT_TABLE", "Validation table (CSV)", "CSV files (*.csv)", optional=True))
-        for name, label in (("EPE_MEAN", "Mean EPE_phys (m/s)"), ("EPE_STD", "Std of EPE_phys (m/s)"),
-                            ("AAE_MEAN", "Mean angular error (deg, see AAE_KIND)"), ("MAPE", "MAPE (%)"),
-                            ("RMSE", "RMSE of speed (m/s)"), ("COUNT", "Points compared"),
-                            ("ANGLE_MEAN", "Mean angle between directions (deg)"),
-                            ("FL_PCT", "FL outliers (%)"), ("SKIPPED", "Points skipped")):
-            self.addOutput(QgsProcessingOutputNumber(name, label))
-        self.addOutput(QgsProcessingOutputString("AAE_KIND", "Which angular error AAE_MEAN is"))
+        add_metric_outputs(self, "Points compared")
+        self.addOutput(QgsProcessingOutputNumber("SKIPPED", "Points skipped"))
 
     # ------------------------------------------------------------------
     def run_step(self, parameters, context, feedback):
@@ -227,13 +219,8 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
             apply_style_on_load(context, dest_id, "field_points_error.qml", "Field validation errors")
         progress.update(1.0)
         s = result.main.full
-        out = {"OUTPUT": dest_id, "OUTPUT_REPORT": report_path or None, "OUTPUT_TABLE": table_path or None,
-               "EPE_MEAN": _finite_or_none(s.epe_mean), "EPE_STD": _finite_or_none(s.epe_std),
-               "AAE_MEAN": _finite_or_none(s.aae_mean), "MAPE": _finite_or_none(s.mape),
-               "RMSE": _finite_or_none(s.rmse), "COUNT": s.count,
-               "ANGLE_MEAN": _finite_or_none(s.angle_mean),
-               "FL_PCT": _finite_or_none(s.fl_pct) if s.fl_pct is not None else None,
-               "SKIPPED": int((~result.used).sum()), "AAE_KIND": s.aae_kind}
+        out = dict(metric_results(s), OUTPUT=dest_id, OUTPUT_REPORT=report_path or None,
+                   OUTPUT_TABLE=table_path or None, SKIPPED=int((~result.used).sum()))
         feedback.pushInfo(f"Prediction vs measured on {s.count} points: EPE_phys {s.epe_mean:.3f} ± "
                           f"{s.epe_std:.3f} m/s, MAPE {s.mape:.1f} %, {s.aae_kind} {s.aae_mean:.2f} deg, "
                           f"RMSE {s.rmse:.3f} m/s.")
