@@ -316,7 +316,7 @@ class FrameStackWriter:
 
     def __init__(self, path, grid, frame_count, fps, channels=1, source="", dtype=np.uint8,
                  frame_times=None, size_limit=DEFAULT_SIZE_LIMIT, extra_metadata=None, compress_level=1,
-                 predictor=False):
+                 predictor=False, nodata=None):
         if channels not in (1, 3):
             raise ValueError("channels must be 1 (gray) or 3 (RGB)")
         if frame_count < 1:
@@ -335,6 +335,8 @@ class FrameStackWriter:
         # (benchmarks/results/georeference.md). predictor=True for archives.
         self.compress_level = compress_level
         self.predictor = predictor
+        #: band nodata value (the georeferenced stack uses 0: cells the camera does not see)
+        self.nodata = nodata
         n_bytes = grid.width * grid.height * channels * self.frame_count * self.dtype.itemsize
         check_output_size(n_bytes, path, size_limit, what="frame stack")
         self._bigtiff = n_bytes > 3.5 * 1024**3
@@ -389,6 +391,8 @@ class FrameStackWriter:
             band = self._ds.GetRasterBand(k * self.channels + c + 1)
             band.WriteArray(plane.astype(self.dtype, copy=False))
             band.SetDescription(f"frame {k} t={t:.4f}")
+            if self.nodata is not None:
+                band.SetNoDataValue(self.nodata)
             band.FlushCache()
         self._written += 1
 

@@ -438,7 +438,8 @@ def test_styles_load_in_qgis_speed_ramp_on_band_3_and_arrows_rotated_by_directio
 # 0.063 (DIS) and 0.115 m/s (LSPIV, 16 px windows) with the temporal-median background removed; the
 # median speed ratio to the truth 0.86, 0.91, 0.84 (12 frames are few for the median background).
 # Without the removal the static bed pulls it to 0.64, 0.64, 0.70.
-SURVEY_BOUNDS = {"farneback": (0.09, 0.78), "dis": (0.09, 0.78), "lspiv": (0.14, 0.76)}
+#: (median EPE_phys bound m/s, lowest median speed ratio); measured 0.052 / 0.046 / 0.107 m/s
+SURVEY_BOUNDS = {"farneback": (0.07, 0.85), "dis": (0.07, 0.85), "lspiv": (0.13, 0.82)}
 
 
 @pytest.fixture(scope="module")
@@ -451,7 +452,7 @@ def survey_stack(tmp_path_factory):
     from osgeo import ogr
 
     from riverflow.engine.georeference.run import georeference_video
-    from riverflow.engine.geotiff import read_grid
+    from riverflow.engine.geotiff import FrameStack, read_grid
     from riverflow.engine.synthetic import create_survey
     from riverflow.engine.velocity.water_mask import rasterize_polygons
 
@@ -459,12 +460,17 @@ def survey_stack(tmp_path_factory):
     files = create_survey(str(folder / "survey"), preset="small", seed=0)
     info = json.load(open(files.survey_json))
     stack = str(folder / "stack.tif")
-    # 4 GCPs: plane homography (PnP needs 6)
+    # GCPs with z + the water level: the camera pose, so the water plane itself is rectified
     georeference_video(files.video, files.gcps_csv, stack, camera_path=files.camera, crs_wkt=info["crs_wkt"],
-                       resolution=info["recommended_resolution"], extent=tuple(info["recommended_extent"]))
+                       water_level=info["water_level"], resolution=info["recommended_resolution"],
+                       extent=tuple(info["recommended_extent"]))
     ds = ogr.Open(files.areas)
     water = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("water")]
-    return stack, rasterize_polygons(read_grid(stack), water), read_velocity_raster(files.true_velocity)
+    # water the camera sees: the stack's nodata (0) marks cells outside the view
+    seen = FrameStack(stack).read_frame(0) > 0
+    if seen.ndim == 3:
+        seen = seen.any(axis=-1)
+    return stack, rasterize_polygons(read_grid(stack), water) & seen, read_velocity_raster(files.true_velocity)
 
 
 @pytest.mark.parametrize("method", sorted(SURVEY_BOUNDS))
@@ -486,7 +492,9 @@ def test_synthetic_survey_each_method_recovers_the_true_field(tmp_path, survey_s
             assert ok.sum() > 0.85 * (water[:h] & np.isfinite(truth.u[:h])).sum()
             assert np.median(epe) < bound
             assert min_ratio < ratios["median"] < 1.1
-    assert ratios["none"] < 0.75 and ratios["median"] > ratios["none"] + 0.1
+    # measured (small preset, seed 0): without subtraction the static bed holds speeds at 0.77-0.84
+    # of the truth; the temporal median brings them to 0.92-0.96
+    assert ratios["none"] < 0.88 and ratios["median"] > ratios["none"] + 0.1
 
 
 @pytest.mark.slow

@@ -53,6 +53,9 @@ class OrthoMap:
         import cv2
 
         m1, m2 = self._fixed if registration is None else self.registered_maps(registration)
+        # 0 is the stack's nodata (cells the camera does not see): lift black pixels of the
+        # picture to 1 so that only cells outside the view read 0.
+        frame = np.maximum(frame, 1)
         return cv2.remap(frame, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
     def registered_maps(self, registration):

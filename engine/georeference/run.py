@@ -90,7 +90,7 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
         stack_fps = info.fps / frame_step
         writer = FrameStackWriter(
             output_path, grid, len(indices), stack_fps, channels=channels, source=info.name,
-            size_limit=size_limit,
+            size_limit=size_limit, nodata=0,
             extra_metadata={"RIVERFLOW_RESOLUTION": repr(grid.res), "RIVERFLOW_GEOREFERENCE": geometry.method,
                             "RIVERFLOW_RMSE_PX": f"{rmse(res_px):.4f}", "RIVERFLOW_RMSE_M": f"{rmse(res_m):.5f}",
                             "RIVERFLOW_START_FRAME": str(indices[0]), "RIVERFLOW_FRAME_STEP": str(frame_step),
