@@ -13,7 +13,7 @@ from .base import RiverFlowAlgorithm, apply_style_on_load
 
 METHOD_LABELS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
 DEVICES = ["auto", "cpu", "cuda"]
-BACKGROUNDS = ["none", "mean", "median"]
+BACKGROUNDS = ["none", "mean", "median", "auto"]
 
 
 class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
@@ -56,7 +56,8 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "<b>FPS</b> (frames/s, 0 = the stack's RIVERFLOW_FPS): required when the stack does not record it.<br>"
             "<b>PIV window</b> (px, 32), <b>PIV overlap</b> (%, 50), <b>PIV search margin</b> (px, 16; largest "
             "displacement per stride LSPIV can find): LSPIV only.<br>"
-            "<b>Subtract background</b> (median): remove the temporal median / mean of the stack, i.e. the static "
+            "<b>Subtract background</b> (auto = median for LSPIV, Farneback and DIS, none for the networks, which "
+            "learnt from raw frames with the bed in view): remove the temporal median / mean of the stack, i.e. the static "
             "river bed seen through clear water and fixed glare, which otherwise pull velocities towards zero. "
             "It needs a stack long enough for the surface pattern to move well beyond its own size; on very "
             "short stacks choose none.<br>"
@@ -95,7 +96,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterNumber("PIV_SEARCH", "LSPIV search margin (px)",
                                                        QgsProcessingParameterNumber.Integer, 16, minValue=2))
         self.addParameter(QgsProcessingParameterEnum("SUBTRACT_BACKGROUND", "Subtract temporal background",
-                                                     options=BACKGROUNDS, defaultValue=2))
+                                                     options=BACKGROUNDS, defaultValue=3))
         self.addParameter(QgsProcessingParameterBoolean("CONTRAST_NORMALISATION", "Local contrast normalisation",
                                                         defaultValue=True))
         self.addParameter(QgsProcessingParameterNumber("TILE_SIZE", "Tile size (px)",

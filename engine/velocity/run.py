@@ -24,6 +24,7 @@ from .windows import combine_windows, frames_needed, pixels_to_velocity, time_st
 METHOD_LABELS = ("MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS")
 METHODS = ("mf-raft", "raft", "lspiv", "farneback", "dis")
 DEVICES = ("auto", "cpu", "cuda")
+NETWORK_METHODS = ("mf-raft", "raft")
 
 #: the network's input size (paper sec. 3.1: 512 x 512 patches)
 DEFAULT_TILE_SIZE = 512
@@ -86,7 +87,7 @@ def _read_frames(stack, frames, tile, nodata):
 
 def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, model_path=None, frame_stride=5,
                       sequence_length=None, iterations=12, mask=None, device="auto", fps=None,
-                      background="median", contrast=True, piv_window=32, piv_overlap=50, piv_search=16,
+                      background="auto", contrast=True, piv_window=32, piv_overlap=50, piv_search=16,
                       tile_size=None, tile_overlap=DEFAULT_TILE_OVERLAP, window_step=0, vector_spacing=0.5,
                       progress=NO_PROGRESS):
     """Estimate the time-averaged surface velocity of a frame stack.
@@ -98,8 +99,12 @@ def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, mode
     returns a :class:`VelocityResult` whose ``vectors`` hold the arrow points.
     """
     method = method_name(method)
+    if background == "auto":
+        # The networks learnt from raw frames, static bed and glare included (models/README.md);
+        # the classical matchers need them removed or they pull velocities towards zero.
+        background = "none" if method in NETWORK_METHODS else "median"
     if background not in preprocess.BACKGROUNDS:
-        raise RiverFlowError(f"SUBTRACT_BACKGROUND '{background}' is unknown; choose none, mean or median.")
+        raise RiverFlowError(f"SUBTRACT_BACKGROUND '{background}' is unknown; choose auto, none, mean or median.")
     if device not in DEVICES:
         raise RiverFlowError(f"DEVICE '{device}' is unknown; choose auto, cpu or cuda.")
     if not output_path:
@@ -133,7 +138,7 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
         check_overlap(mask, grid)
 
     network = None
-    if method in ("mf-raft", "raft"):
+    if method in NETWORK_METHODS:
         from .mfraft import NetworkFlow
 
         network = NetworkFlow(model_path, device, iterations, pairwise=(method == "raft"))
