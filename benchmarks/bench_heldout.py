@@ -41,8 +41,13 @@ HELDOUT_GSD = 0.033
 #: methods (5 windows of 2 frames) see; the small preset: 16 frames at 10 fps (stride 3)
 HELDOUT_DURATION = 1.0
 SMALL_DURATION = 1.6
-#: one tile over the whole held-out grid (about 760 x 670 cells): no tile seams, half the work of 512 px tiles
+#: classical methods: one tile over the whole held-out grid (about 760 x 670 cells), no tile seams
 TILE_SIZE = 800
+#: networks: tiles at the scale they were trained on (64 px crops of 96 px patches). On one 800 px tile
+#: the all-pairs correlation offers matches far beyond any training displacement and the two-frame
+#: network put 1 % of the cells above 16 m/s; 128 px tiles with 32 px blended overlap avoid that.
+NETWORK_TILE = 128
+NETWORK_OVERLAP = 32
 BUNDLED = os.path.join(REPO, "models", "mfraft_bundled.safetensors")
 RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
 #: label -> (engine method, weights, preprocessing (background, contrast))
@@ -67,8 +72,13 @@ def log(msg):
 
 
 def digest(path):
+    """SHA-256 (12 hex) of the tensor bytes of a safetensors file: the metadata (creation time) left out."""
+    import struct
+
     h = hashlib.sha256()
     with open(path, "rb") as f:
+        (n,) = struct.unpack("<Q", f.read(8))
+        f.seek(8 + n)
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()[:12]
@@ -118,7 +128,7 @@ def run_method(label, name, sdir, stack, stride, mask):
     if weights:
         if not os.path.exists(weights):
             return None, None
-        key += "_" + digest(weights)
+        key += "_" + digest(weights) + f"_t{NETWORK_TILE}"
     out = os.path.join(WORK, "velocity", f"{name}_s{stride}_{key}.tif")
     seconds = None
     timing = out + ".json"
@@ -126,7 +136,9 @@ def run_method(label, name, sdir, stack, stride, mask):
         began = time.time()
         estimate_velocity(stack, method, out, model_path=weights, frame_stride=stride,
                           sequence_length=recipe.SEQUENCE_LENGTH if method == "mf-raft" else None,
-                          mask=mask, device="cpu", background=background, contrast=contrast, tile_size=TILE_SIZE)
+                          mask=mask, device="cpu", background=background, contrast=contrast,
+                          tile_size=NETWORK_TILE if weights else TILE_SIZE,
+                          tile_overlap=NETWORK_OVERLAP if weights else 64)
         seconds = time.time() - began
         with open(timing, "w", encoding="utf-8") as f:
             json.dump({"seconds": seconds}, f)
@@ -208,7 +220,7 @@ def write_markdown(rows, seeds, strides, labels):
              f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {HELDOUT_DURATION} s at 30 fps "
              f"(`small`: 256 x 160 px, {SMALL_DURATION} s at 10 fps); georeferenced with "
              "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
-             "`engine.velocity.run.estimate_velocity` (one tile; MF-RAFT: one 6-frame window; RAFT, DIS, Farneback, "
+             "`engine.velocity.run.estimate_velocity` (networks on 128 px tiles with 32 px overlap, the others on one tile; MF-RAFT: one 6-frame window; RAFT, DIS, Farneback, "
              "LSPIV: the same frames as 5 pair windows, median over the windows; networks on raw gray frames, as trained; DIS, Farneback, "
              "LSPIV with the plugin's default median background subtraction and contrast normalisation); "
              "metrics from `engine.validation.compare.compare_rasters` over every water cell (boulders "

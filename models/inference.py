@@ -13,6 +13,13 @@ def default_model_path():
     return BUNDLED_WEIGHTS
 
 
+def default_two_frame_model_path():
+    """The two-frame RAFT baseline shipped beside them (models/raft2_baseline.safetensors), trained by the
+    same recipe and budget at sequence length 2; the MF-RAFT weights when it is absent."""
+    path = os.path.join(os.path.dirname(BUNDLED_WEIGHTS), "raft2_baseline.safetensors")
+    return path if os.path.isfile(path) else BUNDLED_WEIGHTS
+
+
 def select_device(device="auto"):
     """A ``torch.device`` for "auto" (CUDA when available, else CPU), "cpu" or "cuda" / "cuda:<k>".
 

@@ -46,7 +46,12 @@ class NetworkFlow:
             raise
         except Exception as err:  # noqa: BLE001 (torch raises many kinds)
             raise RiverFlowError(f"DEVICE '{device}' cannot be used here ({err}). Choose auto or cpu.") from err
-        path = model_path or self.inference.default_model_path()
+        if model_path:
+            path = model_path
+        elif pairwise and hasattr(self.inference, "default_two_frame_model_path"):
+            path = self.inference.default_two_frame_model_path()
+        else:
+            path = self.inference.default_model_path()
         if not path or not os.path.isfile(path):
             if model_path:
                 raise RiverFlowError(f"MODEL file not found: {model_path}. Choose an existing .safetensors file "
