@@ -63,7 +63,10 @@ METHODS = {
     "DIS (raw frames)": ("dis", None, ("none", False)),
     "Farneback (raw frames)": ("farneback", None, ("none", False)),
 }
-DEFAULT_METHODS = ("MF-RAFT", "RAFT (2 frames)", "MF-RAFT (default preprocessing)", "DIS", "Farneback", "LSPIV",
+#: "MF-RAFT (default preprocessing)" is left out: the weights were trained on raw frames, and on the
+#: background-subtracted, contrast-normalised frames 1 % of the moderate survey's cells came out above
+#: 17 m/s (compare_rasters refuses such a raster)
+DEFAULT_METHODS = ("MF-RAFT", "RAFT (2 frames)", "DIS", "Farneback", "LSPIV",
                    "DIS (raw frames)", "Farneback (raw frames)")
 
 
@@ -167,7 +170,7 @@ def fmt(x, d=3):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--seeds", default=",".join(map(str, HELDOUT_SEEDS)))
-    p.add_argument("--strides", default="5", help="frame strides of the 30 fps presets (small: x0.6)")
+    p.add_argument("--strides", default="3,5", help="frame strides of the 30 fps presets (small: x0.6)")
     p.add_argument("--presets", default=",".join(recipe.PRESETS))
     p.add_argument("--methods", default=",".join(DEFAULT_METHODS),
                    help="comma separated labels of " + "; ".join(METHODS))
@@ -214,7 +217,7 @@ def write_markdown(rows, seeds, strides, labels):
              f"(seeds {', '.join(map(str, seeds))}; strides {', '.join(map(str, strides))} at 30 fps, "
              "x0.6 for the 10 fps `small` preset).", "",
              f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores (shared), no GPU. "
-             f"Weights: " + ", ".join(f"`{k}` sha256 {v}..." for k, v in weights.items()) + ".", "",
+             f"Weights: " + ", ".join(f"`{k}` tensors sha256 {v}..." for k, v in weights.items()) + ".", "",
              "Surveys: `engine.synthetic` presets at their own look (no domain randomisation), seeds never used in "
              f"training (train 101-106, validation 201), {recipe.CLIP['image_width']} x "
              f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {HELDOUT_DURATION} s at 30 fps "

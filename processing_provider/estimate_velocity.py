@@ -62,7 +62,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "It needs a stack long enough for the surface pattern to move well beyond its own size; on very "
             "short stacks choose none.<br>"
             "<b>Contrast normalisation</b> (on): local mean / standard deviation normalisation of each frame.<br>"
-            "<b>Tile size</b> (px, 512 = the network input) and <b>tile overlap</b> (px, 64): rasters are "
+            "<b>Tile size</b> (px; 0 = auto: about the model's training patch size for the networks, 128 px for "
+            "the bundled weights, 512 px for the classical methods) and <b>tile overlap</b> (px; -1 = auto: a "
+            "quarter of the tile for the networks, 64 px otherwise): rasters are "
             "processed in overlapping tiles blended with smooth weights; memory grows with the tile size, not "
             "with the raster.")
 
@@ -99,10 +101,10 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                                                      options=BACKGROUNDS, defaultValue=3))
         self.addParameter(QgsProcessingParameterBoolean("CONTRAST_NORMALISATION", "Local contrast normalisation",
                                                         defaultValue=True))
-        self.addParameter(QgsProcessingParameterNumber("TILE_SIZE", "Tile size (px)",
-                                                       QgsProcessingParameterNumber.Integer, 512, minValue=16))
-        self.addParameter(QgsProcessingParameterNumber("TILE_OVERLAP", "Tile overlap (px)",
-                                                       QgsProcessingParameterNumber.Integer, 64, minValue=0))
+        self.addParameter(QgsProcessingParameterNumber("TILE_SIZE", "Tile size (px, 0 = auto)",
+                                                       QgsProcessingParameterNumber.Integer, 0, minValue=0))
+        self.addParameter(QgsProcessingParameterNumber("TILE_OVERLAP", "Tile overlap (px, -1 = auto)",
+                                                       QgsProcessingParameterNumber.Integer, -1, minValue=-1))
         self.addOutput(QgsProcessingOutputNumber("WINDOWS", "Time windows averaged"))
         self.addOutput(QgsProcessingOutputNumber("DT", "Time between the frames of a window (s)"))
         self.addOutput(QgsProcessingOutputNumber("MEDIAN_SPEED", "Median surface speed (m/s)"))

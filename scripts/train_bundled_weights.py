@@ -2,7 +2,7 @@
 
 One command, run from anywhere (QGIS is not needed; /usr/bin/python3 has torch, OpenCV, GDAL)::
 
-    /usr/bin/python3 scripts/train_bundled_weights.py [--epochs 6] [--steps-per-epoch 150]
+    /usr/bin/python3 scripts/train_bundled_weights.py [--epochs 36] [--steps-per-epoch 150]
 
 Stages, each skipping the work whose outputs already exist (a stopped run is
 simply started again; training resumes from its per-epoch checkpoint):
@@ -28,7 +28,9 @@ b. ``chain``: each survey through the plugin's own engine: ``georeference_video`
 c. ``train``: ``models.training.train`` of the ``small`` configuration, MF-RAFT with
    SEQUENCE_LENGTH frames and the two-frame ablation (sequence length 2, the
    same instances, epochs, steps, batch and seed), both at once, one CPU thread
-   each (``--sequential`` trains them one after the other with every core).
+   each (``--sequential`` trains them one after the other with every core); AdamW at
+   LEARNING_RATE 4e-4 on random CROP_SIZE 64 px crops, batch 4, 36 epochs x 150 steps
+   (the bundled run: about 1 h on the shared 2-core CPU).
 d. ``bundle``: copies the final weights to ``models/mfraft_bundled.safetensors``
    and ``models/raft2_baseline.safetensors``, adding the recipe metadata, and
    checks that both load with ``models.weights.load_model``.
@@ -369,7 +371,7 @@ def bundle():
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--stage", default="all", choices=("all", "data", "train", "bundle"))
-    p.add_argument("--epochs", type=int, default=8)
+    p.add_argument("--epochs", type=int, default=36)
     p.add_argument("--steps-per-epoch", type=int, default=150)
     p.add_argument("--batch-size", type=int, default=4)
     p.add_argument("--seed", type=int, default=0)

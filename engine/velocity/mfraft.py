@@ -78,6 +78,20 @@ class NetworkFlow:
                 f"MODEL {path} does not state the sequence length it was trained for (metadata: "
                 f"{sorted(metadata)}). Re-export it with riverflow:trainmodel.") from err
 
+    @property
+    def preferred_tile_size(self):
+        """Tile size (px) for this model: its training patch size rounded up to a multiple of 32,
+        with a third more for context (128 px for the bundled weights' 96 px patches); 512 px
+        when the weights do not say."""
+        metadata = self.metadata if isinstance(self.metadata, dict) else {}
+        patch = None
+        training = metadata.get("training_data")
+        if isinstance(training, dict):
+            patch = (training.get("patches") or {}).get("patch_size")
+        if not patch:
+            return 512
+        return int(max(64, -(-int(round(4 * float(patch) / 3)) // 32) * 32))
+
     def __call__(self, frames):
         frames = np.asarray(frames, dtype=np.float32)
         if not self.pairwise:

@@ -88,7 +88,7 @@ def _read_frames(stack, frames, tile, nodata):
 def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, model_path=None, frame_stride=5,
                       sequence_length=None, iterations=12, mask=None, device="auto", fps=None,
                       background="auto", contrast=True, piv_window=32, piv_overlap=50, piv_search=16,
-                      tile_size=None, tile_overlap=DEFAULT_TILE_OVERLAP, window_step=0, vector_spacing=0.5,
+                      tile_size=None, tile_overlap=None, window_step=0, vector_spacing=0.5,
                       progress=NO_PROGRESS):
     """Estimate the time-averaged surface velocity of a frame stack.
 
@@ -164,7 +164,14 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
     windows = time_windows(stack.frame_count, n, stride, window_step)
     progress.info(f"{len(windows)} window(s) of {n} frames, stride {stride} ({frames_needed(n, stride)} stack "
                   f"frames each), dT = {dt:.4f} s, R = {grid.res:g} m/px.")
-    tile_size = int(tile_size) if tile_size else DEFAULT_TILE_SIZE
+    if not tile_size:
+        # A network is run on tiles of about the size it was trained on: far larger inputs
+        # gave outliers of tens of m/s with the bundled weights (trained on 64-96 px patches).
+        tile_size = network.preferred_tile_size if network is not None else DEFAULT_TILE_SIZE
+    tile_size = int(tile_size)
+    if tile_overlap is None or tile_overlap < 0:
+        tile_overlap = DEFAULT_TILE_OVERLAP if network is None else max(16, tile_size // 4)
+    tile_overlap = int(tile_overlap)
     tiles = plan_tiles(grid.shape, tile_size, tile_overlap, mask)
     if method == "lspiv":
         need = int(piv_window) + 2 * int(piv_search)
