@@ -230,8 +230,9 @@ def main():
         f"{RES} m/px; truth: channel profile {BASE}..{PEAK} px/frame at {ANGLE:g} deg "
         f"({BASE * STRIDE:.1f}..{PEAK * STRIDE:.1f} px per stride, "
         f"{BASE * STRIDE * RES / (STRIDE / FPS):.3f}..{PEAK * STRIDE * RES / (STRIDE / FPS):.3f} m/s).  ",
-        "RiverFlow methods run with their defaults (temporal-median background removal, contrast "
-        "normalisation, 512 px tiles, sequence length 2 for the classical methods); peers with 32 px windows, "
+        "RiverFlow methods run with their defaults (SUBTRACT_BACKGROUND auto: temporal median for the classical "
+        "methods, none for the networks; contrast normalisation; auto tiles: 512 px classical, the model's "
+        "size for the networks; sequence length 2 for the classical methods); peers with 32 px windows, "
         "50 % overlap, per frame pair at the same stride, median over pairs (pyorc: ensemble correlation).  ",
         "Scored on the same points (32 px window centres every 16 px, 32 px from the edges): mean end-point error "
         "in px per stride and in m/s (EPE_phys, Eq. 10), MAPE of the speed, share of points with a value.  ",
