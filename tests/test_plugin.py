@@ -42,3 +42,20 @@ def test_qgis_process_lists_the_provider(qgis_process_env):
     out = subprocess.run(["qgis_process.bin", "list"], env=qgis_process_env, capture_output=True,
                          text=True, timeout=120).stdout
     assert "RiverFlow (UAV river velocimetry)" in out
+
+
+def test_loading_the_provider_imports_no_heavy_module():
+    """QGIS start-up registers every step without importing torch, OpenCV, GDAL or matplotlib."""
+    from conftest import PKGROOT
+
+    code = ("import sys\n"
+            "from qgis.core import QgsApplication\n"
+            "app = QgsApplication([], False); app.initQgis()\n"
+            "from riverflow.processing_provider.provider import RiverFlowProvider\n"
+            "p = RiverFlowProvider(); QgsApplication.processingRegistry().addProvider(p)\n"
+            "print(len(p.algorithms()), *[int(m in sys.modules) for m in ('torch', 'cv2', 'matplotlib', 'osgeo.gdal')])\n"
+            "app.exitQgis()\n")
+    env = dict(os.environ, PYTHONPATH=PKGROOT, QT_QPA_PLATFORM="offscreen")
+    out = subprocess.run(["/usr/bin/python3", "-c", code], env=env, capture_output=True, text=True,
+                         check=True, timeout=120).stdout.split()
+    assert out == ["13", "0", "0", "0", "0"]  # 10 steps + 3 shipped models
