@@ -363,3 +363,23 @@ def test_ortho_grid_too_large_for_memory_is_refused(nadir_files, tmp_path):
                            extent=(583000.0, 6099900.0, 583200.0, 6100000.0), resolution=0.01, end_frame=0,
                            grayscale=True)
     assert not os.listdir(tmp_path)
+
+
+def test_cells_outside_the_view_are_the_stacks_nodata_0_and_only_they(oblique, tmp_path):
+    from osgeo import gdal
+
+    first = oblique.write_frames(str(tmp_path / "seq"), 2)
+    gcps = oblique.write_gcps(str(tmp_path), "csv")
+    cam = oblique.camera.to_json(str(tmp_path / "camera.json"))
+    xmin, ymin, xmax, ymax = ortho_grid(oblique).extent
+    pad = 0.5 * (xmax - xmin)  # half of this wider grid lies outside the camera's view
+    out = str(tmp_path / "stack.tif")
+    r = georeference_video(first, gcps, out, camera_path=cam, water_level=oblique.plane_z,
+                           extent=(xmin - pad, ymin - pad, xmax + pad, ymax + pad), stabilize=False)
+    ds = gdal.Open(out)
+    assert all(ds.GetRasterBand(b).GetNoDataValue() == 0 for b in range(1, ds.RasterCount + 1))
+    frame = ds.GetRasterBand(1).ReadAsArray()
+    zero_share = float((frame == 0).mean())
+    assert 0.3 < zero_share < 0.95
+    # exactly the cells the camera does not see (up to the interpolation rim at the view's edge)
+    assert zero_share == pytest.approx(1.0 - r.valid_fraction, abs=0.01)
