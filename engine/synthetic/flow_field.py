@@ -61,13 +61,18 @@ class SurfaceFlow:
             psi = self._apply(psi, X, Y, b, psi_b, t, length, alpha)
         return psi
 
-    def _apply(self, psi, X, Y, b, psi_b, t, length, alpha):
+    def _wake(self, X, Y, b, t, length):
+        """Distance ``r`` to the boulder centre and the decay length ``L``, stretched downstream
+        (along ``t``) by ``wake_stretch`` so the slow zone trails behind the boulder."""
         S = self.reach.params.wake_stretch
         dx = X - b.x
         dy = Y - b.y
         along = dx * t[0] + dy * t[1]
         L = length * (1.0 + (S - 1.0) * _logistic(1.5 * along / b.radius - 2.0))
-        r = np.sqrt(dx * dx + dy * dy)
+        return np.sqrt(dx * dx + dy * dy), L
+
+    def _apply(self, psi, X, Y, b, psi_b, t, length, alpha):
+        r, L = self._wake(X, Y, b, t, length)
         if b.emergent:
             s = np.clip(r - b.radius, 0.0, None) / L
             g = 1.0 - np.exp(-s * s)
@@ -77,12 +82,7 @@ class SurfaceFlow:
 
     def _influence(self, X, Y, b, t, length):
         """Largest relative weight the perturbation still has at these points."""
-        S = self.reach.params.wake_stretch
-        dx = X - b.x
-        dy = Y - b.y
-        along = dx * t[0] + dy * t[1]
-        L = length * (1.0 + (S - 1.0) * _logistic(1.5 * along / b.radius - 2.0))
-        r = np.sqrt(dx * dx + dy * dy)
+        r, L = self._wake(X, Y, b, t, length)
         s = (np.clip(r - b.radius, 0.0, None) if b.emergent else r) / L
         return float(np.max(np.exp(-s * s))) if np.size(s) else 0.0
 
