@@ -31,6 +31,8 @@ def parser():
     p.add_argument("--epochs", type=int, default=10)
     p.add_argument("--batch-size", type=int, default=4, help="per process")
     p.add_argument("--lr", type=float, default=1e-4)
+    p.add_argument("--lr-schedule", default="constant", choices=("constant", "cosine"),
+                   help="constant (the paper's) or cosine decay to 1 %% of --lr at the last step")
     p.add_argument("--iterations", type=int, default=12)
     p.add_argument("--gamma", type=float, default=0.8)
     p.add_argument("--sequence-length", type=int, default=10)
@@ -65,7 +67,8 @@ def main(argv=None):
                        iterations=args.iterations, gamma=args.gamma, sequence_length=args.sequence_length,
                        config=config, device=args.device, init_model=args.init_model, seed=args.seed,
                        progress=progress, crop_size=args.crop_size, augment=not args.no_augment,
-                       steps_per_epoch=args.steps_per_epoch, resume=not args.no_resume, workers=args.workers)
+                       steps_per_epoch=args.steps_per_epoch, resume=not args.no_resume, workers=args.workers,
+                       lr_schedule=args.lr_schedule)
     except (RiverFlowError, Cancelled) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -1,8 +1,9 @@
 """Training MF-RAFT (paper section 3.1): one engine for riverflow:trainmodel and the command line.
 
 Recipe: masked sequence loss with gamma = 0.8 over ``iterations`` updates
-(loss.py), AdamW at a fixed learning rate of 1e-4, gradient clipping at a
-global norm of 1.0; validation loss = masked L1 of the final (upsampled)
+(loss.py), AdamW at a fixed learning rate of 1e-4 (the paper's; ``lr_schedule``
+"cosine" anneals it instead, see :func:`learning_rate_at`), gradient clipping
+at a global norm of 1.0; validation loss = masked L1 of the final (upsampled)
 prediction, as the paper reports it; EPE, AAE, FL of the final prediction.
 
 Outputs (only rank 0 writes, every file atomically):
@@ -49,6 +50,25 @@ LOG_COLUMNS = ("epoch", "train_loss", "val_loss", "train_epe", "val_epe", "train
 WEIGHT_DECAY = 1e-4
 #: global gradient-norm clip (section 3.1)
 GRAD_CLIP = 1.0
+#: learning-rate schedules: the paper's fixed rate, or a cosine decay over the run
+LR_SCHEDULES = ("constant", "cosine")
+#: the cosine schedule ends at this fraction of the initial learning rate
+COSINE_FINAL_FRACTION = 0.01
+
+
+def learning_rate_at(lr, schedule, step, total_steps):
+    """Learning rate of optimizer step ``step`` (0-based) of ``total_steps``.
+
+    "constant": ``lr`` throughout (section 3.1). "cosine": half a cosine from
+    ``lr`` down to COSINE_FINAL_FRACTION * ``lr`` at the last step. A function of
+    the step number only, so a resumed run follows the same schedule as one that
+    never stopped (no scheduler state to save).
+    """
+    if schedule == "constant" or total_steps <= 1:
+        return lr
+    t = min(max(step / (total_steps - 1), 0.0), 1.0)
+    low = COSINE_FINAL_FRACTION * lr
+    return low + 0.5 * (lr - low) * (1.0 + math.cos(math.pi * t))
 
 
 def checkpoint_path(output_model):
@@ -122,7 +142,7 @@ class _Distributed:
 
 def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr=1e-4, iterations=12, gamma=0.8,
           sequence_length=10, config="small", device="auto", init_model=None, seed=0, progress=None,
-          crop_size=None, augment=True, steps_per_epoch=None, resume=True, workers=0):
+          crop_size=None, augment=True, steps_per_epoch=None, resume=True, workers=0, lr_schedule="constant"):
     """Train MF-RAFT on patch datasets; returns dict(log rows, final metrics, output paths, digest).
 
     ``train_dirs`` / ``val_dirs``: folders (comma separated string or list);
@@ -131,7 +151,9 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
     ``init_model`` (fine-tuning) gives the configuration. ``crop_size``: train
     on random square crops of this many px (validation on centre crops).
     ``steps_per_epoch``: at most this many batches per epoch (a random
-    subset), to fit a time budget.
+    subset), to fit a time budget. ``lr_schedule``: one of LR_SCHEDULES
+    (:func:`learning_rate_at`; with ``init_model`` the schedule starts again
+    at ``lr``).
     """
     import torch
 
@@ -147,6 +169,8 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
             raise RiverFlowError(f"{name} must be at least {least}, got {value}.")
     if not lr > 0:
         raise RiverFlowError(f"LEARNING_RATE must be positive, got {lr}.")
+    if lr_schedule not in LR_SCHEDULES:
+        raise RiverFlowError(f"LR_SCHEDULE '{lr_schedule}' is unknown; choose {' or '.join(LR_SCHEDULES)}.")
     if not 0 < gamma <= 1:
         raise RiverFlowError(f"GAMMA must lie in (0, 1], got {gamma} (the paper uses 0.8).")
 
@@ -175,7 +199,7 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
 
         optimizer = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=WEIGHT_DECAY)
         recipe = {"epochs": epochs, "batch_size": batch_size, "world_size": dist.world_size, "lr": lr,
-                  "optimizer": "AdamW", "weight_decay": WEIGHT_DECAY, "grad_clip": GRAD_CLIP,
+                  "lr_schedule": lr_schedule, "optimizer": "AdamW", "weight_decay": WEIGHT_DECAY, "grad_clip": GRAD_CLIP,
                   "iterations": iterations, "gamma": gamma, "sequence_length": int(sequence_length),
                   "crop_size": crop_size, "augment": bool(augment), "steps_per_epoch": steps_per_epoch,
                   "seed": seed, "init_model": os.path.basename(init_model) if init_model else None,
@@ -212,6 +236,9 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
             loss_sum, batches, sums = 0.0, 0, {}
             batches_total = loaders.train_batches(epoch)
             for b, batch in enumerate(loaders.train(epoch)):
+                step_lr = learning_rate_at(lr, lr_schedule, epoch * batches_total + b, epochs * batches_total)
+                for group in optimizer.param_groups:
+                    group["lr"] = step_lr
                 frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
                 predictions = net(frames, iterations=iterations)
                 loss = sequence_loss(predictions, flow, valid, gamma)

@@ -18,6 +18,7 @@ from .base import RiverFlowAlgorithm
 
 DEVICES = ["auto", "cpu", "cuda"]
 CONFIG_NAMES = ["small", "full"]
+LR_SCHEDULES = ["constant", "cosine"]  # models.training.LR_SCHEDULES, in that order
 
 HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the per-frame features of N frames before the correlation volume, paper section 2.3) on patch datasets written by riverflow:extractpatches, with the paper's recipe (section 3.1): masked RAFT sequence loss over the refinement iterations with weights GAMMA^(n-1-i), AdamW with a fixed learning rate, gradient clipping at a global norm of 1.0. Only valid pixels (water inside the reference and the footprint) count.</p>
 <p><b>Training data</b> (TRAIN_DATA): one or more patch dataset folders (OUTPUT_DIR of riverflow:extractpatches), separated by commas.<br>
@@ -25,6 +26,7 @@ HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the 
 <b>Epochs</b> (EPOCHS): passes over the training data (paper: 100).<br>
 <b>Batch size</b> (BATCH_SIZE): instances per optimisation step.<br>
 <b>Learning rate</b> (LEARNING_RATE): AdamW step size (paper: 1e-4, fixed).<br>
+<b>Learning-rate schedule</b> (LR_SCHEDULE): 0 constant (the paper's fixed rate) or 1 cosine (from LEARNING_RATE down to 1 % of it at the last step, along half a cosine; with an initial model the schedule starts again). Cosine settles the validation error at the end of a run; the bundled weights were annealed so after their constant-rate stage.<br>
 <b>Iterations</b> (ITERATIONS): recurrent refinement steps per forward pass (paper: 12).<br>
 <b>Gamma</b> (GAMMA): decay of the sequence-loss weights over the iterations, in (0, 1] (paper: 0.8).<br>
 <b>Sequence length</b> (SEQUENCE_LENGTH): frames per instance N >= 2 fed to the network; longer instances are cut from their start, shorter ones right-padded with their last frame (paper: 10). N = 2 trains plain two-frame RAFT, the ablation baseline.<br>
@@ -84,6 +86,8 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
             "AUGMENT", "Domain randomisation", True, optional=True))
         self.addParameter(QgsProcessingParameterNumber(
             "STEPS_PER_EPOCH", "Batches per epoch (0 = all)", integer, 0, minValue=0, optional=True))
+        self.addParameter(QgsProcessingParameterEnum(
+            "LR_SCHEDULE", "Learning-rate schedule", LR_SCHEDULES, defaultValue=0, optional=True))
         self.addParameter(QgsProcessingParameterBoolean(
             "RESUME", "Resume from the checkpoint of the output model", True, optional=True))
         self.addParameter(QgsProcessingParameterFileDestination(
@@ -123,6 +127,7 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
             augment=self.parameterAsBool(parameters, "AUGMENT", context),
             steps_per_epoch=self.parameterAsInt(parameters, "STEPS_PER_EPOCH", context) or None,
             resume=self.parameterAsBool(parameters, "RESUME", context),
+            lr_schedule=LR_SCHEDULES[self.parameterAsEnum(parameters, "LR_SCHEDULE", context)],
             progress=self.progress(feedback))
         m = result["metrics"]
         return {"OUTPUT_MODEL": result["output_model"], "OUTPUT_LOG": result["output_log"],

@@ -31,7 +31,12 @@ c. ``train``: ``models.training.train`` of the ``small`` configuration, MF-RAFT 
    each (``--sequential`` trains them one after the other with every core); AdamW at
    LEARNING_RATE 4e-4 on random CROP_SIZE 64 px crops, batch 4, 36 epochs x 150 steps
    (the bundled run: about 1 h on the shared 2-core CPU).
-d. ``bundle``: copies the final weights to ``models/mfraft_bundled.safetensors``
+c2. ``anneal``: each variant trained on from its stage-c weights (``init_model``) for
+   ANNEAL_EPOCHS x the same steps, the learning rate falling from ANNEAL_LR along half a
+   cosine to 1 % of it (``lr_schedule="cosine"``), again both variants at once with
+   the same data, batch, steps and seed; the stage-c constant rate leaves the
+   validation EPE jumping by +-0.05 px from epoch to epoch, the decay settles it.
+d. ``bundle``: copies the final weights (stage c2's where they exist) to ``models/mfraft_bundled.safetensors``
    and ``models/raft2_baseline.safetensors``, adding the recipe metadata, and
    checks that both load with ``models.weights.load_model``.
 
@@ -78,6 +83,9 @@ LEARNING_RATE = 4e-4
 #: random square crops (px) of the PATCH_SIZE patches for training, centre crops for validation:
 #: 64 px is the least the small configuration takes (4 correlation levels) and halves the step time
 CROP_SIZE = 64
+#: stage c2: epochs and initial learning rate of the cosine annealing from the stage-c weights
+ANNEAL_EPOCHS = 30
+ANNEAL_LR = 2e-4
 
 
 def import_package():
@@ -268,8 +276,15 @@ def variants():
     return {"mfraft": SEQUENCE_LENGTH, "raft2": 2}
 
 
-def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, crop=CROP_SIZE):
-    """Train one variant in this process (called through a subprocess by :func:`train_all`)."""
+def run_dir(variant, anneal=False):
+    return os.path.join(WORK, "runs", variant + ("_anneal" if anneal else ""))
+
+
+def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, crop=CROP_SIZE, anneal=False):
+    """Train one variant in this process (called through a subprocess by :func:`train_all`).
+
+    ``anneal``: stage c2, from the stage-c weights with the cosine schedule.
+    """
     import_package()
     import torch
 
@@ -294,31 +309,35 @@ def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, cr
 
     progress = Progress(every_tenth_batch, None, log)
 
-    out = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
+    out = os.path.join(run_dir(variant, anneal), f"{variant}.safetensors")
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    result = train(dataset_dirs("train"), dataset_dirs("val"), out, os.path.join(WORK, "runs", variant, "log.csv"),
+    init = os.path.join(run_dir(variant), f"{variant}.safetensors") if anneal else None
+    result = train(dataset_dirs("train"), dataset_dirs("val"), out, os.path.join(run_dir(variant, anneal), "log.csv"),
                    epochs, batch, lr=lr, iterations=12, gamma=0.8, sequence_length=variants()[variant],
-                   config=CONFIG, device="cpu", seed=seed, progress=progress, augment=True,
-                   steps_per_epoch=steps, resume=True, crop_size=crop or None)
+                   # stage c2 draws other batches and augmentations than stage c's epochs (seed + 1)
+                   config=CONFIG, device="cpu", seed=seed + 1 if anneal else seed, progress=progress,
+                   augment=True, steps_per_epoch=steps, resume=True, crop_size=crop or None, init_model=init,
+                   lr_schedule="cosine" if anneal else "constant")
     log(f"{variant}: {result['metrics']}")
 
 
-def train_all(args):
+def train_all(args, anneal=False):
     procs = []
     names = list(variants())
     if args.only:
         names = [args.only]
+    epochs, lr = (args.anneal_epochs, args.anneal_lr) if anneal else (args.epochs, args.lr)
     for variant in names:
-        out = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
+        out = os.path.join(run_dir(variant, anneal), f"{variant}.safetensors")
         if os.path.exists(out) and not args.more:
             log(f"{variant}: {out} exists, training skipped")
             continue
-        cmd = [sys.executable, os.path.abspath(__file__), "--train-one", variant, "--epochs", str(args.epochs),
+        cmd = [sys.executable, os.path.abspath(__file__), "--train-one", variant, "--epochs", str(epochs),
                "--steps-per-epoch", str(args.steps_per_epoch), "--batch-size", str(args.batch_size),
-               "--seed", str(args.seed), "--threads", "0" if args.sequential else "1", "--lr", str(args.lr),
-               "--crop-size", str(args.crop_size)]
-        os.makedirs(os.path.join(WORK, "runs", variant), exist_ok=True)
-        logf = open(os.path.join(WORK, "runs", variant, "train.out"), "a", encoding="utf-8")
+               "--seed", str(args.seed), "--threads", "0" if args.sequential else "1", "--lr", str(lr),
+               "--crop-size", str(args.crop_size)] + (["--anneal-one"] if anneal else [])
+        os.makedirs(run_dir(variant, anneal), exist_ok=True)
+        logf = open(os.path.join(run_dir(variant, anneal), "train.out"), "a", encoding="utf-8")
         p = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT)
         log(f"{variant}: training started (pid {p.pid}), log {logf.name}")
         if args.sequential:
@@ -341,7 +360,8 @@ def bundle():
     with open(os.path.join(WORK, "surveys.json"), encoding="utf-8") as f:
         surveys = json.load(f)
     for variant, dst in targets.items():
-        src = os.path.join(WORK, "runs", variant, f"{variant}.safetensors")
+        stages = [run_dir(variant)] + ([run_dir(variant, True)] if os.path.isdir(run_dir(variant, True)) else [])
+        src = os.path.join(stages[-1], f"{variant}.safetensors")
         if not os.path.exists(src):
             log(f"{variant}: {src} missing, not bundled")
             continue
@@ -359,9 +379,19 @@ def bundle():
         recipe["script"] = "scripts/train_bundled_weights.py"
         recipe["variant"] = variant
         recipe["hardware"] = "2-core CPU shared with other jobs, no GPU"
-        with open(os.path.join(WORK, "runs", variant, "log.csv"), encoding="utf-8") as f:
-            rows = f.read().strip().splitlines()
-        recipe["wall_seconds"] = round(sum(float(r.split(",")[-1]) for r in rows[1:]), 1)
+        # every stage's recipe and per-epoch log, oldest first (stage c, then the c2 annealing)
+        recipe["stages"] = []
+        wall = 0.0
+        for folder in stages:
+            _, _, stage_meta = read_model_file(os.path.join(folder, f"{variant}.safetensors"))
+            with open(os.path.join(folder, "log.csv"), encoding="utf-8") as f:
+                rows = f.read().strip().splitlines()
+            seconds = sum(float(r.split(",")[-1]) for r in rows[1:])
+            wall += seconds
+            recipe["stages"].append({"folder": os.path.relpath(folder, WORK), "recipe": stage_meta["recipe"],
+                                     "epochs": len(rows) - 1, "wall_seconds": round(seconds, 1),
+                                     "metrics": stage_meta["metrics"]})
+        recipe["wall_seconds"] = round(wall, 1)
         save_model(dst, model, meta["sequence_length"], training_data=data, recipe=recipe, metrics=meta["metrics"])
         m, md = load_model(dst)
         log(f"{variant}: {dst} ({os.path.getsize(dst) / 1e6:.1f} MB), loads: configuration {md['config_name']}, "
@@ -370,7 +400,7 @@ def bundle():
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--stage", default="all", choices=("all", "data", "train", "bundle"))
+    p.add_argument("--stage", default="all", choices=("all", "data", "train", "anneal", "bundle"))
     p.add_argument("--epochs", type=int, default=36)
     p.add_argument("--steps-per-epoch", type=int, default=150)
     p.add_argument("--batch-size", type=int, default=4)
@@ -379,18 +409,24 @@ def main(argv=None):
     p.add_argument("--crop-size", type=int, default=CROP_SIZE, help="0 = whole patches")
     p.add_argument("--sequential", action="store_true", help="train the variants one after the other")
     p.add_argument("--only", choices=tuple(variants()), default=None)
+    p.add_argument("--anneal-epochs", type=int, default=ANNEAL_EPOCHS)
+    p.add_argument("--anneal-lr", type=float, default=ANNEAL_LR)
+    p.add_argument("--anneal-one", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--more", action="store_true", help="train on (raised --epochs) although weights exist")
     p.add_argument("--train-one", default=None, help=argparse.SUPPRESS)
     p.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.train_one:
         train_one(args.train_one, args.epochs, args.steps_per_epoch, args.batch_size, args.threads, args.seed,
-                  args.lr, args.crop_size)
+                  args.lr, args.crop_size, anneal=args.anneal_one)
         return 0
     if args.stage in ("all", "data"):
         build_data()
     if args.stage in ("all", "train"):
         if not train_all(args):
+            return 1
+    if args.stage in ("all", "anneal"):
+        if not train_all(args, anneal=True):
             return 1
     if args.stage in ("all", "bundle"):
         bundle()

@@ -61,3 +61,52 @@ def utm34_wkt():
     srs = osr.SpatialReference()
     srs.ImportFromEPSG(32634)
     return srs.ExportToWkt()
+
+
+def write_ugrid(path, nodes, faces, u, v, epsg=32634):
+    """A UGRID-1.0 NetCDF-4 file (the layout D-Flow FM writes): one 2D mesh topology ``Mesh2``,
+    node coordinates, 0-based triangle connectivity, one time step, u and v on the nodes under the
+    CF standard names ``sea_water_x/y_velocity`` (MDAL pairs them into one vector group) and the
+    CRS as ``projected_coordinate_system:EPSG_code``. Written with GDAL's multidimensional API."""
+    from osgeo import gdal
+
+    gdal.UseExceptions()
+    ds = gdal.GetDriverByName("netCDF").CreateMultiDimensional(path)
+    root = ds.GetRootGroup()
+    i32, f64 = gdal.ExtendedDataType.Create(gdal.GDT_Int32), gdal.ExtendedDataType.Create(gdal.GDT_Float64)
+
+    def attrs(obj, **values):
+        for name, value in values.items():
+            kind = gdal.ExtendedDataType.CreateString() if isinstance(value, str) else \
+                (i32 if isinstance(value, int) else f64)
+            obj.CreateAttribute(name, [], kind).Write(value)
+
+    attrs(root, Conventions="CF-1.6 UGRID-1.0")
+    n_node = root.CreateDimension("nMesh2_node", None, None, len(nodes))
+    n_face = root.CreateDimension("nMesh2_face", None, None, len(faces))
+    n_max = root.CreateDimension("nMaxMesh2_face_nodes", None, None, faces.shape[1])
+    n_time = root.CreateDimension("time", None, None, 1)
+    topology = root.CreateMDArray("Mesh2", [], i32)
+    attrs(topology, cf_role="mesh_topology", topology_dimension=2, node_coordinates="Mesh2_node_x Mesh2_node_y",
+          face_node_connectivity="Mesh2_face_nodes")
+    topology.Write(np.array(0, dtype=np.int32))
+    crs = root.CreateMDArray("projected_coordinate_system", [], i32)
+    attrs(crs, epsg=int(epsg), EPSG_code=f"EPSG:{int(epsg)}")
+    crs.Write(np.array(epsg, dtype=np.int32))
+    for name, values, standard in (("Mesh2_node_x", nodes[:, 0], "projection_x_coordinate"),
+                                   ("Mesh2_node_y", nodes[:, 1], "projection_y_coordinate")):
+        array = root.CreateMDArray(name, [n_node], f64)
+        attrs(array, standard_name=standard, units="m")
+        array.Write(np.ascontiguousarray(values, dtype=np.float64))
+    connectivity = root.CreateMDArray("Mesh2_face_nodes", [n_face, n_max], i32)
+    attrs(connectivity, cf_role="face_node_connectivity", start_index=0)
+    connectivity.Write(np.ascontiguousarray(faces, dtype=np.int32))
+    time = root.CreateMDArray("time", [n_time], f64)
+    attrs(time, standard_name="time", units="hours since 2000-01-01 00:00:00")
+    time.Write(np.array([0.0]))
+    for name, values, standard in (("ucx", u, "sea_water_x_velocity"), ("ucy", v, "sea_water_y_velocity")):
+        array = root.CreateMDArray(name, [n_time, n_node], f64)
+        attrs(array, standard_name=standard, mesh="Mesh2", location="node", units="m s-1")
+        array.Write(np.ascontiguousarray(np.asarray(values, dtype=np.float64)[None, :]))
+    del ds
+    return path

@@ -16,7 +16,8 @@ from mfraft_fixtures import TINY_CONFIG, translating_texture, write_translation_
 from riverflow.engine.errors import Cancelled, RiverFlowError  # noqa: E402
 from riverflow.engine.progress import Progress  # noqa: E402
 from riverflow.models.dataset import PatchDataset, apply_symmetry, fit_sequence  # noqa: E402
-from riverflow.models.training import LOG_COLUMNS, checkpoint_path, read_log, state_digest, train  # noqa: E402
+from riverflow.models.training import (LOG_COLUMNS, checkpoint_path, learning_rate_at, read_log,  # noqa: E402
+                                       state_digest, train)
 from riverflow.models.weights import load_model  # noqa: E402
 
 SHIFTS = [(1.5, 0.5), (-1.0, 2.0), (0.3, -1.2), (2.0, 1.0)]
@@ -124,6 +125,40 @@ def test_resumed_training_gives_the_weights_of_an_uninterrupted_run(datasets, tm
     assert [d["surveys"] for d in meta["training_data"]["validation"]] == [["s2"]]
 
 
+def test_cosine_schedule_runs_from_the_rate_to_one_percent_through_the_midpoint():
+    assert [learning_rate_at(4e-4, "constant", k, 101) for k in (0, 50, 100)] == [4e-4] * 3
+    assert learning_rate_at(4e-4, "cosine", 0, 101) == pytest.approx(4e-4, rel=1e-12)
+    assert learning_rate_at(4e-4, "cosine", 50, 101) == pytest.approx(0.5 * (4e-4 + 4e-6), rel=1e-12)
+    assert learning_rate_at(4e-4, "cosine", 100, 101) == pytest.approx(4e-6, rel=1e-12)
+    rates = [learning_rate_at(1.0, "cosine", k, 30) for k in range(30)]
+    assert all(a > b for a, b in zip(rates, rates[1:]))
+
+
+def test_cosine_run_resumed_after_a_cancel_gives_the_uninterrupted_weights(datasets, tmp_path):
+    kw = dict(batch_size=2, seed=3, lr=5e-3, iterations=2, sequence_length=3, augment=False,
+              config=TINY_CONFIG, lr_schedule="cosine")
+    whole = train(datasets[0], "", str(tmp_path / "a.safetensors"), str(tmp_path / "a.csv"), epochs=3, **kw)
+    constant = train(datasets[0], "", str(tmp_path / "c.safetensors"), str(tmp_path / "c.csv"), epochs=3,
+                     **dict(kw, lr_schedule="constant"))
+    assert constant["digest"] != whole["digest"]  # the schedule acts
+    # cancelled in its second epoch: the checkpoint holds epoch 1; the rerun follows the same schedule
+    calls = []
+    stop = Progress(lambda pct, msg: calls.append(msg), lambda: any("epoch 2/3" in (m or "") for m in calls))
+    with pytest.raises(Cancelled):
+        train(datasets[0], "", str(tmp_path / "b.safetensors"), str(tmp_path / "b.csv"), epochs=3, progress=stop,
+              **kw)
+    resumed = train(datasets[0], "", str(tmp_path / "b.safetensors"), str(tmp_path / "b.csv"), epochs=3, **kw)
+    assert resumed["digest"] == whole["digest"]
+    assert load_model(str(tmp_path / "b.safetensors"))[1]["recipe"]["lr_schedule"] == "cosine"
+
+
+def test_unknown_schedule_is_refused_with_the_choices(datasets, tmp_path):
+    with pytest.raises(RiverFlowError, match="LR_SCHEDULE 'step' is unknown; choose constant or cosine"):
+        train(datasets[0], "", str(tmp_path / "m.safetensors"), str(tmp_path / "log.csv"), epochs=1, batch_size=2,
+              **dict(FAST, lr_schedule="step"))
+    assert sorted(os.listdir(tmp_path)) == []
+
+
 def test_resuming_with_another_configuration_names_what_differs(datasets, tmp_path):
     out = str(tmp_path / "m.safetensors")
     train(datasets[0], "", out, str(tmp_path / "log.csv"), epochs=1, batch_size=4, **FAST)
@@ -198,6 +233,7 @@ def test_trainmodel_writes_a_loadable_model_and_the_epoch_log(run_alg, datasets6
     model, meta = load_model(out)
     assert meta["config_name"] == "small" and meta["sequence_length"] == 3
     assert meta["recipe"]["epochs"] == 2 and meta["recipe"]["lr"] == pytest.approx(1e-4)
+    assert meta["recipe"]["lr_schedule"] == "constant"  # the paper's fixed rate by default
     assert os.path.isfile(res["OUTPUT_CURVES"])
 
 
@@ -219,13 +255,14 @@ def test_trainmodel_runs_from_qgis_process(qgis_process, datasets64, tmp_path):
     out, log = tmp_path / "qp.safetensors", tmp_path / "qp.csv"
     res = qgis_process("riverflow:trainmodel", {
         "TRAIN_DATA": datasets64[0], "VALIDATION_DATA": datasets64[1], "EPOCHS": 1, "BATCH_SIZE": 2,
-        "ITERATIONS": 2, "SEQUENCE_LENGTH": 3, "DEVICE": 1, "AUGMENT": "false",
+        "ITERATIONS": 2, "SEQUENCE_LENGTH": 3, "DEVICE": 1, "AUGMENT": "false", "LR_SCHEDULE": 1,
         "OUTPUT_MODEL": str(out), "OUTPUT_LOG": str(log)})
     results = res["results"]
     assert results["EPOCHS_DONE"] == 1
     assert results["VAL_EPE"] == pytest.approx(read_log(str(log))[0]["val_epe"], rel=1e-5)
     model, meta = load_model(str(out))
     assert meta["sequence_length"] == 3 and meta["recipe"]["iterations"] == 2
+    assert meta["recipe"]["lr_schedule"] == "cosine"
 
 
 def test_domain_randomisation_keeps_flow_consistent_and_gray_sources_gray(datasets):

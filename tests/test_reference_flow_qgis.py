@@ -7,13 +7,14 @@ from riverflow.engine import mesh_formats as mf
 from riverflow.engine.geotiff import Grid, read_velocity_raster, write_velocity_raster
 
 from reference_flow_fixtures import (
-    EPSG, X0, Y0, inside_reach, linear_velocity, reach_grid, reach_mesh, utm34_wkt,
+    EPSG, X0, Y0, inside_reach, linear_velocity, reach_grid, reach_mesh, utm34_wkt, write_ugrid,
 )
 
 
 @pytest.fixture
 def reach_files(tmp_path):
-    """The reach as 2DM + DAT, Selafin, COMSOL spreadsheet and sectionwise exports, and a reference raster."""
+    """The reach as 2DM + DAT, Selafin, UGRID NetCDF, COMSOL spreadsheet and sectionwise exports, and a
+    reference raster."""
     nodes, faces = reach_mesh()
     u, v = linear_velocity(nodes[:, 0], nodes[:, 1])
     files = {
@@ -23,6 +24,7 @@ def reach_files(tmp_path):
                                    n_faces=len(faces)),
         "slf": mf.write_selafin(str(tmp_path / "reach.slf"), nodes, faces,
                                 {"VELOCITY U": u, "VELOCITY V": v, "WATER DEPTH": np.ones(len(u))}, [0.0]),
+        "ugrid": write_ugrid(str(tmp_path / "reach.nc"), nodes, faces, u, v),
         # a COMSOL export holds the nodes of the mesh, not the lattice points inside the island
         "comsol": mf.write_comsol_text(str(tmp_path / "comsol.txt"), nodes[np.unique(faces)],
                                        u[np.unique(faces)], v[np.unique(faces)], ["Model: reach.mph"]),
@@ -46,13 +48,15 @@ def _truth(grid):
     return inside_reach(x, y), u, v
 
 
-def test_2dm_dat_selafin_and_comsol_give_the_same_exact_raster(run_alg, reach_files):
+def test_2dm_dat_selafin_ugrid_and_comsol_give_the_same_exact_raster(run_alg, reach_files):
     f, tmp = reach_files, reach_files["tmp"]
     outputs = {
         "2dm": run_alg("riverflow:meshtoraster", {"INPUT": f["2dm"], "DATASET_FILE": f["dat"],
                                                   "REFERENCE": f["reference"], "OUTPUT": str(tmp / "a.tif")}),
         "slf": run_alg("riverflow:meshtoraster", {"INPUT": f["slf"], "REFERENCE": f["reference"],
                                                   "OUTPUT": str(tmp / "b.tif")}),
+        "ugrid": run_alg("riverflow:meshtoraster", {"INPUT": f["ugrid"], "REFERENCE": f["reference"],
+                                                    "OUTPUT": str(tmp / "e.tif")}),
         "sections": run_alg("riverflow:pointstoraster", {"INPUT": f["sections"], "REFERENCE": f["reference"],
                                                          "OUTPUT": str(tmp / "c.tif")}),
         "comsol": run_alg("riverflow:pointstoraster", {"INPUT": f["comsol"], "REFERENCE": f["reference"],
@@ -60,8 +64,9 @@ def test_2dm_dat_selafin_and_comsol_give_the_same_exact_raster(run_alg, reach_fi
     }
     assert outputs["2dm"]["DATASET_GROUP"] == "water velocity" and outputs["2dm"]["TIME_HOURS"] == pytest.approx(1 / 6)
     assert outputs["slf"]["DATASET_GROUP"] == "velocity"
+    assert outputs["ugrid"]["DATASET_GROUP"] == "sea_watervelocity"  # MDAL's name for the x/y pair
     inside, u, v = _truth(f["grid"])
-    for key in ("2dm", "slf", "sections"):
+    for key in ("2dm", "slf", "ugrid", "sections"):
         vr = read_velocity_raster(outputs[key]["OUTPUT"])
         assert vr.grid == f["grid"], key
         np.testing.assert_array_equal(vr.valid, inside, err_msg=key)
