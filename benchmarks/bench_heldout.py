@@ -50,23 +50,27 @@ NETWORK_TILE = 128
 NETWORK_OVERLAP = 32
 BUNDLED = os.path.join(REPO, "models", "mfraft_bundled.safetensors")
 RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
-#: label -> (engine method, weights, preprocessing (background, contrast))
+#: label -> (engine method, weights, preprocessing (background, contrast), orientation-averaging passes)
 METHODS = {
-    "MF-RAFT": ("mf-raft", BUNDLED, ("none", False)),
-    "RAFT (2 frames)": ("raft", RAFT2, ("none", False)),
-    "MF-RAFT (default preprocessing)": ("mf-raft", BUNDLED, ("median", True)),
-    "DIS": ("dis", None, ("median", True)),
-    "Farneback": ("farneback", None, ("median", True)),
-    "LSPIV": ("lspiv", None, ("median", True)),
+    # the networks with the plugin's defaults for them: raw frames (as trained), contrast normalisation,
+    # MF-RAFT with the default 4-pass orientation averaging and, to show what it does, with one pass
+    "MF-RAFT": ("mf-raft", BUNDLED, ("none", True), 4),
+    "MF-RAFT (1 pass)": ("mf-raft", BUNDLED, ("none", True), 1),
+    # one pass: four would take about 40 min more here (and changed nothing measurable on the small survey)
+    "RAFT 2-frame (1 pass)": ("raft", RAFT2, ("none", True), 1),
+    "MF-RAFT (median background)": ("mf-raft", BUNDLED, ("median", True), 4),
+    "DIS": ("dis", None, ("median", True), 1),
+    "Farneback": ("farneback", None, ("median", True), 1),
+    "LSPIV": ("lspiv", None, ("median", True), 1),
     # the classical methods on the raw frames the networks see (on 30-frame clips the temporal median
     # still holds part of the moving pattern, so the default background subtraction can hurt them)
-    "DIS (raw frames)": ("dis", None, ("none", False)),
-    "Farneback (raw frames)": ("farneback", None, ("none", False)),
+    "DIS (raw frames)": ("dis", None, ("none", False), 1),
+    "Farneback (raw frames)": ("farneback", None, ("none", False), 1),
 }
-#: "MF-RAFT (default preprocessing)" is left out: the weights were trained on raw frames, and on the
+#: "MF-RAFT (median background)" is left out: the weights were trained on raw frames, and on the
 #: background-subtracted, contrast-normalised frames 1 % of the moderate survey's cells came out above
 #: 17 m/s (compare_rasters refuses such a raster)
-DEFAULT_METHODS = ("MF-RAFT", "RAFT (2 frames)", "DIS", "Farneback", "LSPIV",
+DEFAULT_METHODS = ("MF-RAFT", "MF-RAFT (1 pass)", "RAFT 2-frame (1 pass)", "DIS", "Farneback", "LSPIV",
                    "DIS (raw frames)", "Farneback (raw frames)")
 
 
@@ -126,12 +130,13 @@ def strides_for(preset, strides):
 def run_method(label, name, sdir, stack, stride, mask):
     from riverflow.engine.velocity.run import estimate_velocity
 
-    method, weights, (background, contrast) = METHODS[label]
-    key = label.lower().replace(" ", "_").replace(",", "").replace("(", "").replace(")", "")
+    method, weights, (background, contrast), passes = METHODS[label]
+    # every setting in the cache key: a changed setting is recomputed, never read from an older run
+    key = f"{method}_bg{background}_c{int(bool(contrast))}"
     if weights:
         if not os.path.exists(weights):
             return None, None
-        key += "_" + digest(weights) + f"_t{NETWORK_TILE}"
+        key += "_" + digest(weights) + f"_t{NETWORK_TILE}_p{passes}"
     out = os.path.join(WORK, "velocity", f"{name}_s{stride}_{key}.tif")
     seconds = None
     timing = out + ".json"
@@ -141,7 +146,7 @@ def run_method(label, name, sdir, stack, stride, mask):
                           sequence_length=recipe.SEQUENCE_LENGTH if method == "mf-raft" else None,
                           mask=mask, device="cpu", background=background, contrast=contrast,
                           tile_size=NETWORK_TILE if weights else TILE_SIZE,
-                          tile_overlap=NETWORK_OVERLAP if weights else 64)
+                          tile_overlap=NETWORK_OVERLAP if weights else 64, symmetries=passes)
         seconds = time.time() - began
         with open(timing, "w", encoding="utf-8") as f:
             json.dump({"seconds": seconds}, f)
@@ -223,9 +228,10 @@ def write_markdown(rows, seeds, strides, labels):
              f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {HELDOUT_DURATION} s at 30 fps "
              f"(`small`: 256 x 160 px, {SMALL_DURATION} s at 10 fps); georeferenced with "
              "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
-             "`engine.velocity.run.estimate_velocity` (networks on 128 px tiles with 32 px overlap, the others on one tile; MF-RAFT: one 6-frame window; RAFT, DIS, Farneback, "
-             "LSPIV: the same frames as 5 pair windows, median over the windows; networks on raw gray frames, as trained; DIS, Farneback, "
-             "LSPIV with the plugin's default median background subtraction and contrast normalisation); "
+             "`engine.velocity.run.estimate_velocity` (networks on 128 px tiles with 32 px overlap, the others on one tile; MF-RAFT: one 6-frame window, averaged over its 4 mirror images (the default) or one pass; RAFT, DIS, Farneback, "
+             "LSPIV: the same frames as 5 pair windows, median over the windows; every method with the plugin's defaults: "
+             "the networks on raw gray frames, as trained, DIS, Farneback and LSPIV after the temporal-median background "
+             "subtraction, all with contrast normalisation; the 'raw frames' rows: no subtraction, no normalisation); "
              "metrics from `engine.validation.compare.compare_rasters` over every water cell (boulders "
              "excluded) valid in both rasters.", "",
              "Columns: EPE_phys = mean end-point error in m/s (Eq. 9-10); AAE = Eq. 11 on pixel displacements "
@@ -263,7 +269,7 @@ def aims(rows):
     """The issue's aims, checked per preset and stride against the TRUE field."""
     out = ["## Aims (issue 5), per preset and stride, against the TRUE field", "",
            "| Preset | Stride | AAE Eq. 11 < 10 deg | Angle < 10 deg | EPE_phys < 10 % of mean speed | "
-           "better EPE than RAFT (2 frames) | than DIS | than Farneback | than LSPIV |",
+           "better EPE than RAFT 2-frame | than DIS | than Farneback | than LSPIV |",
            "|---|---|---|---|---|---|---|---|---|"]
     keys = sorted({(r["preset"], r["seed"], r["stride"]) for r in rows}, key=lambda k: (rows and k))
     yes = {True: "yes", False: "**no**", None: "n/a"}
@@ -278,7 +284,7 @@ def aims(rows):
             return None if label not in by else t["epe_ms"] < by[label]["truth"]["epe_ms"]
 
         out.append(f"| {preset} | {stride} | {yes[t['aae11'] < 10]} | {yes[t['angle'] < 10]} | "
-                   f"{yes[t['epe_ms'] < 0.1 * mf['mean_speed']]} | {yes[better('RAFT (2 frames)')]} | "
+                   f"{yes[t['epe_ms'] < 0.1 * mf['mean_speed']]} | {yes[better('RAFT 2-frame (1 pass)')]} | "
                    f"{yes[better('DIS')]} | {yes[better('Farneback')]} | {yes[better('LSPIV')]} |")
     out.append("")
     return out

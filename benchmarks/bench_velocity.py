@@ -52,7 +52,8 @@ OURS = textwrap.dedent("""
     import numpy as np, cv2, scipy.ndimage
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t = time.perf_counter()
-    r = estimate_velocity({stack!r}, {method!r}, {out!r}, frame_stride={stride}, model_path={model!r})
+    r = estimate_velocity({stack!r}, {method!r}, {out!r}, frame_stride={stride}, model_path={model!r},
+                          symmetries={passes!r})
     sec = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     vel = read_velocity_raster({out!r})
@@ -165,7 +166,9 @@ def _model(path, work):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--peers-python", help="Python of a throwaway venv with openpiv, ffpiv, pyopenrivercam")
-    ap.add_argument("--methods", default="mf-raft,raft,lspiv,farneback,dis")
+    ap.add_argument("--methods", default="mf-raft,mf-raft/1,raft/1,lspiv,farneback,dis",
+                    help="comma separated; a network as NAME/P runs P orientation-averaging passes (1, 4, 8) "
+                         "instead of the default 4")
     ap.add_argument("--model", help="MF-RAFT weights (default: the bundled ones; if absent, an untrained "
                                     "'small' network, which times the network but says nothing of accuracy)")
     ap.add_argument("--output", default=os.path.join(HERE, "results", "velocity.md"))
@@ -184,21 +187,29 @@ def main():
     mpx = SHAPE[0] * SHAPE[1] / 1e6
     model, model_note = _model(args.model, work)
     rows = []
-    for method in args.methods.split(","):
-        out, npy = os.path.join(work, f"{method}.tif"), os.path.join(work, f"{method}.npy")
+    for spec in args.methods.split(","):
+        method, _, passes = spec.partition("/")
+        label = method if method not in ("mf-raft", "raft") else \
+            f"{method} ({passes or 4} pass{'es' if (passes or '4') != '1' else ''})"
+        out, npy = os.path.join(work, f"{method}{passes}.tif"), os.path.join(work, f"{method}{passes}.npy")
+        # RAFT (2 frames) with the bundled weights: the engine's own default, the two-frame baseline
+        # (models/raft2_baseline.safetensors), not the MF-RAFT file fed pairwise
+        weights = model if method == "mf-raft" or (method == "raft" and model_note != "bundled weights") else None
         code = OURS.format(root=root, tests=tests, stack=stack, method=method, out=out, npy=npy, stride=STRIDE,
-                           model=model if method in ("mf-raft", "raft") else None)
+                           model=weights,
+                           passes=int(passes) if passes else None)
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         if proc.returncode != 0:
             reason = (proc.stderr.strip().splitlines() or ["failed"])[-1][:120]
-            rows.append((f"RiverFlow {method}", None, None, reason))
+            rows.append((f"RiverFlow {label}", None, None, reason))
             continue
         stats = json.loads(proc.stdout.strip().splitlines()[-1])
         uv = np.load(npy)
         dt = STRIDE / FPS
         pdx, pdy = uv[0] * dt / RES, -uv[1] * dt / RES
-        rows.append((f"RiverFlow {method}", stats, score(pdx, pdy, None, None, dx, dy),
-                     model_note if method in ("mf-raft", "raft") else ""))
+        rows.append((f"RiverFlow {label}", stats, score(pdx, pdy, None, None, dx, dy),
+                     (model_note if method == "mf-raft" else "bundled two-frame baseline"
+                      if model_note == "bundled weights" else model_note) if method in ("mf-raft", "raft") else ""))
     if args.peers_python:
         for name in ("OpenPIV", "FF-PIV", "pyorc (ffpiv ensemble)"):
             out = os.path.join(work, f"peer-{len(rows)}.npz")
@@ -232,7 +243,8 @@ def main():
         f"{BASE * STRIDE * RES / (STRIDE / FPS):.3f}..{PEAK * STRIDE * RES / (STRIDE / FPS):.3f} m/s).  ",
         "RiverFlow methods run with their defaults (SUBTRACT_BACKGROUND auto: temporal median for the classical "
         "methods, none for the networks; contrast normalisation; auto tiles: 512 px classical, the model's "
-        "size for the networks; sequence length 2 for the classical methods); peers with 32 px windows, "
+        "size for the networks; sequence length 2 for the classical methods; the networks averaged over 4 "
+        "mirror images unless the row says 1 pass); peers with 32 px windows, "
         "50 % overlap, per frame pair at the same stride, median over pairs (pyorc: ensemble correlation).  ",
         "Scored on the same points (32 px window centres every 16 px, 32 px from the edges): mean end-point error "
         "in px per stride and in m/s (EPE_phys, Eq. 10), MAPE of the speed, share of points with a value.  ",

@@ -14,6 +14,9 @@ from .base import RiverFlowAlgorithm, apply_style_on_load
 METHOD_LABELS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
 DEVICES = ["auto", "cpu", "cuda"]
 BACKGROUNDS = ["none", "mean", "median", "auto"]
+#: ORIENTATION_AVERAGING choices -> passes of engine.velocity.mfraft.SYMMETRY_PASSES
+ORIENTATIONS = ["none (1 pass)", "mirror images (4 passes)", "mirror images and transposes (8 passes)"]
+ORIENTATION_PASSES = [1, 4, 8]
 
 
 class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
@@ -68,7 +71,13 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "the bundled weights, 512 px for the classical methods) and <b>tile overlap</b> (px; -1 = auto: a "
             "quarter of the tile for the networks, 64 px otherwise): rasters are "
             "processed in overlapping tiles blended with smooth weights; memory grows with the tile size, not "
-            "with the raster.")
+            "with the raster.<br>"
+            "<b>Orientation averaging</b> (networks only; default: mirror images, 4 passes): each window is also "
+            "run mirrored left-right, top-bottom and both (8 passes: transposed too), the flows are mapped back "
+            "and averaged. The result then no longer depends on which way the drone faced: with the bundled "
+            "weights the error on one synthetic survey ranged 0.062-0.097 m/s over the 8 orientations of the "
+            "same footage, 0.060 m/s with the 4-pass average. It costs 4 (or 8) times the network time; choose "
+            "none for a quick look.")
 
     def initAlgorithm(self, config=None):
         self.addParameter(QgsProcessingParameterRasterLayer("FRAMES", "Frame stack"))
@@ -107,6 +116,8 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                                                        QgsProcessingParameterNumber.Integer, 0, minValue=0))
         self.addParameter(QgsProcessingParameterNumber("TILE_OVERLAP", "Tile overlap (px, -1 = auto)",
                                                        QgsProcessingParameterNumber.Integer, -1, minValue=-1))
+        self.addParameter(QgsProcessingParameterEnum("ORIENTATION_AVERAGING", "Orientation averaging (networks)",
+                                                     options=ORIENTATIONS, defaultValue=1))
         self.addOutput(QgsProcessingOutputNumber("WINDOWS", "Time windows averaged"))
         self.addOutput(QgsProcessingOutputNumber("DT", "Time between the frames of a window (s)"))
         self.addOutput(QgsProcessingOutputNumber("MEDIAN_SPEED", "Median surface speed (m/s)"))
@@ -160,6 +171,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             tile_size=self.parameterAsInt(parameters, "TILE_SIZE", context),
             tile_overlap=self.parameterAsInt(parameters, "TILE_OVERLAP", context),
             vector_spacing=self.parameterAsDouble(parameters, "VECTOR_SPACING", context),
+            symmetries=ORIENTATION_PASSES[self.parameterAsEnum(parameters, "ORIENTATION_AVERAGING", context)],
             progress=self.progress(feedback))
         feedback.pushInfo(f"{result.windows} window(s), {result.tiles} tile(s), {result.valid_pixels} water pixels, "
                           f"median speed {result.median_speed:.3f} m/s.")

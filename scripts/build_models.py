@@ -18,6 +18,10 @@ METHODS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
 
 
 def main():
+    if os.environ.get("QT_HASH_SEED") != "0":
+        # Qt orders XML attributes by a per-process random hash: a fixed seed gives byte-identical
+        # files from the same models, so a rebuild shows only what really changed
+        os.execve(sys.executable, [sys.executable] + sys.argv, dict(os.environ, QT_HASH_SEED="0"))
     from qgis.core import QgsApplication
 
     app = QgsApplication([], False)

@@ -30,7 +30,7 @@ c. ``train``: ``models.training.train`` of the ``small`` configuration, MF-RAFT 
    same instances, epochs, steps, batch and seed), both at once, one CPU thread
    each (``--sequential`` trains them one after the other with every core); AdamW at
    LEARNING_RATE 4e-4 on random CROP_SIZE 64 px crops, batch 4, 36 epochs x 150 steps
-   (the bundled run: about 1 h on the shared 2-core CPU).
+   (the bundled run: about 1 h on the shared 2-core CPU; stage c2 about 45 min more).
 c2. ``anneal``: each variant trained on from its stage-c weights (``init_model``) for
    ANNEAL_EPOCHS x the same steps, the learning rate falling from ANNEAL_LR along half a
    cosine to 1 % of it (``lr_schedule="cosine"``), again both variants at once with

@@ -288,7 +288,7 @@ def test_mfraft_feeds_model_length_windows_and_converts_by_eq10(tmp_path, stub_i
     torch.save({"metadata": {"sequence_length": 4}, "state_dict": {}}, tmp_path / "m.pt")
     write_stack(tmp_path / "s.tif", moving_frames((96, 96), 25, 1.0, 0.0), res=0.02, fps=20.0)
     res = estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
-                            model_path=str(tmp_path / "m.pt"), frame_stride=4, iterations=7)
+                            model_path=str(tmp_path / "m.pt"), frame_stride=4, iterations=7, symmetries=1)
     assert res.sequence_length == 4 and res.windows == 2  # 25 frames, windows (0,4,8,12), (12,16,20,24)
     assert [c[0] for c in stub_inference] == [(4, 96, 96)] * 2
     assert all(0 <= c[1] and c[2] <= 255 and c[3] == 7 for c in stub_inference)
@@ -296,8 +296,68 @@ def test_mfraft_feeds_model_length_windows_and_converts_by_eq10(tmp_path, stub_i
     assert np.allclose(vel.u, 1.5 * 0.02 / 0.2) and np.allclose(vel.v, 0.5 * 0.02 / 0.2)
     stub_inference.clear()
     estimate_velocity(str(tmp_path / "s.tif"), "RAFT (2 frames)", str(tmp_path / "r.tif"),
-                      model_path=str(tmp_path / "m.pt"), frame_stride=4)
+                      model_path=str(tmp_path / "m.pt"), frame_stride=4, symmetries=1)
     assert {c[0] for c in stub_inference} == {(2, 96, 96)} and len(stub_inference) == 6
+
+
+def test_orientation_averaging_cancels_a_constant_network_bias(tmp_path, stub_inference):
+    """The stub answers (1.5, -0.5) px whatever it sees, as a network with a fixed bias would:
+    mapped back from the mirror images that is (+-1.5, -+0.5), and the 4- or 8-pass mean is 0."""
+    import torch
+
+    torch.save({"metadata": {"sequence_length": 4}, "state_dict": {}}, tmp_path / "m.pt")
+    write_stack(tmp_path / "s.tif", moving_frames((64, 96), 13, 1.0, 0.0), res=0.02, fps=20.0)
+    for passes, shapes in ((4, {(4, 64, 96)}), (8, {(4, 64, 96), (4, 96, 64)})):
+        stub_inference.clear()
+        res = estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / f"v{passes}.tif"),
+                                model_path=str(tmp_path / "m.pt"), frame_stride=4, symmetries=passes)
+        assert len(stub_inference) == passes * res.windows and {c[0] for c in stub_inference} == shapes
+        vel = read_velocity_raster(str(tmp_path / f"v{passes}.tif"))
+        assert np.nanmax(np.abs(vel.u)) < 1e-6 and np.nanmax(np.abs(vel.v)) < 1e-6
+        from osgeo import gdal
+
+        assert gdal.Open(str(tmp_path / f"v{passes}.tif")).GetMetadata()["RIVERFLOW_SYMMETRY_PASSES"] == str(passes)
+
+
+@pytest.mark.parametrize("passes", [1, 4, 8])
+def test_orientation_averaging_keeps_the_answer_of_an_orientation_free_matcher(tmp_path, stub_inference,
+                                                                            monkeypatch, passes):
+    """An estimator that does not care about orientation (the whole-pixel shift that best matches
+    frame 1 to frame 0) gives the true shift (2, -1) px per step in every pass, so every average
+    gives it too: the mirrors and transposes are mapped back with the right signs and axes."""
+    import torch
+
+    from riverflow.models import inference
+
+    def best_shift(model, frames, iterations=12, device="cpu"):
+        a, b = np.asarray(frames[0], dtype=np.float64), np.asarray(frames[1], dtype=np.float64)
+        m = 8  # compare the interior only, where every shift in +-4 px stays inside the frame
+        cost = {(dx, dy): np.mean(np.abs(b[m + dy:b.shape[0] - m + dy, m + dx:b.shape[1] - m + dx]
+                                         - a[m:a.shape[0] - m, m:a.shape[1] - m]))
+                for dx in range(-4, 5) for dy in range(-4, 5)}
+        dx, dy = min(cost, key=cost.get)
+        return np.stack([np.full(a.shape, dx), np.full(a.shape, dy)]).astype(np.float32)
+
+    monkeypatch.setattr(inference, "predict_flow", best_shift)
+    torch.save({"metadata": {"sequence_length": 3}, "state_dict": {}}, tmp_path / "m.pt")
+    write_stack(tmp_path / "s.tif", moving_frames((64, 96), 7, 2.0, -1.0), res=0.02, fps=20.0)
+    estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"), model_path=str(tmp_path / "m.pt"),
+                      frame_stride=1, background="none", contrast=False, symmetries=passes)
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    # Eq. 10: u = dx R / dT = 2 x 0.02 / 0.05 = 0.8 m/s; v = -dy R / dT = 0.4 m/s
+    assert np.nanmedian(vel.u) == pytest.approx(0.8, abs=0.01)
+    assert np.nanmedian(vel.v) == pytest.approx(0.4, abs=0.01)
+
+
+def test_unknown_orientation_averaging_is_refused(tmp_path, stub_inference):
+    import torch
+
+    torch.save({"metadata": {"sequence_length": 3}, "state_dict": {}}, tmp_path / "m.pt")
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 7, 1.0, 0.0), res=0.02, fps=20.0)
+    with pytest.raises(RiverFlowError, match="Orientation averaging with 3 passes is not offered; choose 1, 4 or 8"):
+        estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
+                          model_path=str(tmp_path / "m.pt"), symmetries=3)
+    assert not (tmp_path / "v.tif").exists()
 
 
 def test_model_file_of_another_format_is_refused_with_the_fix(tmp_path):
@@ -368,6 +428,27 @@ def test_toolbox_run_writes_raster_and_arrows_inside_the_mask(tmp_path, run_alg)
                                                        "valid_fraction"]
     assert all(abs(f["direction"] - 45.0) < 2.0 for f in feats)
     assert all(f.geometry().asPoint().x() < 500000.75 for f in feats)
+
+
+def test_toolbox_orientation_averaging_choices_reach_the_network(tmp_path, run_alg, stub_inference):
+    """With the constant-answer stub: ORIENTATION_AVERAGING 0 keeps its 1.5 px (one call per window),
+    the default (1, mirror images) averages it away with 4 calls per window."""
+    import torch
+
+    torch.save({"metadata": {"sequence_length": 4}, "state_dict": {}}, tmp_path / "m.pt")
+    write_stack(tmp_path / "s.tif", moving_frames((64, 64), 13, 1.0, 0.0), res=0.02, fps=20.0)
+    got = {}
+    for choice in (0, None):
+        stub_inference.clear()
+        params = {"FRAMES": str(tmp_path / "s.tif"), "METHOD": 0, "MODEL": str(tmp_path / "m.pt"),
+                  "FRAME_STRIDE": 4, "DEVICE": 1, "OUTPUT": str(tmp_path / f"v{choice}.tif")}
+        if choice is not None:
+            params["ORIENTATION_AVERAGING"] = choice
+        out = run_alg("riverflow:estimatevelocity", params)
+        got[choice] = (len(stub_inference) / out["WINDOWS"],
+                       float(np.nanmedian(read_velocity_raster(out["OUTPUT"]).u)))
+    assert got[0] == (1, pytest.approx(1.5 * 0.02 / 0.2))
+    assert got[None][0] == 4 and abs(got[None][1]) < 1e-6
 
 
 def test_outputs_loaded_on_completion_get_the_shipped_styles(tmp_path, riverflow_provider):
@@ -499,9 +580,10 @@ def test_synthetic_survey_each_method_recovers_the_true_field(tmp_path, survey_s
 
 def test_synthetic_survey_bundled_mfraft_beats_lspiv_and_the_two_frame_baseline(tmp_path, survey_stack):
     """The paper's claim on our data: multi-frame fusion beats two-frame RAFT trained with the
-    same recipe and budget. Measured on this survey (median EPE_phys, m/s): MF-RAFT 0.086,
-    RAFT (2 frames) 0.283, LSPIV 0.107; Farneback (0.052) and DIS (0.046) are still better
-    on this tiny 256x160 px clip (models/README.md, benchmarks/results/heldout.md)."""
+    same recipe and budget. Measured on this survey (median EPE_phys, m/s) with the annealed
+    bundled weights and the default 4-pass orientation averaging: MF-RAFT 0.060 (one pass:
+    0.066), RAFT (2 frames) 0.116, LSPIV 0.107; Farneback (0.052) and DIS (0.046) are still
+    better on this tiny 256x160 px clip (models/README.md, benchmarks/results/heldout.md)."""
     pytest.importorskip("torch")
     from riverflow.models.inference import default_model_path, default_two_frame_model_path
 
@@ -519,5 +601,5 @@ def test_synthetic_survey_bundled_mfraft_beats_lspiv_and_the_two_frame_baseline(
         h = min(vel.grid.height, truth.grid.height)
         ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
         errors[method] = np.median(np.hypot(vel.u[:h] - truth.u[:h], vel.v[:h] - truth.v[:h])[ok])
-    assert errors["mf-raft"] < 0.11, errors  # 1 px here is 0.5 m/s: 0.11 m/s is 0.22 px
-    assert errors["mf-raft"] < errors["lspiv"] and errors["mf-raft"] < 0.6 * errors["raft"], errors
+    assert errors["mf-raft"] < 0.075, errors  # 1 px here is 0.5 m/s: 0.075 m/s is 0.15 px
+    assert errors["mf-raft"] < errors["lspiv"] and errors["mf-raft"] < 0.75 * errors["raft"], errors

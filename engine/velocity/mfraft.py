@@ -8,6 +8,15 @@ step, ``default_model_path()`` and ``select_device(name)``. MF-RAFT feeds
 the whole window (the Fuse-GRU fuses the per-frame features before the
 correlation volume, paper Fig. 3); RAFT (2 frames) is the same network family
 fed two frames at a time, the window's field being the mean over its pairs.
+
+Orientation averaging (``symmetries`` 4 or 8): the window is also run
+mirrored left-right, top-bottom and both (and, with 8, transposed in each of
+those ways), every flow is mapped back (mirroring x negates dx, transposing
+swaps dx and dy) and the results are averaged. Physics does not care which way
+the drone faced; a network trained on a small budget does: on the `small`
+synthetic survey its median error ranged 0.062-0.097 m/s over the eight
+orientations of the same footage and its median speed 0.80-1.04 of the truth,
+while the 4-flip average gave 0.060 m/s (8: 0.062) whatever the orientation.
 """
 
 import os
@@ -31,10 +40,45 @@ def inference_module():
     return inference
 
 
+#: orientation-averaging choices: passes -> (mirror x, mirror y, transpose) of each pass
+SYMMETRY_PASSES = {
+    1: ((False, False, False),),
+    4: ((False, False, False), (True, False, False), (False, True, False), (True, True, False)),
+    8: tuple((fx, fy, t) for t in (False, True) for fx, fy in ((False, False), (True, False), (False, True),
+                                                                (True, True))),
+}
+
+
+def transform_frames(frames, mirror_x, mirror_y, transpose):
+    """Frames (N, H, W[, C]) seen in another orientation (transpose first, then the mirrors)."""
+    if transpose:
+        frames = np.swapaxes(frames, 1, 2)
+    if mirror_x:
+        frames = frames[:, :, ::-1]
+    if mirror_y:
+        frames = frames[:, ::-1]
+    return np.ascontiguousarray(frames)
+
+
+def flow_back(flow, mirror_x, mirror_y, transpose):
+    """Inverse of :func:`transform_frames` for a flow (2, h, w) [dx right, dy down] found on them."""
+    dx, dy = flow[0], flow[1]
+    if mirror_y:
+        dx, dy = dx[::-1], -dy[::-1]
+    if mirror_x:
+        dx, dy = -dx[:, ::-1], dy[:, ::-1]
+    if transpose:
+        dx, dy = dy.T, dx.T
+    return np.stack([dx, dy])
+
+
 class NetworkFlow:
     """A loaded network, called on one window of frames."""
 
-    def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False):
+    def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1):
+        if int(symmetries) not in SYMMETRY_PASSES:
+            raise RiverFlowError(f"Orientation averaging with {symmetries} passes is not offered; choose 1, 4 or 8.")
+        self.passes = SYMMETRY_PASSES[int(symmetries)]
         self.inference = inference_module()
         if iterations < 1:
             raise RiverFlowError(f"ITERATIONS is {iterations}; give 1 or more refinement iterations (12 as trained).")
@@ -94,6 +138,15 @@ class NetworkFlow:
 
     def __call__(self, frames):
         frames = np.asarray(frames, dtype=np.float32)
+        if len(self.passes) == 1:
+            return self._flow(frames)
+        total = None
+        for orientation in self.passes:
+            flow = flow_back(self._flow(transform_frames(frames, *orientation)), *orientation)
+            total = flow if total is None else total + flow
+        return (total / len(self.passes)).astype(np.float32)
+
+    def _flow(self, frames):
         if not self.pairwise:
             return np.asarray(self.inference.predict_flow(self.model, frames, self.iterations, self.device),
                               dtype=np.float32)

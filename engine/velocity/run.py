@@ -29,6 +29,10 @@ NETWORK_METHODS = ("mf-raft", "raft")
 #: the network's input size (paper sec. 3.1: 512 x 512 patches)
 DEFAULT_TILE_SIZE = 512
 DEFAULT_TILE_OVERLAP = 64
+#: orientation averaging of the networks by default: the 4 mirror images of each window (4x the
+#: time). The bundled weights' error depends on the footage's orientation (engine/velocity/mfraft.py);
+#: a velocity map must not depend on which way the drone faced.
+DEFAULT_NETWORK_SYMMETRIES = 4
 
 
 @dataclasses.dataclass
@@ -89,12 +93,14 @@ def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, mode
                       sequence_length=None, iterations=12, mask=None, device="auto", fps=None,
                       background="auto", contrast=True, piv_window=32, piv_overlap=50, piv_search=16,
                       tile_size=None, tile_overlap=None, window_step=0, vector_spacing=0.5,
-                      progress=NO_PROGRESS):
+                      symmetries=None, progress=NO_PROGRESS):
     """Estimate the time-averaged surface velocity of a frame stack.
 
     ``mask``: boolean array on the stack grid (True = water) or None.
     ``fps``: overrides the stack's ``RIVERFLOW_FPS`` (required when it lacks one).
     ``sequence_length``: None/0 = the model's (MF-RAFT) or 2 (other methods).
+    ``symmetries``: networks only, 1, 4 or 8 passes of orientation averaging
+    (``mfraft.SYMMETRY_PASSES``); None = DEFAULT_NETWORK_SYMMETRIES.
     Writes ``output_path`` (bands u, v, speed, speed_std, valid_fraction) and
     returns a :class:`VelocityResult` whose ``vectors`` hold the arrow points.
     """
@@ -113,14 +119,15 @@ def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, mode
     try:
         return _estimate(stack, method, output_path, model_path, int(frame_stride), sequence_length,
                          int(iterations), mask, device, fps, background, contrast, piv_window, piv_overlap,
-                         piv_search, tile_size, tile_overlap, window_step, vector_spacing, progress)
+                         piv_search, tile_size, tile_overlap, window_step, vector_spacing, symmetries,
+                         progress)
     finally:
         stack.close()
 
 
 def _estimate(stack, method, output_path, model_path, stride, sequence_length, iterations, mask, device, fps,
               background, contrast, piv_window, piv_overlap, piv_search, tile_size, tile_overlap, window_step,
-              vector_spacing, progress):
+              vector_spacing, symmetries, progress):
     grid = stack.grid
     if fps is not None and fps > 0:
         if stack.fps and abs(stack.fps - fps) > 1e-6 * fps:
@@ -141,7 +148,8 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
     if method in NETWORK_METHODS:
         from .mfraft import NetworkFlow
 
-        network = NetworkFlow(model_path, device, iterations, pairwise=(method == "raft"))
+        symmetries = DEFAULT_NETWORK_SYMMETRIES if symmetries is None else int(symmetries)
+        network = NetworkFlow(model_path, device, iterations, pairwise=(method == "raft"), symmetries=symmetries)
         model_n = network.sequence_length
         if method == "raft":
             n = int(sequence_length) if sequence_length else 2
@@ -233,7 +241,8 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
                 "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(contrast)),
                 "RIVERFLOW_FRAMES_SOURCE": stack.path}
     if network is not None:
-        metadata.update({"RIVERFLOW_MODEL": network.path, "RIVERFLOW_ITERATIONS": iterations})
+        metadata.update({"RIVERFLOW_MODEL": network.path, "RIVERFLOW_ITERATIONS": iterations,
+                         "RIVERFLOW_SYMMETRY_PASSES": len(network.passes)})
     if method == "lspiv":
         metadata.update({"RIVERFLOW_PIV_WINDOW": piv_window, "RIVERFLOW_PIV_OVERLAP": piv_overlap,
                          "RIVERFLOW_PIV_SEARCH": piv_search})
