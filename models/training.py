@@ -199,7 +199,8 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
 
         optimizer = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=WEIGHT_DECAY)
         recipe = {"epochs": epochs, "batch_size": batch_size, "world_size": dist.world_size, "lr": lr,
-                  "lr_schedule": lr_schedule, "optimizer": "AdamW", "weight_decay": WEIGHT_DECAY, "grad_clip": GRAD_CLIP,
+                  "lr_schedule": lr_schedule, "optimizer": "AdamW", "weight_decay": WEIGHT_DECAY,
+                  "grad_clip": GRAD_CLIP,
                   "iterations": iterations, "gamma": gamma, "sequence_length": int(sequence_length),
                   "crop_size": crop_size, "augment": bool(augment), "steps_per_epoch": steps_per_epoch,
                   "seed": seed, "init_model": os.path.basename(init_model) if init_model else None,

@@ -9,14 +9,15 @@ from qgis.core import (QgsFeature, QgsFeatureRequest, QgsFeatureSink, QgsField, 
                        QgsCoordinateReferenceSystem, QgsWkbTypes)
 from qgis.PyQt.QtCore import QVariant
 
+from ..engine.velocity.mfraft import SYMMETRY_PASSES
 from .base import RiverFlowAlgorithm, apply_style_on_load
 
 METHOD_LABELS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
 DEVICES = ["auto", "cpu", "cuda"]
 BACKGROUNDS = ["none", "mean", "median", "auto"]
-#: ORIENTATION_AVERAGING choices -> passes of engine.velocity.mfraft.SYMMETRY_PASSES
+#: ORIENTATION_AVERAGING choices, in the order of their passes (engine.velocity.mfraft.SYMMETRY_PASSES)
+ORIENTATION_PASSES = sorted(SYMMETRY_PASSES)
 ORIENTATIONS = ["none (1 pass)", "mirror images (4 passes)", "mirror images and transposes (8 passes)"]
-ORIENTATION_PASSES = [1, 4, 8]
 
 
 class EstimateVelocityAlgorithm(RiverFlowAlgorithm):

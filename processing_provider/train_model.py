@@ -14,11 +14,11 @@ from qgis.core import (
     QgsProcessingParameterNumber,
 )
 
+from ..models.training import LR_SCHEDULES  # torch-free at import: safe without PyTorch
 from .base import RiverFlowAlgorithm
 
 DEVICES = ["auto", "cpu", "cuda"]
 CONFIG_NAMES = ["small", "full"]
-LR_SCHEDULES = ["constant", "cosine"]  # models.training.LR_SCHEDULES, in that order
 
 HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the per-frame features of N frames before the correlation volume, paper section 2.3) on patch datasets written by riverflow:extractpatches, with the paper's recipe (section 3.1): masked RAFT sequence loss over the refinement iterations with weights GAMMA^(n-1-i), AdamW with a fixed learning rate, gradient clipping at a global norm of 1.0. Only valid pixels (water inside the reference and the footprint) count.</p>
 <p><b>Training data</b> (TRAIN_DATA): one or more patch dataset folders (OUTPUT_DIR of riverflow:extractpatches), separated by commas.<br>
@@ -87,7 +87,7 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterNumber(
             "STEPS_PER_EPOCH", "Batches per epoch (0 = all)", integer, 0, minValue=0, optional=True))
         self.addParameter(QgsProcessingParameterEnum(
-            "LR_SCHEDULE", "Learning-rate schedule", LR_SCHEDULES, defaultValue=0, optional=True))
+            "LR_SCHEDULE", "Learning-rate schedule", list(LR_SCHEDULES), defaultValue=0, optional=True))
         self.addParameter(QgsProcessingParameterBoolean(
             "RESUME", "Resume from the checkpoint of the output model", True, optional=True))
         self.addParameter(QgsProcessingParameterFileDestination(

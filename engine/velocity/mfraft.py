@@ -15,7 +15,7 @@ those ways), every flow is mapped back (mirroring x negates dx, transposing
 swaps dx and dy) and the results are averaged. Physics does not care which way
 the drone faced; a network trained on a small budget does: on the `small`
 synthetic survey its median error ranged 0.062-0.097 m/s over the eight
-orientations of the same footage and its median speed 0.80-1.04 of the truth,
+orientations of the same footage and its median speed 0.80-1.00 of the truth,
 while the 4-flip average gave 0.060 m/s (8: 0.062) whatever the orientation.
 """
 
