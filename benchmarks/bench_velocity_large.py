@@ -47,8 +47,9 @@ def main():
     ap.add_argument("--passes", default="4,1", help="orientation-averaging passes to time, comma separated")
     ap.add_argument("--output", default=os.path.join(HERE, "results", "velocity_large.md"))
     args = ap.parse_args()
-    root = tempfile.mkdtemp(prefix="riverflow-bench-large-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
+    from bench_velocity import _pkgroot  # the benchmarks' shared package link (this folder is on sys.path)
+
+    root = _pkgroot()
     sys.path[:0] = [root, os.path.join(REPO, "tests")]
     from velocity_fixtures import moving_frames, shear_field, write_stack
 

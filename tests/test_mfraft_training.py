@@ -147,6 +147,10 @@ def test_cosine_run_resumed_after_a_cancel_gives_the_uninterrupted_weights(datas
     with pytest.raises(Cancelled):
         train(datasets[0], "", str(tmp_path / "b.safetensors"), str(tmp_path / "b.csv"), epochs=3, progress=stop,
               **kw)
+    # the cancel came in epoch 2: epoch 1 is in the checkpoint, so the rerun really resumes
+    from riverflow.models.weights import read_model_file
+
+    assert int(read_model_file(checkpoint_path(str(tmp_path / "b.safetensors")))[2]["epoch"]) == 1
     resumed = train(datasets[0], "", str(tmp_path / "b.safetensors"), str(tmp_path / "b.csv"), epochs=3, **kw)
     assert resumed["digest"] == whole["digest"]
     assert load_model(str(tmp_path / "b.safetensors"))[1]["recipe"]["lr_schedule"] == "cosine"
