@@ -12,10 +12,12 @@ clip size as the training data, are pushed through the engine:
 ``engine.velocity.run.estimate_velocity`` with MF-RAFT (bundled weights), RAFT
 (2 frames, models/raft2_baseline.safetensors), DIS, Farneback and LSPIV, and
 ``engine.validation.compare.compare_rasters`` against the TRUE field
-(true_velocity.tif) and against the FEM reference. Writes
+(true_velocity.tif) and against the FEM reference, over the water cells the
+camera sees (the stack's nodata, cells outside the view, gives nodata). Writes
 benchmarks/results/heldout.md; generated data under benchmarks/_work/heldout/
 (git-ignored). Every stage skips work whose outputs exist; the network outputs
-are keyed by the weights file's digest, so new weights are evaluated anew.
+are keyed by the weights file's digest and every output by the stack's, so new
+weights or a new stack are evaluated anew.
 """
 
 import argparse
@@ -114,12 +116,35 @@ def prepare(preset, seed):
         os.makedirs(os.path.join(WORK, d), exist_ok=True)
     if recipe.make_survey(preset, seed, sdir, overrides(preset)):
         log(f"{name}: survey written")
+    if os.path.exists(stack) and not declares_nodata(stack):
+        # stacks cached before frame stacks declared nodata 0: their cells outside the camera view read as
+        # black data, and every method returned velocities there (the networks up to 2 m/s of nonsense)
+        log(f"{name}: cached stack declares no nodata; georeferencing it again")
+        os.remove(stack)
+        if os.path.exists(fem):
+            os.remove(fem)
     if not os.path.exists(stack):
         recipe.georeference(sdir, stack)
         log(f"{name}: georeferenced")
     if not os.path.exists(fem):
         recipe.fem_raster(sdir, stack, fem)
     return name, sdir, stack, fem
+
+
+def declares_nodata(stack):
+    from osgeo import gdal
+
+    ds = gdal.Open(stack)
+    return ds is not None and ds.GetRasterBand(1).GetNoDataValue() is not None
+
+
+def file_digest(path):
+    """SHA-256 (12 hex) of a whole file: velocity outputs are keyed by the stack they came from."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()[:12]
 
 
 def strides_for(preset, strides):
@@ -132,7 +157,7 @@ def run_method(label, name, sdir, stack, stride, mask):
 
     method, weights, (background, contrast), passes = METHODS[label]
     # every setting in the cache key: a changed setting is recomputed, never read from an older run
-    key = f"{method}_bg{background}_c{int(bool(contrast))}"
+    key = f"{method}_bg{background}_c{int(bool(contrast))}_stack{file_digest(stack)}"
     if weights:
         if not os.path.exists(weights):
             return None, None
@@ -233,7 +258,8 @@ def write_markdown(rows, seeds, strides, labels):
              "the networks on raw gray frames, as trained, DIS, Farneback and LSPIV after the temporal-median background "
              "subtraction, all with contrast normalisation; the 'raw frames' rows: no subtraction, no normalisation); "
              "metrics from `engine.validation.compare.compare_rasters` over every water cell (boulders "
-             "excluded) valid in both rasters.", "",
+             "excluded) valid in both rasters: cells outside the camera view are the stack's nodata and "
+             "give no velocity.", "",
              "Columns: EPE_phys = mean end-point error in m/s (Eq. 9-10); AAE = Eq. 11 on pixel displacements "
              "per stride (the +1 terms damp it at small displacements); Angle = the plain angle between the "
              "flow directions (deg); MAPE = mean absolute percentage error of the speed; RMSE of the speed "

@@ -196,6 +196,26 @@ def test_nodata_in_gives_nodata_out(tmp_path):
     assert np.nanmedian(vel.u[:, 70:]) == pytest.approx(0.25, rel=0.02)
 
 
+def test_an_undeclared_black_fill_is_warned_about(tmp_path):
+    """A stack written by another tool, 0 outside the view but no nodata declared: the fill
+    counts as data (nothing is guessed away), and the log says how much and what to do."""
+    from riverflow.engine.progress import Progress
+
+    def fill_warnings(frames, **kw):
+        write_stack(tmp_path / "s.tif", frames, **kw)
+        infos = []
+        estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / "v.tif"), frame_stride=2,
+                          background="none", progress=Progress(info=infos.append))
+        return [m for m in infos if "declares no nodata" in m]
+
+    frames = moving_frames((128, 160), 5, 1.0, 0.5)
+    assert fill_warnings(frames) == []  # no black fill: nothing to say
+    frames[:, :, :40] = 0  # a quarter of the columns
+    (warning,) = fill_warnings(frames)
+    assert "25.0 %" in warning and "gdal_edit.py -a_nodata 0" in warning and "MASK" in warning
+    assert fill_warnings(frames, nodata=0) == []  # declared: it is nodata, as test_nodata_in_gives_nodata_out
+
+
 def test_vector_points_sit_on_the_spacing_grid_with_block_means():
     from riverflow.engine.geotiff import Grid
 

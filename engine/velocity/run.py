@@ -75,6 +75,25 @@ def _stack_nodata(path, bands):
     return values.pop() if len(values) == 1 else None
 
 
+#: share of the cells, 0 in the first and the last frame of a stack that declares no nodata, above which
+#: the velocity step warns of an undeclared fill (georeferencing tools write 0 outside the camera view)
+UNDECLARED_FILL_WARN = 0.01
+
+
+def undeclared_fill_fraction(stack):
+    """Share of cells that are 0 (every channel) in both the first and the last frame.
+
+    Called for stacks that declare no nodata: such cells are almost always the fill
+    outside the camera view written by a tool that did not declare it. They are
+    texture-less black to the matchers; a network reports arbitrary velocities there.
+    """
+    first, last = stack.read_frame(0), stack.read_frame(stack.frame_count - 1)
+    zero = (first == 0) & (last == 0)
+    if zero.ndim == 3:
+        zero = zero.all(axis=-1)
+    return float(zero.mean())
+
+
 def _read_frames(stack, frames, tile, nodata):
     """Gray frames (N, h, w) of ``tile`` and the pixels that are nodata in any of them."""
     out = np.empty((len(frames), tile.rows, tile.cols), dtype=np.float32)
@@ -188,6 +207,15 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
                 f"The frame stack ({grid.width} x {grid.height} px) or TILE_SIZE is smaller than one LSPIV "
                 f"interrogation area ({need} px = PIV_WINDOW + 2 x PIV_SEARCH). Use a smaller PIV_WINDOW / PIV_SEARCH.")
     nodata = _stack_nodata(stack.path, stack.channels)
+    if nodata is None:
+        fill = undeclared_fill_fraction(stack)
+        if fill > UNDECLARED_FILL_WARN:
+            progress.info(
+                f"Warning: the frame stack declares no nodata value, yet {100 * fill:.1f} % of its cells are 0 in "
+                "its first and last frames: most likely the area outside the camera view. Those cells count as "
+                "image data, so the velocities there mean nothing (a network can report metres per second over "
+                "black). Declare the fill as nodata (gdal_edit.py -a_nodata 0 on the stack; "
+                "riverflow:georeferencevideo declares it) or limit the work with MASK.")
     bg_frames = preprocess.background_frames(stack.frame_count) if background != "none" else None
     if bg_frames is not None and stack.frame_count < preprocess.BACKGROUND_MIN_FRAMES:
         progress.info(f"Warning: SUBTRACT_BACKGROUND={background} on only {stack.frame_count} frames. The temporal "
