@@ -152,12 +152,12 @@ def strides_for(preset, strides):
     return tuple(max(1, round(s * 0.6)) for s in strides) if preset == "small" else strides
 
 
-def run_method(label, name, sdir, stack, stride, mask):
+def run_method(label, name, sdir, stack, stack_digest, stride, mask):
     from riverflow.engine.velocity.run import estimate_velocity
 
     method, weights, (background, contrast), passes = METHODS[label]
     # every setting in the cache key: a changed setting is recomputed, never read from an older run
-    key = f"{method}_bg{background}_c{int(bool(contrast))}_stack{file_digest(stack)}"
+    key = f"{method}_bg{background}_c{int(bool(contrast))}_stack{stack_digest}"
     if weights:
         if not os.path.exists(weights):
             return None, None
@@ -220,9 +220,10 @@ def main(argv=None):
 
             grid = read_grid(stack)
             mask = water_mask(sdir, grid)
+            stack_digest = file_digest(stack)
             for stride in strides_for(preset, strides):
                 for label in labels:
-                    pred, seconds = run_method(label, name, sdir, stack, stride, mask)
+                    pred, seconds = run_method(label, name, sdir, stack, stack_digest, stride, mask)
                     if pred is None:
                         log(f"{label}: weights missing, skipped")
                         continue

@@ -296,8 +296,9 @@ def write_figure(fields, labels, water, grid):
 
 
 def label_panel(img, text):
+    import cv2
+
     img = img.copy()
-    cv2 = __import__("cv2")
     cv2.putText(img, text, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.55, (0, 0, 0), 3, cv2.LINE_AA)
     cv2.putText(img, text, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.55, (255, 255, 255), 1, cv2.LINE_AA)
     return img
