@@ -78,7 +78,11 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "and averaged. The result then no longer depends on which way the drone faced: with the bundled "
             "weights the error on one synthetic survey ranged 0.062-0.097 m/s over the 8 orientations of the "
             "same footage, 0.060 m/s with the 4-pass average. It costs 4 (or 8) times the network time; choose "
-            "none for a quick look.")
+            "none for a quick look.<br>"
+            "<b>Window step</b> (stack frames; 0 = auto, (SEQUENCE_LENGTH - 1) x FRAME_STRIDE: each window starts "
+            "where the last one ended, so no frame pair counts twice): where the next window starts. Smaller "
+            "steps average more, overlapping windows; larger ones skip part of the stack and save time on long "
+            "stacks (the time grows with the number of windows, reported as WINDOWS).")
 
     def initAlgorithm(self, config=None):
         self.addParameter(QgsProcessingParameterRasterLayer("FRAMES", "Frame stack"))
@@ -119,6 +123,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                                                        QgsProcessingParameterNumber.Integer, -1, minValue=-1))
         self.addParameter(QgsProcessingParameterEnum("ORIENTATION_AVERAGING", "Orientation averaging (networks)",
                                                      options=ORIENTATIONS, defaultValue=1))
+        self.addParameter(QgsProcessingParameterNumber(
+            "WINDOW_STEP", "Window step (stack frames, 0 = auto: windows share only their end frame)",
+            QgsProcessingParameterNumber.Integer, 0, minValue=0))
         self.addOutput(QgsProcessingOutputNumber("WINDOWS", "Time windows averaged"))
         self.addOutput(QgsProcessingOutputNumber("DT", "Time between the frames of a window (s)"))
         self.addOutput(QgsProcessingOutputNumber("MEDIAN_SPEED", "Median surface speed (m/s)"))
@@ -173,6 +180,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             tile_overlap=self.parameterAsInt(parameters, "TILE_OVERLAP", context),
             vector_spacing=self.parameterAsDouble(parameters, "VECTOR_SPACING", context),
             symmetries=ORIENTATION_PASSES[self.parameterAsEnum(parameters, "ORIENTATION_AVERAGING", context)],
+            window_step=self.parameterAsInt(parameters, "WINDOW_STEP", context),
             progress=self.progress(feedback))
         feedback.pushInfo(f"{result.windows} window(s), {result.tiles} tile(s), {result.valid_pixels} water pixels, "
                           f"median speed {result.median_speed:.3f} m/s.")

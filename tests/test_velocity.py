@@ -471,6 +471,20 @@ def test_toolbox_orientation_averaging_choices_reach_the_network(tmp_path, run_a
     assert got[None][0] == 4 and abs(got[None][1]) < 1e-6
 
 
+def test_toolbox_window_step_sets_where_windows_start(tmp_path, run_alg):
+    """21 frames, pairs at stride 2: auto (0) starts a pair every 2 frames (0, 2, .., 18: 10 windows);
+    WINDOW_STEP 5 starts them at 0, 5, 10, 15 (4); both read the same uniform 1 px/frame."""
+    write_stack(tmp_path / "s.tif", moving_frames((64, 96), 21, 1.0, 0.0), res=0.01, fps=25.0)
+    got = {}
+    for step in (0, 5):
+        out = run_alg("riverflow:estimatevelocity", {
+            "FRAMES": str(tmp_path / "s.tif"), "METHOD": 4, "FRAME_STRIDE": 2, "SUBTRACT_BACKGROUND": 0,
+            "WINDOW_STEP": step, "OUTPUT": str(tmp_path / f"v{step}.tif")})
+        got[step] = (out["WINDOWS"], float(np.nanmedian(read_velocity_raster(out["OUTPUT"]).u)))
+    assert got[0][0] == 10 and got[5][0] == 4
+    assert got[0][1] == pytest.approx(0.25, rel=0.02) and got[5][1] == pytest.approx(0.25, rel=0.02)
+
+
 def test_outputs_loaded_on_completion_get_the_shipped_styles(tmp_path, riverflow_provider):
     import processing
     from qgis.core import QgsProcessingContext, QgsProcessingFeedback, QgsProject
