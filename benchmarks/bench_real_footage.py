@@ -22,8 +22,10 @@ benchmark reports:
 
 Writes ``benchmarks/results/real_footage.md`` and ``real_footage.jpg`` (the
 speed map of every method on one colour scale; the clip's own pixels stay out
-of the repository); generated
-data under ``benchmarks/_work/real/`` (git-ignored).
+of the repository); generated data under ``benchmarks/_work/real/``
+(git-ignored): the stack is reused while it exists (delete the folder after
+changing the georeferencing), the velocity outputs while the stack's content
+is the same.
 """
 
 import argparse
@@ -82,13 +84,14 @@ def to_map(col, row, gsd):
 
 
 def write_pseudo_gcps(path, width, height, gsd, crs_wkt):
-    """The four frame corners as GCPs of a QGIS .points file (sourceY = minus the row)."""
-    with open(path, "w", encoding="utf-8") as f:
-        f.write(f"#CRS: {crs_wkt}\n")
-        f.write("mapX,mapY,sourceX,sourceY,enable,dX,dY,residual\n")
-        for c, r in ((0, 0), (width, 0), (width, height), (0, height)):
-            x, y = to_map(c, r, gsd)
-            f.write(f"{x!r},{y!r},{float(c)!r},{-float(r)!r},1,0,0,0\n")
+    """The four frame corners as GCPs of a QGIS .points file."""
+    from riverflow.engine.georeference.gcps import POINTS_PIXEL_OFFSET, GcpSet, write_points
+
+    corners = [(0, 0), (width, 0), (width, height), (0, height)]
+    world = np.array([(*to_map(c, r, gsd), np.nan) for c, r in corners])
+    # GcpSet pixels follow OpenCV (pixel centres at whole numbers): the corner (0, 0) is (-0.5, -0.5)
+    pixels = np.array(corners, dtype=float) - POINTS_PIXEL_OFFSET
+    write_points(path, GcpSet([f"corner {i + 1}" for i in range(4)], world, pixels, crs_wkt))
 
 
 def polygon_wkt(points):
@@ -124,7 +127,11 @@ def prepare(video, gsd, resolution):
         georeference_video(video, points, stack, crs_wkt=crs_wkt, resolution=resolution, stabilize=True,
                            grayscale=True, water_polygons=[np.asarray(water_map)])
         log(f"georeferenced {os.path.basename(video)} ({time.time() - began:.0f} s)")
-    return stack, key, water_map, (width, height)
+    from bench_heldout import file_digest
+
+    # the velocity outputs are keyed by the stack's content: a stack georeferenced anew is never paired
+    # with older outputs
+    return stack, f"{key}_{file_digest(stack)}", water_map, (width, height)
 
 
 def run_method(label, stack, key):
@@ -144,7 +151,7 @@ def run_method(label, stack, key):
         return out, json.load(f)["seconds"]
 
 
-def circular_median_deg(u, v):
+def mean_direction_deg(u, v):
     """Direction of the mean unit vector, degrees clockwise from image up (= nominal north), towards."""
     s = np.hypot(u, v)
     ok = s > 0
@@ -184,7 +191,7 @@ def main(argv=None):
         sp = vel.speed[ok]
         row = {"method": label, "seconds": seconds, "cells": int(ok.sum()), "coverage": ok.sum() / water.sum(),
                "median": float(np.median(sp)), "p10": float(np.percentile(sp, 10)),
-               "p90": float(np.percentile(sp, 90)), "direction": circular_median_deg(vel.u[ok], vel.v[ok])}
+               "p90": float(np.percentile(sp, 90)), "direction": mean_direction_deg(vel.u[ok], vel.v[ok])}
         for name, m in static:
             good = m & np.isfinite(vel.u)
             row[name] = float(np.median(vel.speed[good])) if good.any() else float("nan")
