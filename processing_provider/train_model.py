@@ -26,7 +26,7 @@ HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the 
 <b>Epochs</b> (EPOCHS): passes over the training data (paper: 100).<br>
 <b>Batch size</b> (BATCH_SIZE): instances per optimisation step.<br>
 <b>Learning rate</b> (LEARNING_RATE): AdamW step size (paper: 1e-4, fixed).<br>
-<b>Learning-rate schedule</b> (LR_SCHEDULE): 0 constant (the paper's fixed rate) or 1 cosine (from LEARNING_RATE down to 1 % of it at the last step, along half a cosine; with an initial model the schedule starts again). Cosine settles the validation error at the end of a run; the bundled weights were annealed so after their constant-rate stage.<br>
+<b>Learning-rate schedule</b> (LR_SCHEDULE): 0 constant (the paper's fixed rate) or 1 cosine (from LEARNING_RATE down to 1 % of it at the last step, along half a cosine; with an initial model the schedule starts again). Cosine settles the validation error at the end of a run; the bundled weights were annealed this way after their constant-rate stage.<br>
 <b>Iterations</b> (ITERATIONS): recurrent refinement steps per forward pass (paper: 12).<br>
 <b>Gamma</b> (GAMMA): decay of the sequence-loss weights over the iterations, in (0, 1] (paper: 0.8).<br>
 <b>Sequence length</b> (SEQUENCE_LENGTH): frames per instance N >= 2 fed to the network; longer instances are cut from their start, shorter ones right-padded with their last frame (paper: 10). N = 2 trains plain two-frame RAFT, the ablation baseline.<br>
