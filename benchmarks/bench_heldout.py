@@ -4,6 +4,10 @@ One command (QGIS not needed)::
 
     /usr/bin/python3 benchmarks/bench_heldout.py [--seeds 301] [--strides 5] [--methods ...]
 
+    # other weights (e.g. from riverflow:trainmodel) in place of the bundled ones, own table:
+    /usr/bin/python3 benchmarks/bench_heldout.py --weights mine.safetensors \
+        [--two-frame-weights mine2.safetensors] --output /tmp/mine.md
+
 For every survey preset, synthetic surveys with seeds never used in training
 or validation (HELDOUT_SEEDS; the recipe scripts/train_bundled_weights.py uses
 101-106 and 201) at the preset's own look (no domain randomisation), the same
@@ -52,6 +56,8 @@ NETWORK_TILE = 128
 NETWORK_OVERLAP = 32
 BUNDLED = os.path.join(REPO, "models", "mfraft_bundled.safetensors")
 RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
+#: --weights / --two-frame-weights: bundled path -> the file evaluated in its place
+WEIGHTS_IN_USE = {}
 #: label -> (engine method, weights, preprocessing (background, contrast), orientation-averaging passes)
 METHODS = {
     # the networks with the plugin's defaults for them: raw frames (as trained), contrast normalisation,
@@ -156,6 +162,7 @@ def run_method(label, name, sdir, stack, stack_digest, stride, mask):
     from riverflow.engine.velocity.run import estimate_velocity
 
     method, weights, (background, contrast), passes = METHODS[label]
+    weights = WEIGHTS_IN_USE.get(weights, weights)
     # every setting in the cache key: a changed setting is recomputed, never read from an older run
     key = f"{method}_bg{background}_c{int(bool(contrast))}_stack{stack_digest}"
     if weights:
@@ -204,7 +211,15 @@ def main(argv=None):
     p.add_argument("--presets", default=",".join(recipe.PRESETS))
     p.add_argument("--methods", default=",".join(DEFAULT_METHODS),
                    help="comma separated labels of " + "; ".join(METHODS))
+    p.add_argument("--weights", default=None, help="MF-RAFT weights to evaluate instead of the bundled ones")
+    p.add_argument("--two-frame-weights", default=None, help="two-frame weights instead of the bundled baseline")
+    p.add_argument("--output", default=RESULT, help="the markdown table to write (default %(default)s)")
     args = p.parse_args(argv)
+    for bundled, given in ((BUNDLED, args.weights), (RAFT2, args.two_frame_weights)):
+        if given:
+            if not os.path.isfile(given):
+                p.error(f"weights file not found: {given}")
+            WEIGHTS_IN_USE[bundled] = os.path.abspath(given)
     recipe.import_package()
     seeds = [int(s) for s in args.seeds.split(",")]
     strides = tuple(int(s) for s in args.strides.split(","))
@@ -232,19 +247,25 @@ def main(argv=None):
                                  "fps": s["fps"], "seconds": seconds,
                                  "truth": compare(pred, os.path.join(sdir, "true_velocity.tif")),
                                  "fem": compare(pred, fem)})
-    with open(os.path.join(WORK, "results.json"), "w", encoding="utf-8") as f:
+    results = "results.json" if not WEIGHTS_IN_USE else "results_" + digest(args.weights or args.two_frame_weights) + ".json"
+    with open(os.path.join(WORK, results), "w", encoding="utf-8") as f:
         json.dump(rows, f, indent=1)
-    write_markdown(rows, seeds, strides, labels)
-    log(f"wrote {RESULT}")
+    write_markdown(rows, seeds, strides, labels, args.output)
+    log(f"wrote {args.output}")
 
 
-def write_markdown(rows, seeds, strides, labels):
+def write_markdown(rows, seeds, strides, labels, output=RESULT):
     weights = {}
     for path in (BUNDLED, RAFT2):
+        path = WEIGHTS_IN_USE.get(path, path)
         if os.path.exists(path):
             weights[os.path.basename(path)] = digest(path)
-    lines = ["# Held-out evaluation of the bundled MF-RAFT weights", "",
-             "Command: `/usr/bin/python3 benchmarks/bench_heldout.py` "
+    title = "the bundled MF-RAFT weights" if not WEIGHTS_IN_USE else "MF-RAFT weights given on the command line"
+    lines = [f"# Held-out evaluation of {title}", "",
+             "Command: `/usr/bin/python3 benchmarks/bench_heldout.py"
+             + "".join(f" {flag} {os.path.relpath(WEIGHTS_IN_USE[path], REPO)}"
+                       for flag, path in (("--weights", BUNDLED), ("--two-frame-weights", RAFT2))
+                       if path in WEIGHTS_IN_USE) + "` "
              f"(seeds {', '.join(map(str, seeds))}; strides {', '.join(map(str, strides))} at 30 fps, "
              "x0.6 for the 10 fps `small` preset).", "",
              f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores (shared), no GPU. "
@@ -287,8 +308,8 @@ def write_markdown(rows, seeds, strides, labels):
                      f" {fmt(m['angle'], 2)} | {fmt(m['mape'], 1)} | {fmt(m['rmse'])} |")
     lines.append("")
     lines += aims(rows)
-    os.makedirs(os.path.dirname(RESULT), exist_ok=True)
-    with open(RESULT, "w", encoding="utf-8") as f:
+    os.makedirs(os.path.dirname(os.path.abspath(output)), exist_ok=True)
+    with open(output, "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")
 
 

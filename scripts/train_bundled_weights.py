@@ -36,7 +36,11 @@ c2. ``anneal``: each variant trained on from its stage-c weights (``init_model``
    cosine to 1 % of it (``lr_schedule="cosine"``), again both variants at once with
    the same data, batch, steps and seed; the stage-c constant rate leaves the
    validation EPE jumping by +-0.05 px from epoch to epoch, the decay settles it.
-d. ``bundle``: copies the final weights (stage c2's where they exist) to ``models/mfraft_bundled.safetensors``
+c3. ``refine`` (only with ``--stage refine``; tried, NOT bundled): extra instances at
+   FINE_STRIDES (1-2 px and sub-pixel steps) from the same training surveys and stacks, then a
+   second cosine cycle of REFINE_EPOCHS from REFINE_LR on the c2 weights with the old and new
+   instances; the outcome is in models/README.md ("Stage c3").
+d. ``bundle``: copies the final weights of stages c / c2 (c2's where they exist) to ``models/mfraft_bundled.safetensors``
    and ``models/raft2_baseline.safetensors``, adding the recipe metadata, and
    checks that both load with ``models.weights.load_model``.
 
@@ -86,6 +90,13 @@ CROP_SIZE = 64
 #: stage c2: epochs and initial learning rate of the cosine annealing from the stage-c weights
 ANNEAL_EPOCHS = 30
 ANNEAL_LR = 2e-4
+#: stage c3: extra training instances at shorter strides (1-2 px and sub-pixel steps, where the
+#: c2 weights read about 7 % low), extracted from the SAME training surveys and stacks
+FINE_STRIDES = (1, 2)
+FINE_STRIDES_SMALL = (2,)
+#: stage c3: epochs and initial learning rate of the second cosine cycle from the c2 weights
+REFINE_EPOCHS = 40
+REFINE_LR = 1e-4
 
 
 def import_package():
@@ -219,20 +230,25 @@ def fem_raster(survey_dir, stack_path, out_path):
                                metadata={"RIVERFLOW_SOURCE": "FEM mesh.slf of " + os.path.basename(survey_dir)})
 
 
-def patches(survey_dir, stack_path, fem_path, out_dir, preset, seed, points, survey_id):
+def patches(survey_dir, stack_path, fem_path, out_dir, preset, seed, points, survey_id, fine=False):
+    """``fine``: the stage-c3 instances (FINE_STRIDES; other sampling points than stage b's)."""
     from riverflow.engine.geotiff import read_grid
     from riverflow.engine.patches.extract import extract_patches
 
     water, boulders = read_areas(os.path.join(survey_dir, "areas.gpkg"))
     res = read_grid(stack_path).res
     resolutions = tuple(round(res * f, 5) for f in RESOLUTION_FACTORS)
-    strides = SMALL_STRIDES if preset == "small" else STRIDES
+    if fine:
+        strides, seed = (FINE_STRIDES_SMALL if preset == "small" else FINE_STRIDES), seed + 1000
+    else:
+        strides = SMALL_STRIDES if preset == "small" else STRIDES
     return extract_patches(stack_path, fem_path, water, exclude=boulders or None, points=points,
                            resolutions=resolutions, strides=strides, sequence_length=SEQUENCE_LENGTH,
                            patch_size=PATCH_SIZE, rotate=True, seed=seed, survey_id=survey_id, output_dir=out_dir)
 
 
-def build_data():
+def build_data(with_fine=False):
+    """Stages a and b; ``with_fine`` also extracts the stage-c3 instances (FINE_STRIDES)."""
     import_package()
     os.makedirs(WORK, exist_ok=True)
     for split, preset, seed, name in survey_list():
@@ -256,6 +272,11 @@ def build_data():
         if not os.path.exists(os.path.join(pdir, "dataset.json")):
             r = patches(sdir, stack, fem, pdir, preset, seed, POINTS_TRAIN if split == "train" else POINTS_VAL, name)
             did.append(f"{len(r.rows)} patches")
+        fine_dir = os.path.join(WORK, "patches", "train_fine", name)
+        if with_fine and split == "train" and not os.path.exists(os.path.join(fine_dir, "dataset.json")):
+            os.makedirs(os.path.dirname(fine_dir), exist_ok=True)
+            r = patches(sdir, stack, fem, fine_dir, preset, seed, POINTS_TRAIN, name, fine=True)
+            did.append(f"{len(r.rows)} stage-c3 patches")
         log(f"{name}: {', '.join(did) or 'all done before'} ({time.time() - began:.0f} s)")
     with open(os.path.join(WORK, "surveys.json"), "w", encoding="utf-8") as f:
         json.dump([{"split": sp, "preset": p, "seed": s, "name": n, "overrides": randomisation(p, s),
@@ -267,8 +288,12 @@ def _survey_gsd(name):
         return json.load(f)["parameters"]["gsd"]
 
 
-def dataset_dirs(split):
-    return ",".join(os.path.join(WORK, "patches", split, n) for sp, _, _, n in survey_list() if sp == split)
+def dataset_dirs(split, fine=False):
+    """Comma-separated patch folders of a split; ``fine`` adds the stage-c3 instances to the training set."""
+    dirs = [os.path.join(WORK, "patches", split, n) for sp, _, _, n in survey_list() if sp == split]
+    if fine and split == "train":
+        dirs += [os.path.join(WORK, "patches", "train_fine", n) for sp, _, _, n in survey_list() if sp == split]
+    return ",".join(dirs)
 
 
 # ------------------------------------------------------------------ stage c
@@ -276,14 +301,21 @@ def variants():
     return {"mfraft": SEQUENCE_LENGTH, "raft2": 2}
 
 
-def run_dir(variant, anneal=False):
-    return os.path.join(WORK, "runs", variant + ("_anneal" if anneal else ""))
+#: training stages in order: name -> (run-folder suffix, stage whose weights it starts from)
+STAGES = {"train": ("", None), "anneal": ("_anneal", "train"), "refine": ("_refine", "anneal")}
+#: the stages behind the bundled weights ("refine", stage c3, was tried and not bundled: models/README.md)
+BUNDLED_STAGES = ("train", "anneal")
 
 
-def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, crop=CROP_SIZE, anneal=False):
+def run_dir(variant, stage="train"):
+    return os.path.join(WORK, "runs", variant + STAGES[stage][0])
+
+
+def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, crop=CROP_SIZE, stage="train"):
     """Train one variant in this process (called through a subprocess by :func:`train_all`).
 
-    ``anneal``: stage c2, from the stage-c weights with the cosine schedule.
+    ``stage`` "anneal" (c2) or "refine" (c3): from the previous stage's weights with the cosine
+    schedule; "refine" also reads the FINE_STRIDES instances.
     """
     import_package()
     import torch
@@ -309,35 +341,38 @@ def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, cr
 
     progress = Progress(every_tenth_batch, None, log)
 
-    out = os.path.join(run_dir(variant, anneal), f"{variant}.safetensors")
+    out = os.path.join(run_dir(variant, stage), f"{variant}.safetensors")
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    init = os.path.join(run_dir(variant), f"{variant}.safetensors") if anneal else None
-    result = train(dataset_dirs("train"), dataset_dirs("val"), out, os.path.join(run_dir(variant, anneal), "log.csv"),
+    parent = STAGES[stage][1]
+    init = os.path.join(run_dir(variant, parent), f"{variant}.safetensors") if parent else None
+    result = train(dataset_dirs("train", fine=(stage == "refine")), dataset_dirs("val"), out,
+                   os.path.join(run_dir(variant, stage), "log.csv"),
                    epochs, batch, lr=lr, iterations=12, gamma=0.8, sequence_length=variants()[variant],
-                   # stage c2 draws other batches and augmentations than stage c's epochs (seed + 1)
-                   config=CONFIG, device="cpu", seed=seed + 1 if anneal else seed, progress=progress,
+                   # every stage draws other batches and augmentations than the one before (seed + k)
+                   config=CONFIG, device="cpu", seed=seed + list(STAGES).index(stage), progress=progress,
                    augment=True, steps_per_epoch=steps, resume=True, crop_size=crop or None, init_model=init,
-                   lr_schedule="cosine" if anneal else "constant")
+                   lr_schedule="constant" if stage == "train" else "cosine")
     log(f"{variant}: {result['metrics']}")
 
 
-def train_all(args, anneal=False):
+def train_all(args, stage="train"):
     procs = []
     names = list(variants())
     if args.only:
         names = [args.only]
-    epochs, lr = (args.anneal_epochs, args.anneal_lr) if anneal else (args.epochs, args.lr)
+    epochs, lr = {"train": (args.epochs, args.lr), "anneal": (args.anneal_epochs, args.anneal_lr),
+                  "refine": (args.refine_epochs, args.refine_lr)}[stage]
     for variant in names:
-        out = os.path.join(run_dir(variant, anneal), f"{variant}.safetensors")
+        out = os.path.join(run_dir(variant, stage), f"{variant}.safetensors")
         if os.path.exists(out) and not args.more:
             log(f"{variant}: {out} exists, training skipped")
             continue
         cmd = [sys.executable, os.path.abspath(__file__), "--train-one", variant, "--epochs", str(epochs),
                "--steps-per-epoch", str(args.steps_per_epoch), "--batch-size", str(args.batch_size),
                "--seed", str(args.seed), "--threads", "0" if args.sequential else "1", "--lr", str(lr),
-               "--crop-size", str(args.crop_size)] + (["--anneal-one"] if anneal else [])
-        os.makedirs(run_dir(variant, anneal), exist_ok=True)
-        logf = open(os.path.join(run_dir(variant, anneal), "train.out"), "a", encoding="utf-8")
+               "--crop-size", str(args.crop_size), "--train-stage", stage]
+        os.makedirs(run_dir(variant, stage), exist_ok=True)
+        logf = open(os.path.join(run_dir(variant, stage), "train.out"), "a", encoding="utf-8")
         p = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT)
         log(f"{variant}: training started (pid {p.pid}), log {logf.name}")
         if args.sequential:
@@ -360,7 +395,12 @@ def bundle():
     with open(os.path.join(WORK, "surveys.json"), encoding="utf-8") as f:
         surveys = json.load(f)
     for variant, dst in targets.items():
-        stages = [run_dir(variant)] + ([run_dir(variant, True)] if os.path.isdir(run_dir(variant, True)) else [])
+        # the stages that ran, in order (a later stage exists only on top of the one before)
+        stages = [run_dir(variant, st) for st in BUNDLED_STAGES
+                  if os.path.exists(os.path.join(run_dir(variant, st), f"{variant}.safetensors"))]
+        if not stages:
+            log(f"{variant}: no trained weights under {WORK}/runs, not bundled")
+            continue
         src = os.path.join(stages[-1], f"{variant}.safetensors")
         if not os.path.exists(src):
             log(f"{variant}: {src} missing, not bundled")
@@ -373,13 +413,15 @@ def bundle():
         data["patches"] = {"sequence_length": SEQUENCE_LENGTH, "patch_size": PATCH_SIZE,
                            "resolution_factors": list(RESOLUTION_FACTORS), "strides": list(STRIDES),
                            "strides_small_preset": list(SMALL_STRIDES), "points_train": POINTS_TRAIN,
+                           "refine_extra_strides": list(FINE_STRIDES),
+                           "refine_extra_strides_small_preset": list(FINE_STRIDES_SMALL),
                            "points_val": POINTS_VAL, "reference": "FEM mesh.slf rasterised on the stack grid"}
         recipe = dict(meta["recipe"])
         recipe["command"] = "/usr/bin/python3 scripts/train_bundled_weights.py"
         recipe["script"] = "scripts/train_bundled_weights.py"
         recipe["variant"] = variant
         recipe["hardware"] = "2-core CPU shared with other jobs, no GPU"
-        # every stage's recipe and per-epoch log, oldest first (stage c, then the c2 annealing)
+        # every stage's recipe and per-epoch log, oldest first (stage c, c2 annealing, c3 refinement)
         recipe["stages"] = []
         wall = 0.0
         for folder in stages:
@@ -400,7 +442,7 @@ def bundle():
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--stage", default="all", choices=("all", "data", "train", "anneal", "bundle"))
+    p.add_argument("--stage", default="all", choices=("all", "data", "train", "anneal", "refine", "bundle"))
     p.add_argument("--epochs", type=int, default=36)
     p.add_argument("--steps-per-epoch", type=int, default=150)
     p.add_argument("--batch-size", type=int, default=4)
@@ -411,22 +453,28 @@ def main(argv=None):
     p.add_argument("--only", choices=tuple(variants()), default=None)
     p.add_argument("--anneal-epochs", type=int, default=ANNEAL_EPOCHS)
     p.add_argument("--anneal-lr", type=float, default=ANNEAL_LR)
-    p.add_argument("--anneal-one", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--refine-epochs", type=int, default=REFINE_EPOCHS)
+    p.add_argument("--refine-lr", type=float, default=REFINE_LR)
+    p.add_argument("--train-stage", default="train", choices=tuple(STAGES), help=argparse.SUPPRESS)
     p.add_argument("--more", action="store_true", help="train on (raised --epochs) although weights exist")
     p.add_argument("--train-one", default=None, help=argparse.SUPPRESS)
     p.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.train_one:
         train_one(args.train_one, args.epochs, args.steps_per_epoch, args.batch_size, args.threads, args.seed,
-                  args.lr, args.crop_size, anneal=args.anneal_one)
+                  args.lr, args.crop_size, stage=args.train_stage)
         return 0
     if args.stage in ("all", "data"):
         build_data()
     if args.stage in ("all", "train"):
         if not train_all(args):
             return 1
-    if args.stage in ("all", "anneal"):
-        if not train_all(args, anneal=True):
+    if args.stage in ("all", "anneal") and not train_all(args, "anneal"):
+        return 1
+    # stage c3 runs only when asked for: its weights were not better (models/README.md)
+    if args.stage == "refine":
+        build_data(with_fine=True)
+        if not train_all(args, "refine"):
             return 1
     if args.stage in ("all", "bundle"):
         bundle()
