@@ -44,6 +44,11 @@ d. ``bundle``: copies the final weights of stages c / c2 (c2's where they exist)
    and ``models/raft2_baseline.safetensors``, adding the recipe metadata, and
    checks that both load with ``models.weights.load_model``.
 
+On a machine with a CUDA GPU (and GDAL, which the data chain needs) the same recipe
+runs there with ``--device cuda --workers 4 --jobs $(nproc)``; ``--config full``
+trains the paper-size network; ``--work DIR`` keeps such runs apart from the CPU
+one. The bundled weights used the defaults (cpu, small, one data job).
+
 Validation surveys use seeds never used for training; the held-out benchmark
 (benchmarks/bench_heldout.py) uses a third set of seeds (HELDOUT_SEEDS there).
 Generated data goes to ``models/training_runs/bundled/`` (git-ignored).
@@ -80,6 +85,10 @@ SMALL_CLIP = {"duration": 2.4}
 #: GSD range of the big presets at 640 px (their 1920 px default is 0.015-0.018 m/px)
 GSD_RANGE = (0.028, 0.038)
 CONFIG = "small"
+#: where training runs (--device): the bundled weights were trained on "cpu"
+DEVICE = "cpu"
+#: DataLoader worker processes (--workers): 0 = augment in the training process (the CPU recipe)
+WORKERS = 0
 #: AdamW learning rate. The paper's 1e-4 (section 3.1, 100 epochs on H100s) left the network at the
 #: zero-flow predictor after 200 steps of this CPU budget (validation EPE 1.99 px = the mean target
 #: magnitude); RAFT's own 4e-4 (with clipping at 1.0) is used for a budget of about a thousand steps.
@@ -247,40 +256,55 @@ def patches(survey_dir, stack_path, fem_path, out_dir, preset, seed, points, sur
                            patch_size=PATCH_SIZE, rotate=True, seed=seed, survey_id=survey_id, output_dir=out_dir)
 
 
-def build_data(with_fine=False):
-    """Stages a and b; ``with_fine`` also extracts the stage-c3 instances (FINE_STRIDES)."""
+def build_data(with_fine=False, jobs=1):
+    """Stages a and b; ``with_fine`` also extracts the stage-c3 instances (FINE_STRIDES).
+    ``jobs``: surveys built at once in worker processes (each survey is independent)."""
     import_package()
     os.makedirs(WORK, exist_ok=True)
-    for split, preset, seed, name in survey_list():
-        began = time.time()
-        sdir = os.path.join(WORK, "surveys", name)
-        stack = os.path.join(WORK, "stacks", name + ".tif")
-        fem = os.path.join(WORK, "fem", name + ".tif")
-        pdir = os.path.join(WORK, "patches", split, name)
-        ov = randomisation(preset, seed)
-        did = []
-        if make_survey(preset, seed, sdir, ov):
-            did.append("survey")
-        for d in ("stacks", "fem", os.path.join("patches", split)):
-            os.makedirs(os.path.join(WORK, d), exist_ok=True)
-        if not os.path.exists(stack):
-            georeference(sdir, stack)
-            did.append("georeference")
-        if not os.path.exists(fem):
-            fem_raster(sdir, stack, fem)
-            did.append("fem raster")
-        if not os.path.exists(os.path.join(pdir, "dataset.json")):
-            r = patches(sdir, stack, fem, pdir, preset, seed, POINTS_TRAIN if split == "train" else POINTS_VAL, name)
-            did.append(f"{len(r.rows)} patches")
-        fine_dir = os.path.join(WORK, "patches", "train_fine", name)
-        if with_fine and split == "train" and not os.path.exists(os.path.join(fine_dir, "dataset.json")):
-            os.makedirs(os.path.dirname(fine_dir), exist_ok=True)
-            r = patches(sdir, stack, fem, fine_dir, preset, seed, POINTS_TRAIN, name, fine=True)
-            did.append(f"{len(r.rows)} stage-c3 patches")
-        log(f"{name}: {', '.join(did) or 'all done before'} ({time.time() - began:.0f} s)")
+    for d in ("surveys", "stacks", "fem", os.path.join("patches", "train"), os.path.join("patches", "val")) + \
+            ((os.path.join("patches", "train_fine"),) if with_fine else ()):
+        os.makedirs(os.path.join(WORK, d), exist_ok=True)
+    items = [(item, with_fine) for item in survey_list()]
+    if jobs > 1:
+        import multiprocessing
+
+        # fork: the workers inherit the package path set up by import_package
+        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            for line in pool.imap_unordered(_build_survey, items):
+                log(line)
+    else:
+        for item in items:
+            log(_build_survey(item))
     with open(os.path.join(WORK, "surveys.json"), "w", encoding="utf-8") as f:
         json.dump([{"split": sp, "preset": p, "seed": s, "name": n, "overrides": randomisation(p, s),
                     "gsd_used": _survey_gsd(n)} for sp, p, s, n in survey_list()], f, indent=1)
+
+
+def _build_survey(item):
+    """One survey through stages a and b; returns its log line."""
+    (split, preset, seed, name), with_fine = item
+    began = time.time()
+    sdir = os.path.join(WORK, "surveys", name)
+    stack = os.path.join(WORK, "stacks", name + ".tif")
+    fem = os.path.join(WORK, "fem", name + ".tif")
+    pdir = os.path.join(WORK, "patches", split, name)
+    did = []
+    if make_survey(preset, seed, sdir, randomisation(preset, seed)):
+        did.append("survey")
+    if not os.path.exists(stack):
+        georeference(sdir, stack)
+        did.append("georeference")
+    if not os.path.exists(fem):
+        fem_raster(sdir, stack, fem)
+        did.append("fem raster")
+    if not os.path.exists(os.path.join(pdir, "dataset.json")):
+        r = patches(sdir, stack, fem, pdir, preset, seed, POINTS_TRAIN if split == "train" else POINTS_VAL, name)
+        did.append(f"{len(r.rows)} patches")
+    fine_dir = os.path.join(WORK, "patches", "train_fine", name)
+    if with_fine and split == "train" and not os.path.exists(os.path.join(fine_dir, "dataset.json")):
+        r = patches(sdir, stack, fem, fine_dir, preset, seed, POINTS_TRAIN, name, fine=True)
+        did.append(f"{len(r.rows)} stage-c3 patches")
+    return f"{name}: {', '.join(did) or 'all done before'} ({time.time() - began:.0f} s)"
 
 
 def _survey_gsd(name):
@@ -349,8 +373,9 @@ def train_one(variant, epochs, steps, batch, threads, seed, lr=LEARNING_RATE, cr
                    os.path.join(run_dir(variant, stage), "log.csv"),
                    epochs, batch, lr=lr, iterations=12, gamma=0.8, sequence_length=variants()[variant],
                    # every stage draws other batches and augmentations than the one before (seed + k)
-                   config=CONFIG, device="cpu", seed=seed + list(STAGES).index(stage), progress=progress,
+                   config=CONFIG, device=DEVICE, seed=seed + list(STAGES).index(stage), progress=progress,
                    augment=True, steps_per_epoch=steps, resume=True, crop_size=crop or None, init_model=init,
+                   workers=WORKERS,
                    lr_schedule="constant" if stage == "train" else "cosine")
     log(f"{variant}: {result['metrics']}")
 
@@ -370,7 +395,8 @@ def train_all(args, stage="train"):
         cmd = [sys.executable, os.path.abspath(__file__), "--train-one", variant, "--epochs", str(epochs),
                "--steps-per-epoch", str(args.steps_per_epoch), "--batch-size", str(args.batch_size),
                "--seed", str(args.seed), "--threads", "0" if args.sequential else "1", "--lr", str(lr),
-               "--crop-size", str(args.crop_size), "--train-stage", stage]
+               "--crop-size", str(args.crop_size), "--train-stage", stage, "--work", WORK, "--config", CONFIG,
+               "--device", DEVICE, "--workers", str(WORKERS)]
         os.makedirs(run_dir(variant, stage), exist_ok=True)
         logf = open(os.path.join(run_dir(variant, stage), "train.out"), "a", encoding="utf-8")
         p = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT)
@@ -420,7 +446,7 @@ def bundle():
         recipe["command"] = "/usr/bin/python3 scripts/train_bundled_weights.py"
         recipe["script"] = "scripts/train_bundled_weights.py"
         recipe["variant"] = variant
-        recipe["hardware"] = "2-core CPU shared with other jobs, no GPU"
+        recipe["hardware"] = HARDWARE.get(DEVICE, DEVICE)
         # every stage's recipe and per-epoch log, oldest first (stage c, c2 annealing, c3 refinement)
         recipe["stages"] = []
         wall = 0.0
@@ -440,7 +466,12 @@ def bundle():
             f"sequence length {md['sequence_length']}, metrics {md['metrics']}")
 
 
+#: recipe metadata: what --device means
+HARDWARE = {"cpu": "2-core CPU shared with other jobs, no GPU", "cuda": "one CUDA GPU", "auto": "CUDA GPU if seen, else CPU"}
+
+
 def main(argv=None):
+    global WORK, CONFIG, DEVICE, WORKERS
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--stage", default="all", choices=("all", "data", "train", "anneal", "refine", "bundle"))
     p.add_argument("--epochs", type=int, default=36)
@@ -459,13 +490,19 @@ def main(argv=None):
     p.add_argument("--more", action="store_true", help="train on (raised --epochs) although weights exist")
     p.add_argument("--train-one", default=None, help=argparse.SUPPRESS)
     p.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
+    p.add_argument("--work", default=WORK, help="folder of the generated data and runs (default %(default)s)")
+    p.add_argument("--config", default=CONFIG, help="MF-RAFT configuration: small (bundled) or full")
+    p.add_argument("--device", default=DEVICE, help="cpu (the bundled weights), cuda or auto")
+    p.add_argument("--workers", type=int, default=WORKERS, help="DataLoader worker processes")
+    p.add_argument("--jobs", type=int, default=1, help="surveys built at once in stage a/b")
     args = p.parse_args(argv)
+    WORK, CONFIG, DEVICE, WORKERS = os.path.abspath(args.work), args.config, args.device, args.workers
     if args.train_one:
         train_one(args.train_one, args.epochs, args.steps_per_epoch, args.batch_size, args.threads, args.seed,
                   args.lr, args.crop_size, stage=args.train_stage)
         return 0
     if args.stage in ("all", "data"):
-        build_data()
+        build_data(jobs=args.jobs)
     if args.stage in ("all", "train"):
         if not train_all(args):
             return 1
@@ -473,7 +510,7 @@ def main(argv=None):
         return 1
     # stage c3 runs only when asked for: its weights were not better (models/README.md)
     if args.stage == "refine":
-        build_data(with_fine=True)
+        build_data(with_fine=True, jobs=args.jobs)
         if not train_all(args, "refine"):
             return 1
     if args.stage in ("all", "bundle"):
