@@ -247,7 +247,8 @@ def main(argv=None):
                                  "fps": s["fps"], "seconds": seconds,
                                  "truth": compare(pred, os.path.join(sdir, "true_velocity.tif")),
                                  "fem": compare(pred, fem)})
-    results = "results.json" if not WEIGHTS_IN_USE else "results_" + digest(args.weights or args.two_frame_weights) + ".json"
+    # the bundled weights' results.json is never overwritten by a run on other weights
+    results = f"results_{digest(args.weights or args.two_frame_weights)}.json" if WEIGHTS_IN_USE else "results.json"
     with open(os.path.join(WORK, results), "w", encoding="utf-8") as f:
         json.dump(rows, f, indent=1)
     write_markdown(rows, seeds, strides, labels, args.output)

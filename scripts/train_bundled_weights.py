@@ -40,8 +40,8 @@ c3. ``refine`` (only with ``--stage refine``; tried, NOT bundled): extra instanc
    FINE_STRIDES (1-2 px and sub-pixel steps) from the same training surveys and stacks, then a
    second cosine cycle of REFINE_EPOCHS from REFINE_LR on the c2 weights with the old and new
    instances; the outcome is in models/README.md ("Stage c3").
-d. ``bundle``: copies the final weights of stages c / c2 (c2's where they exist) to ``models/mfraft_bundled.safetensors``
-   and ``models/raft2_baseline.safetensors``, adding the recipe metadata, and
+d. ``bundle``: copies the final weights of stages c / c2 (c2's where they exist) to
+   ``models/mfraft_bundled.safetensors`` and ``models/raft2_baseline.safetensors``, adding the recipe metadata, and
    checks that both load with ``models.weights.load_model``.
 
 On a machine with a CUDA GPU (and GDAL, which the data chain needs) the same recipe
@@ -428,9 +428,6 @@ def bundle():
             log(f"{variant}: no trained weights under {WORK}/runs, not bundled")
             continue
         src = os.path.join(stages[-1], f"{variant}.safetensors")
-        if not os.path.exists(src):
-            log(f"{variant}: {src} missing, not bundled")
-            continue
         state, _, meta = read_model_file(src)
         model = MFRAFT(meta["config"])
         model.load_state_dict(state)
@@ -439,8 +436,6 @@ def bundle():
         data["patches"] = {"sequence_length": SEQUENCE_LENGTH, "patch_size": PATCH_SIZE,
                            "resolution_factors": list(RESOLUTION_FACTORS), "strides": list(STRIDES),
                            "strides_small_preset": list(SMALL_STRIDES), "points_train": POINTS_TRAIN,
-                           "refine_extra_strides": list(FINE_STRIDES),
-                           "refine_extra_strides_small_preset": list(FINE_STRIDES_SMALL),
                            "points_val": POINTS_VAL, "reference": "FEM mesh.slf rasterised on the stack grid"}
         recipe = dict(meta["recipe"])
         recipe["command"] = "/usr/bin/python3 scripts/train_bundled_weights.py"
@@ -467,7 +462,8 @@ def bundle():
 
 
 #: recipe metadata: what --device means
-HARDWARE = {"cpu": "2-core CPU shared with other jobs, no GPU", "cuda": "one CUDA GPU", "auto": "CUDA GPU if seen, else CPU"}
+HARDWARE = {"cpu": "2-core CPU shared with other jobs, no GPU", "cuda": "one CUDA GPU",
+            "auto": "CUDA GPU if seen, else CPU"}
 
 
 def main(argv=None):
@@ -491,8 +487,9 @@ def main(argv=None):
     p.add_argument("--train-one", default=None, help=argparse.SUPPRESS)
     p.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
     p.add_argument("--work", default=WORK, help="folder of the generated data and runs (default %(default)s)")
-    p.add_argument("--config", default=CONFIG, help="MF-RAFT configuration: small (bundled) or full")
-    p.add_argument("--device", default=DEVICE, help="cpu (the bundled weights), cuda or auto")
+    p.add_argument("--config", default=CONFIG, choices=("small", "full"),
+                   help="MF-RAFT configuration (models/README.md; the bundled weights: small)")
+    p.add_argument("--device", default=DEVICE, choices=tuple(HARDWARE), help="the bundled weights: cpu")
     p.add_argument("--workers", type=int, default=WORKERS, help="DataLoader worker processes")
     p.add_argument("--jobs", type=int, default=1, help="surveys built at once in stage a/b")
     args = p.parse_args(argv)
