@@ -216,6 +216,42 @@ def test_an_undeclared_black_fill_is_warned_about(tmp_path):
     assert fill_warnings(frames, nodata=0) == []  # declared: it is nodata, as test_nodata_in_gives_nodata_out
 
 
+def test_displacement_advice_names_the_stride_that_fits_the_method():
+    from riverflow.engine.velocity.run import displacement_advice
+
+    def advice(method, dx, stride=1, dy=0.0, search=None):
+        dx = np.full((20, 20), dx, dtype=np.float64)
+        dx[0, :5] = np.nan  # no flow found there: ignored
+        return displacement_advice(method, dx, np.full((20, 20), dy), stride, search)
+
+    assert advice("mf-raft", 1.4) == ["Displacement per stride over the water: median 1.40 px, "
+                                      "95th percentile 1.40 px."]
+    # 0.1 px per stride: 14 strides give the 1.4 px the networks read best
+    (_, low) = advice("mf-raft", 0.1)
+    assert "below the 0.3 px" in low and "Raise FRAME_STRIDE (about 14 " in low
+    (_, high) = advice("raft", 10.0, stride=5)
+    assert "beyond the 8 px" in high and "Lower FRAME_STRIDE (about 4)" in high
+    # the classical methods have no training range
+    assert len(advice("farneback", 0.1)) == len(advice("dis", 10.0)) == 1
+    # LSPIV: the search area bounds each component: 7 px of 8 warns, 3 px or a 5/5 diagonal (7.1 px) does not
+    (_, lspiv_warning) = advice("lspiv", 7.0, search=8)
+    assert "7.0 px per stride along x or y" in lspiv_warning and "Raise PIV_SEARCH" in lspiv_warning
+    assert len(advice("lspiv", 3.0, search=8)) == len(advice("lspiv", 5.0, dy=5.0, search=8)) == 1
+    assert displacement_advice("mf-raft", np.full((3, 3), np.nan), np.full((3, 3), np.nan), 1) == []
+
+
+def test_the_log_reports_the_displacement_found_over_the_water(tmp_path):
+    """A uniform 1.0 px / frame shift read by Farneback at stride 2: 2.00 px per stride in the log."""
+    from riverflow.engine.progress import Progress
+
+    write_stack(tmp_path / "s.tif", moving_frames((96, 128), 5, 1.0, 0.0))
+    infos = []
+    estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / "v.tif"), frame_stride=2,
+                      background="none", progress=Progress(info=infos.append))
+    (line,) = [m for m in infos if m.startswith("Displacement per stride")]
+    assert "median 2.00 px" in line, line
+
+
 def test_vector_points_sit_on_the_spacing_grid_with_block_means():
     from riverflow.engine.geotiff import Grid
 

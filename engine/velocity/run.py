@@ -94,6 +94,53 @@ def undeclared_fill_fraction(stack):
     return float(zero.mean())
 
 
+#: displacement per stride (px) the bundled weights were trained on: 5th and 99th percentiles of the
+#: training targets over valid pixels (models/README.md: 0.3 / 1.37 median / 5.2 at 95 % / 8.0 px)
+NETWORK_TRAINED_DISPLACEMENT = (0.3, 8.0)
+#: the displacement per stride the networks read best: the median of their training targets (px)
+NETWORK_TARGET_DISPLACEMENT = 1.4
+#: LSPIV: a 95th-percentile displacement (largest component) above this share of PIV_SEARCH means peaks
+#: near the edge of the search area, beyond which the peaks of faster tracers fall outside it
+LSPIV_SEARCH_MARGIN = 0.75
+
+
+def displacement_advice(method, dx, dy, stride, piv_search=None):
+    """Messages on the displacement per stride found over the water (dx, dy px; NaN = none).
+
+    The first message always reports the median and 95th percentile; warnings follow when the
+    displacements lie where the method is known to fail: the networks outside the range of
+    their training targets (too small: the sub-pixel steps they read worst; too large: beyond
+    anything they learnt), LSPIV near the edge of its search area. Each warning names the fix.
+    """
+    d = np.hypot(dx, dy)
+    d = d[np.isfinite(d)]
+    if d.size == 0:
+        return []
+    median, p95 = float(np.median(d)), float(np.percentile(d, 95))
+    out = [f"Displacement per stride over the water: median {median:.2f} px, 95th percentile {p95:.2f} px."]
+    if method in NETWORK_METHODS:
+        low, high = NETWORK_TRAINED_DISPLACEMENT
+        better = max(1, int(round(stride * NETWORK_TARGET_DISPLACEMENT / max(median, 1e-6))))
+        if median < low:
+            out.append(f"Warning: a median displacement of {median:.2f} px per stride is below the {low:g} px "
+                       "the bundled weights were trained down to; such sub-pixel steps are read least "
+                       f"accurately. Raise FRAME_STRIDE (about {better} would give {NETWORK_TARGET_DISPLACEMENT:g} "
+                       "px per stride).")
+        elif p95 > high:
+            out.append(f"Warning: 5 % of the water moves more than {p95:.1f} px per stride, beyond the {high:g} "
+                       "px the bundled weights were trained on. Lower FRAME_STRIDE (about "
+                       f"{max(1, int(stride * high / p95))}) or use a coarser frame stack.")
+    elif method == "lspiv" and piv_search:
+        # the search area bounds each component, not the magnitude
+        component = np.maximum(np.abs(dx), np.abs(dy))
+        q95 = float(np.percentile(component[np.isfinite(component)], 95))
+        if q95 > LSPIV_SEARCH_MARGIN * float(piv_search):
+            out.append(f"Warning: 5 % of the water moves more than {q95:.1f} px per stride along x or y, near the "
+                       f"PIV_SEARCH limit of {piv_search} px: faster tracers leave the search area, and their "
+                       "vectors are rejected or wrong. Raise PIV_SEARCH or lower FRAME_STRIDE.")
+    return out
+
+
 def _read_frames(stack, frames, tile, nodata):
     """Gray frames (N, h, w) of ``tile`` and the pixels that are nodata in any of them."""
     out = np.empty((len(frames), tile.rows, tile.cols), dtype=np.float32)
@@ -253,6 +300,9 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
         blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
 
     dx, dy = blender.result("dx"), blender.result("dy")
+    inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
+    for message in displacement_advice(method, dx[inside], dy[inside], stride, piv_search):
+        progress.info(message)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
     speed_std = blender.result("std") * grid.res / dt
     valid_fraction = blender.result("valid")
