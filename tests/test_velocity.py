@@ -249,7 +249,7 @@ def test_the_log_reports_the_displacement_found_over_the_water(tmp_path):
     estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / "v.tif"), frame_stride=2,
                       background="none", progress=Progress(info=infos.append))
     (line,) = [m for m in infos if m.startswith("Displacement per stride")]
-    assert "median 2.00 px" in line, line
+    assert "median 2.00 px" in line and "over the whole stack (no MASK)" in line, line
 
 
 def test_vector_points_sit_on_the_spacing_grid_with_block_means():

@@ -104,8 +104,8 @@ NETWORK_TARGET_DISPLACEMENT = 1.4
 LSPIV_SEARCH_MARGIN = 0.75
 
 
-def displacement_advice(method, dx, dy, stride, piv_search=None):
-    """Messages on the displacement per stride found over the water (dx, dy px; NaN = none).
+def displacement_advice(method, dx, dy, stride, piv_search=None, where="the water"):
+    """Messages on the displacement per stride found over ``where`` (dx, dy px; NaN = none).
 
     The first message always reports the median and 95th percentile; warnings follow when the
     displacements lie where the method is known to fail: the networks outside the range of
@@ -117,7 +117,7 @@ def displacement_advice(method, dx, dy, stride, piv_search=None):
     if d.size == 0:
         return []
     median, p95 = float(np.median(d)), float(np.percentile(d, 95))
-    out = [f"Displacement per stride over the water: median {median:.2f} px, 95th percentile {p95:.2f} px."]
+    out = [f"Displacement per stride over {where}: median {median:.2f} px, 95th percentile {p95:.2f} px."]
     if method in NETWORK_METHODS:
         low, high = NETWORK_TRAINED_DISPLACEMENT
         better = max(1, int(round(stride * NETWORK_TARGET_DISPLACEMENT / max(median, 1e-6))))
@@ -301,7 +301,8 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
 
     dx, dy = blender.result("dx"), blender.result("dy")
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
-    for message in displacement_advice(method, dx[inside], dy[inside], stride, piv_search):
+    where = "the water" if mask is not None else "the whole stack (no MASK)"
+    for message in displacement_advice(method, dx[inside], dy[inside], stride, piv_search, where):
         progress.info(message)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
     speed_std = blender.result("std") * grid.res / dt
