@@ -127,7 +127,7 @@ def displacement_advice(method, dx, dy, stride, piv_search=None, where="the wate
                        f"accurately. Raise FRAME_STRIDE (about {better} would give {NETWORK_TARGET_DISPLACEMENT:g} "
                        "px per stride).")
         elif p95 > high:
-            out.append(f"Warning: 5 % of the water moves more than {p95:.1f} px per stride, beyond the {high:g} "
+            out.append(f"Warning: 5 % of the cells move more than {p95:.1f} px per stride, beyond the {high:g} "
                        "px the bundled weights were trained on. Lower FRAME_STRIDE (about "
                        f"{max(1, int(stride * high / p95))}) or use a coarser frame stack.")
     elif method == "lspiv" and piv_search:
@@ -135,7 +135,7 @@ def displacement_advice(method, dx, dy, stride, piv_search=None, where="the wate
         component = np.maximum(np.abs(dx), np.abs(dy))
         q95 = float(np.percentile(component[np.isfinite(component)], 95))
         if q95 > LSPIV_SEARCH_MARGIN * float(piv_search):
-            out.append(f"Warning: 5 % of the water moves more than {q95:.1f} px per stride along x or y, near the "
+            out.append(f"Warning: 5 % of the cells move more than {q95:.1f} px per stride along x or y, near the "
                        f"PIV_SEARCH limit of {piv_search} px: faster tracers leave the search area, and their "
                        "vectors are rejected or wrong. Raise PIV_SEARCH or lower FRAME_STRIDE.")
     return out
