@@ -9,10 +9,15 @@
    rasterises the FEM velocity on the same grid, validates both against
    the field points (HTML report) and integrates the discharge through the
    survey's cross-section (the model's optional discharge step);
-3. a QGIS project (``riverflow_demo.qgz``) is written with every layer styled,
-   and the headline numbers are printed.
+3. the same frame stack goes through a second velocity method (LSPIV beside
+   MF-RAFT, MF-RAFT beside LSPIV), with its field validation and discharge, and
+   both velocity rasters are compared with the survey's exact truth over every
+   water cell (``riverflow:comparerasters``): what the README asks users to do
+   on their own river, done here where the truth is known;
+4. a QGIS project (``riverflow_demo.qgz``) is written with every layer styled,
+   and the headline numbers of both methods are printed side by side.
 
-    bash scripts/run-demo.sh [--output demo_output] [--preset moderate] [--seed 2026]
+    bash scripts/run-demo.sh [--output demo_output] [--preset moderate] [--seed 2026] [--compare none]
 """
 
 import argparse
@@ -34,6 +39,8 @@ DEMO_SURVEY = {"DURATION": 2.0, "OPTIONS": "image_width=1280; image_height=720; 
 DEMO_RESOLUTION = 0.03
 #: Frame stride chosen so that the mean surface motion is about this many pixels per stride.
 TARGET_PX_PER_STRIDE = 4.0
+#: The METHOD enum of estimatevelocity and of the workflow models, in order.
+METHODS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
 
 
 def qgis_process(alg_id, params, step):
@@ -55,9 +62,12 @@ def main(argv=None):
     parser.add_argument("--output", default=os.path.join(REPO, "demo_output"))
     parser.add_argument("--preset", default="moderate", choices=PRESETS)
     parser.add_argument("--seed", type=int, default=2026)
-    parser.add_argument("--method", default="MF-RAFT",
-                        choices=["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"])
+    parser.add_argument("--method", default="MF-RAFT", choices=METHODS)
+    parser.add_argument("--compare", default="auto", choices=["auto", "none"] + METHODS,
+                        help="second method run on the same frame stack (auto: LSPIV, or MF-RAFT when "
+                             "--method is LSPIV; none: skip)")
     args = parser.parse_args(argv)
+    compare = comparison_method(args.method, args.compare)
     out = os.path.abspath(args.output)
     survey = os.path.join(out, "survey")
     results = os.path.join(out, "results")
@@ -65,7 +75,8 @@ def main(argv=None):
 
     # 1. Synthetic survey
     params = dict(DEMO_SURVEY, PRESET=PRESETS.index(args.preset), SEED=args.seed, OUTPUT_DIR=survey)
-    qgis_process("riverflow:syntheticsurvey", params, "1/3 survey")
+    steps = 3 if compare is None else 4
+    qgis_process("riverflow:syntheticsurvey", params, f"1/{steps} survey")
     meta = json.load(open(os.path.join(survey, "survey.json")))
 
     # 2. Survey to validated velocity (model)
@@ -84,7 +95,6 @@ def main(argv=None):
         "discharge_table": os.path.join(results, "discharge.csv"),
         "discharge_report": os.path.join(results, "discharge_report.html"),
     }
-    methods = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
     model_params = {
         "video": os.path.join(survey, "video.mp4"),
         "gcps": os.path.join(survey, "gcps.csv"),  # with z: full camera pose on the water plane
@@ -93,7 +103,7 @@ def main(argv=None):
         "resolution": resolution(meta),
         "extent": f"{xmin},{xmax},{ymin},{ymax} [{meta['crs']}]",
         "end_frame": -1,
-        "method": methods.index(args.method),
+        "method": METHODS.index(args.method),
         "frame_stride": frame_stride(meta),
         "water_mask": os.path.join(survey, "areas.gpkg") + "|layername=water",
         "mesh": os.path.join(survey, "mesh.slf"),
@@ -115,17 +125,76 @@ def main(argv=None):
         "discharge:Discharge table": files["discharge_table"],
         "discharge:Discharge report": files["discharge_report"],
     }
-    res = qgis_process("riverflow:survey_to_validated_velocity", model_params, "2/3 model")
+    qgis_process("riverflow:survey_to_validated_velocity", model_params, f"2/{steps} model")
+    columns = [method_summary(args.method, files, survey, f"2/{steps} truth")]
 
-    discharge = discharge_row(files["discharge_table"])
+    # 3. The same stack through a second method, judged the same ways
+    if compare is not None:
+        other = second_method_run(compare, model_params, files, survey, results, f"3/{steps} {compare}")
+        columns.append(method_summary(compare, other, survey, f"3/{steps} truth"))
 
     # 4. QGIS project with every layer styled
     project = os.path.join(out, "riverflow_demo.qgz")
-    write_project(project, survey, files, meta, args.method)
-    print("[3/3] project written")
+    write_project(project, survey, files, meta, args.method, columns[1:])
+    print(f"[{steps}/{steps}] project written")
 
-    print_summary(res, discharge, meta, files, project)
+    print_summary(columns, meta, files, project)
     return 0
+
+
+def comparison_method(method, choice):
+    """The second method of the demo: None to skip; 'auto' is LSPIV, or MF-RAFT beside LSPIV."""
+    if choice == "none":
+        return None
+    if choice == "auto":
+        return "LSPIV" if method != "LSPIV" else "MF-RAFT"
+    if choice == method:
+        raise SystemExit(f"--compare {choice} is the --method itself; name another method or 'none'.")
+    return choice
+
+
+def slug(method):
+    return method.lower().replace(" ", "_").replace("(", "").replace(")", "").replace("-", "")
+
+
+def second_method_run(method, model_params, files, survey, results, step):
+    """Velocity, field validation and discharge of ``method`` on the model's frame stack, with the
+    model's own settings (stride, mask, field points, sections); returns its output files."""
+    tag = slug(method)
+    other = {"velocity": os.path.join(results, f"velocity_{tag}.tif"),
+             "arrows": os.path.join(results, f"velocity_arrows_{tag}.gpkg"),
+             "field": os.path.join(results, f"field_points_errors_{tag}.gpkg"),
+             "report": os.path.join(results, f"validation_report_{tag}.html"),
+             "table": os.path.join(results, f"validation_table_{tag}.csv"),
+             "profile": os.path.join(results, f"discharge_profile_{tag}.gpkg"),
+             "discharge_table": os.path.join(results, f"discharge_{tag}.csv"),
+             "discharge_report": os.path.join(results, f"discharge_report_{tag}.html")}
+    qgis_process("riverflow:estimatevelocity", {
+        "FRAMES": files["frames"], "METHOD": METHODS.index(method), "FRAME_STRIDE": model_params["frame_stride"],
+        "MASK": model_params["water_mask"], "OUTPUT": other["velocity"], "OUTPUT_VECTORS": other["arrows"]}, step)
+    qgis_process("riverflow:validatefield", {
+        "MEASUREMENTS": model_params["field_points"], "SPEED_FIELD": "speed", "DIRECTION_FIELD": "direction",
+        "PREDICTION": other["velocity"], "REFERENCE": files["fem"], "OUTPUT": other["field"],
+        "OUTPUT_REPORT": other["report"], "OUTPUT_TABLE": other["table"]}, step)
+    if os.path.exists(files["discharge_table"]):  # the model gauged: gauge the second method the same way
+        qgis_process("riverflow:discharge", {
+            "VELOCITY": other["velocity"], "SECTIONS": model_params["sections"],
+            "BATHYMETRY": model_params["bathymetry"], "ELEVATION_FIELD": model_params["elevation_field"],
+            "WATER_LEVEL": model_params["water_level"], "OUTPUT_PROFILE": other["profile"],
+            "OUTPUT_TABLE": other["discharge_table"], "OUTPUT_REPORT": other["discharge_report"]}, step)
+    return other
+
+
+def method_summary(method, files, survey, step):
+    """One column of the summary: field-point metrics, discharge, and the raster against the exact truth."""
+    truth = os.path.join(survey, "true_velocity.tif")
+    versus_truth = {}
+    if os.path.exists(truth):
+        versus_truth = qgis_process("riverflow:comparerasters", {
+            "PREDICTION": files["velocity"], "REFERENCE": truth,
+            "OUTPUT_TABLE": os.path.splitext(files["velocity"])[0] + "_vs_truth.csv"}, step)
+    return {"method": method, "files": files, "field": headline(files["table"]) if os.path.exists(files["table"])
+            else {}, "discharge": discharge_row(files["discharge_table"]), "truth": versus_truth}
 
 
 def discharge_row(table_csv):
@@ -135,7 +204,11 @@ def discharge_row(table_csv):
     if not os.path.exists(table_csv):
         return None
     row = next(csv.DictReader(open(table_csv)), None)
-    return {k: float(row[k]) for k in ("discharge", "discharge_low", "discharge_high")} if row else None
+    if not row:
+        return None
+    values = {k: float(row[k]) for k in ("discharge", "discharge_low", "discharge_high")}
+    values["alpha_only"] = "alpha only" in row.get("interval", "")
+    return values
 
 
 def resolution(meta):
@@ -158,7 +231,7 @@ def headline(table_csv):
     return {}
 
 
-def write_project(path, survey, files, meta, method):
+def write_project(path, survey, files, meta, method, others=()):
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     from qgis.core import (QgsApplication, QgsCoordinateReferenceSystem, QgsMeshLayer, QgsProject,
                            QgsRasterLayer, QgsVectorLayer)
@@ -179,6 +252,15 @@ def write_project(path, survey, files, meta, method):
         ("Discharge profile stations", "vector", files["profile"], "discharge_profile.qml"),
         ("Cross-sections", "vector", os.path.join(survey, "sections.gpkg") + "|layername=sections", None),
     ]
+    # the second method's layers, off in the picture: switch them on to compare
+    hidden = {"FEM velocity", "Water, banks"}
+    for other in others:
+        name = other["method"]
+        layers += [(f"{name} velocity (m/s), for comparison", "raster", other["files"]["velocity"],
+                    "velocity_speed.qml"),
+                   (f"{name} velocity arrows", "vector", other["files"]["arrows"], "velocity_arrows.qml"),
+                   (f"{name} field points (error)", "vector", other["files"]["field"], "field_points_error.qml")]
+        hidden |= {f"{name} velocity", f"{name} field points"}
     for name, kind, source, qml in layers:
         if not os.path.exists(source.split("|")[0]):
             continue
@@ -191,7 +273,7 @@ def write_project(path, survey, files, meta, method):
         elif kind == "vector" and layer.geometryType() == 2:
             layer.renderer().symbol().setOpacity(0.25)
         project.addMapLayer(layer)
-        if name.startswith(("FEM velocity", "Water, banks")):  # for comparison, off in the picture
+        if name.startswith(tuple(hidden)):  # for comparison, off in the picture
             project.layerTreeRoot().findLayer(layer.id()).setItemVisibilityChecked(False)
     mesh = QgsMeshLayer(os.path.join(survey, "mesh.slf"), "FEM mesh", "mdal")
     if mesh.isValid():
@@ -225,33 +307,57 @@ def render_overview(project, png):
     job.renderedImage().save(png)
 
 
-def print_summary(res, discharge, meta, files, project):
-    row = headline(files["table"]) if os.path.exists(files["table"]) else {}
+def print_summary(columns, meta, files, project):
+    """The headline numbers, one column per method."""
 
-    def num(key, fmt="{:.3f}"):
+    def num(values, key, fmt="{:.3f}"):
         try:
-            return fmt.format(float(row[key]))
-        except (KeyError, ValueError):
+            return fmt.format(float(values[key]))
+        except (KeyError, TypeError, ValueError):
             return "n/a"
+
+    def row(label, cells):
+        print(f"    {label:<26}" + "".join(f"{c:<22}" for c in cells))
 
     print()
     print(f"RiverFlow demo: synthetic survey '{meta['preset']}' (seed {meta['seed']}), "
           f"true mean surface speed {meta['flow']['mean_speed']:.3f} m/s")
-    print(f"  Velocity vs {num('count', '{:.0f}')} field points (prediction vs measured):")
-    print(f"    EPE_phys      {num('epe_phys_mean_ms')} +/- {num('epe_phys_std_ms')} m/s")
-    print(f"    AAE           {num('aae_mean_deg', '{:.1f}')} deg ({row.get('aae_kind', '')})")
-    print(f"    MAPE          {num('mape_pct', '{:.1f}')} %")
-    print(f"    RMSE (speed)  {num('rmse_speed_ms')} m/s")
-    if discharge:
-        print(f"  Discharge       {discharge['discharge']:.3f} m3/s "
-              f"[{discharge['discharge_low']:.3f}, {discharge['discharge_high']:.3f}] (5-95 %)"
-              + (f"  (true {meta['true_discharge']:.3f} m3/s)" if meta.get("true_discharge") else ""))
+    print(f"    {'':<26}" + "".join(f"{c['method']:<22}" for c in columns))
+    counts = sorted({num(c["field"], "count", "{:.0f}") for c in columns})
+    print(f"  Velocity vs {'/'.join(counts)} field points (prediction vs measured):")
+    row("EPE_phys (m/s)", [f"{num(c['field'], 'epe_phys_mean_ms')} +/- {num(c['field'], 'epe_phys_std_ms')}"
+                           for c in columns])
+    row("AAE (deg, Eq. 11)", [num(c["field"], "aae_mean_deg", "{:.1f}") for c in columns])
+    row("MAPE (%)", [num(c["field"], "mape_pct", "{:.1f}") for c in columns])
+    row("RMSE speed (m/s)", [num(c["field"], "rmse_speed_ms") for c in columns])
+    if any(c["truth"] for c in columns):
+        print("  Velocity vs the exact truth, every water cell with a velocity:")
+        row("cells", [num(c["truth"], "COUNT", "{:.0f}") for c in columns])
+        row("EPE_phys (m/s)", [f"{num(c['truth'], 'EPE_MEAN')} +/- {num(c['truth'], 'EPE_STD')}" for c in columns])
+        row("MAPE (%)", [num(c["truth"], "MAPE", "{:.1f}") for c in columns])
+    if any(c["discharge"] for c in columns):
+        true_q = meta.get("true_discharge")
+        print("  Discharge (m3/s)" + (f", true {true_q:.3f}:" if true_q else ":"))
+        row("Q", [num(c["discharge"], "discharge") for c in columns])
+        row("5-95 % interval", [f"[{num(c['discharge'], 'discharge_low')}, {num(c['discharge'], 'discharge_high')}]"
+                                for c in columns])
+        if true_q:
+            row("error", [f"{100 * (c['discharge']['discharge'] / true_q - 1):+.1f} %" if c["discharge"] else "n/a"
+                          for c in columns])
+        for c in columns:
+            if c["discharge"] and c["discharge"]["alpha_only"]:
+                print(f"    ({c['method']}: the interval covers the alpha range only, not the velocity error;\n"
+                      "     its raster has no speed_std at the section, as from a single time window)")
     print()
     print(f"  QGIS project        {project}")
     print(f"  Map picture         {os.path.splitext(project)[0] + '.png'}")
     print(f"  Validation report   {files['report']}")
-    if discharge:
+    if columns[0]["discharge"]:
         print(f"  Discharge report    {files['discharge_report']}")
+    for c in columns[1:]:
+        print(f"  {c['method'] + ' outputs':<20}" + ", ".join(os.path.basename(c["files"][k]) for k in
+                                                       ("velocity", "report", "discharge_report")
+                                                       if os.path.exists(c["files"][k])))
     print(f"  All outputs         {os.path.dirname(files['velocity'])}")
 
 

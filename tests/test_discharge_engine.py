@@ -139,6 +139,8 @@ def test_interval_from_alpha_range_only_is_the_uniform_quantiles(tmp_path):
     assert r.interval.low == pytest.approx(RECT_Q * 0.805 / 0.85, rel=2e-3)
     assert r.interval.high == pytest.approx(RECT_Q * 0.895 / 0.85, rel=2e-3)
     assert "no speed_std band" in r.interval.sources
+    # and the user is told, in the section's warnings, that velocity error is not in the interval
+    assert any("covers the alpha range only" in w for w in r.warnings)
 
 
 def test_interval_from_speed_std_is_normal_with_common_error(tmp_path):
@@ -149,6 +151,7 @@ def test_interval_from_speed_std_is_normal_with_common_error(tmp_path):
     # a common 0.1 m/s error on 1.2 m/s: Q * (1 -+ 1.645 * 0.1 / 1.2)
     assert r.interval.low == pytest.approx(RECT_Q * (1 - 1.645 * 0.1 / 1.2), rel=0.01)
     assert r.interval.high == pytest.approx(RECT_Q * (1 + 1.645 * 0.1 / 1.2), rel=0.01)
+    assert not any("alpha range only" in w for w in r.warnings)
     # independent errors on 21 stations average out: the band narrows by about sqrt(sum w^2) / sum w
     r0 = gauge(vel, RECT_LINE, BedSource(table=rectangular_bed_table(tmp_path / "bed.csv")), settings=settings,
                mc=MonteCarlo(samples=20000, seed=1, correlation=0.0))

@@ -593,11 +593,8 @@ def test_styles_load_in_qgis_speed_ramp_on_band_3_and_arrows_rotated_by_directio
 SURVEY_BOUNDS = {"farneback": (0.07, 0.85), "dis": (0.07, 0.85), "lspiv": (0.13, 0.82)}
 
 
-@pytest.fixture(scope="module")
-def survey_stack(tmp_path_factory):
-    if importlib.util.find_spec("riverflow.engine.synthetic") is None or \
-            importlib.util.find_spec("riverflow.engine.georeference") is None:
-        pytest.skip("engine.synthetic / engine.georeference not in this checkout")
+def synthetic_survey_stack(folder, seed=0):
+    """A 'small' synthetic survey georeferenced as a user would: (stack, water the camera sees, truth)."""
     import json
 
     from osgeo import ogr
@@ -607,8 +604,7 @@ def survey_stack(tmp_path_factory):
     from riverflow.engine.synthetic import create_survey
     from riverflow.engine.velocity.water_mask import rasterize_polygons
 
-    folder = tmp_path_factory.mktemp("survey")
-    files = create_survey(str(folder / "survey"), preset="small", seed=0)
+    files = create_survey(str(folder / "survey"), preset="small", seed=seed)
     info = json.load(open(files.survey_json))
     stack = str(folder / "stack.tif")
     # GCPs with z + the water level: the camera pose, so the water plane itself is rectified
@@ -622,6 +618,26 @@ def survey_stack(tmp_path_factory):
     if seen.ndim == 3:
         seen = seen.any(axis=-1)
     return stack, rasterize_polygons(read_grid(stack), water) & seen, read_velocity_raster(files.true_velocity)
+
+
+def median_epe_against_truth(path, truth):
+    """Median EPE_phys (m/s) over the cells valid in both rasters (the two grids share their origin)."""
+    vel = read_velocity_raster(path)
+    h = min(vel.grid.height, truth.grid.height)
+    ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
+    return float(np.median(np.hypot(vel.u[:h] - truth.u[:h], vel.v[:h] - truth.v[:h])[ok]))
+
+
+def needs_survey_engine():
+    if importlib.util.find_spec("riverflow.engine.synthetic") is None or \
+            importlib.util.find_spec("riverflow.engine.georeference") is None:
+        pytest.skip("engine.synthetic / engine.georeference not in this checkout")
+
+
+@pytest.fixture(scope="module")
+def survey_stack(tmp_path_factory):
+    needs_survey_engine()
+    return synthetic_survey_stack(tmp_path_factory.mktemp("survey"), seed=0)
 
 
 @pytest.mark.parametrize("method", sorted(SURVEY_BOUNDS))
@@ -653,7 +669,8 @@ def test_synthetic_survey_bundled_mfraft_beats_lspiv_and_the_two_frame_baseline(
     same recipe and budget. Measured on this survey (median EPE_phys, m/s) with the annealed
     bundled weights and the default 4-pass orientation averaging: MF-RAFT 0.060 (one pass:
     0.066), RAFT (2 frames) 0.116, LSPIV 0.107; Farneback (0.052) and DIS (0.046) are still
-    better on this tiny 256x160 px clip (models/README.md, benchmarks/results/heldout.md)."""
+    better on this tiny 256x160 px clip at stride 1 (0.8 px per stride); at stride 2 see the next
+    test (models/README.md, benchmarks/results/heldout.md, test_survey_seeds.md)."""
     pytest.importorskip("torch")
     from riverflow.models.inference import default_model_path, default_two_frame_model_path
 
@@ -667,9 +684,40 @@ def test_synthetic_survey_bundled_mfraft_beats_lspiv_and_the_two_frame_baseline(
         kw = dict(piv_window=16, piv_search=8) if method == "lspiv" else {}
         estimate_velocity(stack, method, str(tmp_path / f"{method}.tif"), frame_stride=1, mask=water,
                           device="cpu", **kw)
-        vel = read_velocity_raster(str(tmp_path / f"{method}.tif"))
-        h = min(vel.grid.height, truth.grid.height)
-        ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
-        errors[method] = np.median(np.hypot(vel.u[:h] - truth.u[:h], vel.v[:h] - truth.v[:h])[ok])
+        errors[method] = median_epe_against_truth(str(tmp_path / f"{method}.tif"), truth)
     assert errors["mf-raft"] < 0.075, errors  # 1 px here is 0.5 m/s: 0.075 m/s is 0.15 px
     assert errors["mf-raft"] < errors["lspiv"] and errors["mf-raft"] < 0.75 * errors["raft"], errors
+
+
+#: seeds of the 'small' survey for the comparison at the networks' stride (benchmarks/bench_test_survey.py)
+SURVEY_SEEDS = (0, 1, 2, 3, 4, 5)
+
+
+def test_synthetic_surveys_bundled_mfraft_beats_farneback_and_lspiv_at_the_networks_stride(tmp_path):
+    """MF-RAFT against the classical methods on six 'small' surveys (seeds 0-5) at FRAME_STRIDE 2:
+    1.6 px per stride, where the networks were trained (median target 1.4 px) and where the
+    velocity log's displacement advice sends a user. Measured (mean over the seeds of each survey's
+    median EPE_phys, m/s): MF-RAFT 0.065, DIS 0.067, Farneback 0.070, LSPIV 0.094; MF-RAFT below
+    Farneback and DIS in 4 of 6 seeds, below LSPIV in 6. Not so at stride 1 (0.8 px per stride):
+    MF-RAFT 0.067, Farneback 0.060, DIS 0.053, LSPIV 0.112, Farneback and DIS below MF-RAFT in every
+    seed; and Farneback at stride 1 (0.060) stays below MF-RAFT at stride 2 (0.065)
+    (benchmarks/results/test_survey_seeds.md)."""
+    pytest.importorskip("torch")
+    from riverflow.models.inference import default_model_path
+
+    if not os.path.isfile(default_model_path() or ""):
+        pytest.skip(f"bundled MF-RAFT weights not in this checkout ({default_model_path()})")
+    needs_survey_engine()
+    errors = {"mf-raft": [], "farneback": [], "lspiv": []}
+    for seed in SURVEY_SEEDS:
+        folder = tmp_path / f"seed{seed}"
+        folder.mkdir()
+        stack, water, truth = synthetic_survey_stack(folder, seed)
+        for method in errors:
+            kw = dict(piv_window=16, piv_search=8) if method == "lspiv" else {}
+            out = str(folder / f"{method}.tif")
+            estimate_velocity(stack, method, out, frame_stride=2, mask=water, device="cpu", **kw)
+            errors[method].append(median_epe_against_truth(out, truth))
+    mean = {m: float(np.mean(e)) for m, e in errors.items()}
+    assert mean["mf-raft"] < 0.075, errors  # 1 px per stride here is 0.25 m/s: 0.075 m/s is 0.3 px
+    assert mean["mf-raft"] < mean["farneback"] and mean["mf-raft"] < mean["lspiv"], mean

@@ -90,6 +90,13 @@ def gauge_sections(velocity_path, sections, bed, water_level, settings, monte_ca
                                        "the bed is interpolated linearly across.")
         result.interval = discharge_interval(result, monte_carlo.samples, monte_carlo.seed,
                                              monte_carlo.confidence, monte_carlo.correlation)
+        if not np.isfinite(result.speed_std[~result.filled]).any():
+            # an interval over alpha alone reads narrower than the truth is known: say so where users look
+            result.warnings.append(
+                "The interval covers the alpha range only: the velocity raster gives no speed_std at this "
+                "section, so the surface velocity error is not in it. Estimate the velocity over several time "
+                "windows (a longer clip, or a smaller FRAME_STRIDE) to get the speed_std band, or compare "
+                "methods on the same stack.")
         if step is not None:
             step.update(1.0)
         results.append(result)

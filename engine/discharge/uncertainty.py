@@ -80,7 +80,8 @@ def discharge_interval(section, samples=2000, seed=0, confidence=90.0, correlati
                        f"(error correlation {correlation:g})")
     else:
         flux = np.full(samples, base)
-        sources.append("alpha only: the velocity raster has no speed_std band, so velocity error is not included")
+        sources.append("alpha only: no speed_std at the stations (the velocity raster has no speed_std band, or "
+                       "nodata there: one time window gives no spread), so velocity error is not included")
     q = alphas * flux
     lo, hi = (100.0 - confidence) / 2.0, 100.0 - (100.0 - confidence) / 2.0
     return DischargeInterval(low=float(np.percentile(q, lo)), high=float(np.percentile(q, hi)),
