@@ -18,7 +18,6 @@ under benchmarks/_work/test_survey/ (git-ignored).
 """
 
 import argparse
-import json
 import os
 import platform
 import sys
@@ -29,7 +28,7 @@ REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 from bench_velocity import _pkgroot  # noqa: E402  (a folder whose ``riverflow`` links to this plugin)
 
-sys.path.insert(0, _pkgroot())
+sys.path[:0] = [_pkgroot(), os.path.join(REPO, "tests")]  # tests/: the survey fixture the test uses
 import numpy as np  # noqa: E402
 
 WORK = os.path.join(REPO, "benchmarks", "_work", "test_survey")
@@ -50,47 +49,18 @@ def log(msg):
 
 
 def prepare(seed):
-    """The test fixture's survey and stack for ``seed``: (stack, water-seen mask, truth)."""
-    from osgeo import ogr
+    """The test fixture's survey and stack for ``seed`` (cached): (stack, water-seen mask, truth)."""
+    from velocity_fixtures import synthetic_survey_stack
 
-    from riverflow.engine.georeference.run import georeference_video
-    from riverflow.engine.geotiff import FrameStack, read_grid, read_velocity_raster
-    from riverflow.engine.synthetic import create_survey
-    from riverflow.engine.velocity.water_mask import rasterize_polygons
-
-    folder = os.path.join(WORK, f"small_{seed}")
-    survey = os.path.join(folder, "survey")
-    stack = os.path.join(folder, "stack.tif")
-    if not os.path.exists(os.path.join(survey, "survey.json")):
-        create_survey(survey, preset="small", seed=seed)
-        log(f"seed {seed}: survey written")
-    info = json.load(open(os.path.join(survey, "survey.json")))
-    if not os.path.exists(stack):
-        georeference_video(os.path.join(survey, "video.mp4"), os.path.join(survey, "gcps.csv"), stack,
-                           camera_path=os.path.join(survey, "camera.json"), crs_wkt=info["crs_wkt"],
-                           water_level=info["water_level"], resolution=info["recommended_resolution"],
-                           extent=tuple(info["recommended_extent"]))
-        log(f"seed {seed}: georeferenced")
-    ds = ogr.Open(os.path.join(survey, "areas.gpkg"))
-    water = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("water")]
-    seen = FrameStack(stack).read_frame(0) > 0
-    if seen.ndim == 3:
-        seen = seen.any(axis=-1)
-    mask = rasterize_polygons(read_grid(stack), water) & seen
-    return stack, mask, read_velocity_raster(os.path.join(survey, "true_velocity.tif"))
+    return synthetic_survey_stack(os.path.join(WORK, f"small_{seed}"), seed)
 
 
 def score(path, truth):
-    """The test's metric: median EPE_phys (m/s) and median along-flow speed / true speed."""
-    from riverflow.engine.geotiff import read_velocity_raster
+    """The test's metric, median EPE_phys (m/s), and the median along-flow speed / true speed."""
+    from velocity_fixtures import errors_against_truth
 
-    vel = read_velocity_raster(path)
-    h = min(vel.grid.height, truth.grid.height)  # the two grids share their origin
-    ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
-    epe = np.hypot(vel.u[:h] - truth.u[:h], vel.v[:h] - truth.v[:h])[ok]
-    ts = truth.speed[:h][ok]
-    along = (vel.u[:h][ok] * truth.u[:h][ok] + vel.v[:h][ok] * truth.v[:h][ok]) / np.maximum(ts, 1e-6) ** 2
-    return float(np.median(epe)), float(np.median(along[ts > 1e-3]))
+    epe, along = errors_against_truth(path, truth)
+    return float(np.median(epe)), float(np.median(along))
 
 
 def main(argv=None):

@@ -20,7 +20,8 @@ from riverflow.engine.velocity.run import estimate_velocity
 from riverflow.engine.velocity.vectors import azimuth, vector_points
 from riverflow.engine.velocity.windows import combine_windows, pixels_to_velocity, time_windows
 
-from velocity_fixtures import moving_frames, shear_field, texture, write_stack
+from velocity_fixtures import (median_epe_against_truth, moving_frames, shear_field, synthetic_survey_stack, texture,
+                               write_stack)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -591,41 +592,6 @@ def test_styles_load_in_qgis_speed_ramp_on_band_3_and_arrows_rotated_by_directio
 # Without the removal the static bed pulls it to 0.64, 0.64, 0.70.
 #: (median EPE_phys bound m/s, lowest median speed ratio); measured 0.052 / 0.046 / 0.107 m/s
 SURVEY_BOUNDS = {"farneback": (0.07, 0.85), "dis": (0.07, 0.85), "lspiv": (0.13, 0.82)}
-
-
-def synthetic_survey_stack(folder, seed=0):
-    """A 'small' synthetic survey georeferenced as a user would: (stack, water the camera sees, truth)."""
-    import json
-
-    from osgeo import ogr
-
-    from riverflow.engine.georeference.run import georeference_video
-    from riverflow.engine.geotiff import FrameStack, read_grid
-    from riverflow.engine.synthetic import create_survey
-    from riverflow.engine.velocity.water_mask import rasterize_polygons
-
-    files = create_survey(str(folder / "survey"), preset="small", seed=seed)
-    info = json.load(open(files.survey_json))
-    stack = str(folder / "stack.tif")
-    # GCPs with z + the water level: the camera pose, so the water plane itself is rectified
-    georeference_video(files.video, files.gcps_csv, stack, camera_path=files.camera, crs_wkt=info["crs_wkt"],
-                       water_level=info["water_level"], resolution=info["recommended_resolution"],
-                       extent=tuple(info["recommended_extent"]))
-    ds = ogr.Open(files.areas)
-    water = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("water")]
-    # water the camera sees: the stack's nodata (0) marks cells outside the view
-    seen = FrameStack(stack).read_frame(0) > 0
-    if seen.ndim == 3:
-        seen = seen.any(axis=-1)
-    return stack, rasterize_polygons(read_grid(stack), water) & seen, read_velocity_raster(files.true_velocity)
-
-
-def median_epe_against_truth(path, truth):
-    """Median EPE_phys (m/s) over the cells valid in both rasters (the two grids share their origin)."""
-    vel = read_velocity_raster(path)
-    h = min(vel.grid.height, truth.grid.height)
-    ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
-    return float(np.median(np.hypot(vel.u[:h] - truth.u[:h], vel.v[:h] - truth.v[:h])[ok]))
 
 
 def needs_survey_engine():

@@ -9,11 +9,18 @@ on an orthophoto) is moved by a known displacement per stack frame:
   texture at ``x - k*d(x)`` (each frame is one remap of the original texture,
   no accumulated resampling), exact because the speed is constant along
   each streamline.
+
+And the end-to-end case: a ``small`` synthetic survey georeferenced as a user
+would, with its exact truth (:func:`synthetic_survey_stack`), and the metric
+the tests judge methods by (:func:`median_epe_against_truth`).
 """
+
+import json
+import os
 
 import numpy as np
 
-from riverflow.engine.geotiff import FrameStackWriter, Grid
+from riverflow.engine.geotiff import FrameStack, FrameStackWriter, Grid, read_grid, read_velocity_raster
 
 
 def texture(shape, seed=0, grain=1.5):
@@ -84,3 +91,52 @@ def write_stack(path, frames, res=0.01, fps=25.0, x0=500000.0, y0=6100000.0, crs
             ds.SetMetadata(md)
         ds = None
     return grid
+
+
+def synthetic_survey_stack(folder, seed=0, preset="small"):
+    """A synthetic survey georeferenced as a user would: ``(stack path, water the camera sees, truth)``.
+
+    Written under ``folder`` (``survey/``, ``stack.tif``); what is already there is reused, so the
+    benchmark can cache it.
+    """
+    from osgeo import ogr
+
+    from riverflow.engine.georeference.run import georeference_video
+    from riverflow.engine.synthetic import create_survey
+    from riverflow.engine.synthetic.survey import SurveyFiles
+    from riverflow.engine.velocity.water_mask import rasterize_polygons
+
+    files = SurveyFiles.in_folder(os.path.join(str(folder), "survey"))
+    if not os.path.exists(files.survey_json):
+        files = create_survey(files.folder, preset=preset, seed=seed)
+    info = json.load(open(files.survey_json))
+    stack = os.path.join(str(folder), "stack.tif")
+    if not os.path.exists(stack):
+        # GCPs with z + the water level: the camera pose, so the water plane itself is rectified
+        georeference_video(files.video, files.gcps_csv, stack, camera_path=files.camera, crs_wkt=info["crs_wkt"],
+                           water_level=info["water_level"], resolution=info["recommended_resolution"],
+                           extent=tuple(info["recommended_extent"]))
+    ds = ogr.Open(files.areas)
+    water = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("water")]
+    # water the camera sees: the stack's nodata (0) marks cells outside the view
+    seen = FrameStack(stack).read_frame(0) > 0
+    if seen.ndim == 3:
+        seen = seen.any(axis=-1)
+    return stack, rasterize_polygons(read_grid(stack), water) & seen, read_velocity_raster(files.true_velocity)
+
+
+def errors_against_truth(path, truth):
+    """Per-cell EPE_phys (m/s) and along-flow speed / true speed, over the cells valid in both rasters
+    (a velocity raster on the survey's stack grid shares its origin with the truth)."""
+    vel = read_velocity_raster(str(path))
+    h = min(vel.grid.height, truth.grid.height)
+    ok = np.isfinite(vel.u[:h]) & np.isfinite(truth.u[:h])
+    u, v, tu, tv = vel.u[:h][ok], vel.v[:h][ok], truth.u[:h][ok], truth.v[:h][ok]
+    ts = np.hypot(tu, tv)
+    moving = ts > 1e-3
+    return np.hypot(u - tu, v - tv), (u * tu + v * tv)[moving] / ts[moving] ** 2
+
+
+def median_epe_against_truth(path, truth):
+    """The tests' metric: the median EPE_phys (m/s) over the cells valid in both rasters."""
+    return float(np.median(errors_against_truth(path, truth)[0]))
