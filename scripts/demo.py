@@ -173,8 +173,8 @@ def second_method_run(method, model_params, files, survey, results, step):
         "FRAMES": files["frames"], "METHOD": METHODS.index(method), "FRAME_STRIDE": model_params["frame_stride"],
         "MASK": model_params["water_mask"], "OUTPUT": other["velocity"], "OUTPUT_VECTORS": other["arrows"]}, step)
     qgis_process("riverflow:validatefield", {
-        "MEASUREMENTS": model_params["field_points"], "SPEED_FIELD": "speed", "DIRECTION_FIELD": "direction",
-        "PREDICTION": other["velocity"], "REFERENCE": files["fem"], "OUTPUT": other["field"],
+        "MEASUREMENTS": model_params["field_points"], "SPEED_FIELD": model_params["speed_field"],
+        "DIRECTION_FIELD": model_params["direction_field"], "PREDICTION": other["velocity"], "REFERENCE": files["fem"], "OUTPUT": other["field"],
         "OUTPUT_REPORT": other["report"], "OUTPUT_TABLE": other["table"]}, step)
     if os.path.exists(files["discharge_table"]):  # the model gauged: gauge the second method the same way
         qgis_process("riverflow:discharge", {

@@ -661,8 +661,7 @@ SURVEY_SEEDS = (0, 1, 2, 3, 4, 5)
 
 def test_synthetic_surveys_bundled_mfraft_beats_farneback_and_lspiv_at_the_networks_stride(tmp_path):
     """MF-RAFT against the classical methods on six 'small' surveys (seeds 0-5) at FRAME_STRIDE 2:
-    1.6 px per stride, where the networks were trained (median target 1.4 px) and where the
-    velocity log's displacement advice sends a user. Measured (mean over the seeds of each survey's
+    1.6 px per stride, near the median of the networks' training targets (1.4 px). Measured (mean over the seeds of each survey's
     median EPE_phys, m/s): MF-RAFT 0.065, DIS 0.067, Farneback 0.070, LSPIV 0.094; MF-RAFT below
     Farneback and DIS in 4 of 6 seeds, below LSPIV in 6. Not so at stride 1 (0.8 px per stride):
     MF-RAFT 0.067, Farneback 0.060, DIS 0.053, LSPIV 0.112, Farneback and DIS below MF-RAFT in every
