@@ -253,6 +253,26 @@ def test_the_log_reports_the_displacement_found_over_the_water(tmp_path):
     assert "median 2.00 px" in line and "over the whole stack (no MASK)" in line, line
 
 
+def test_a_stack_of_one_window_says_its_speed_std_is_empty_and_how_to_get_two(tmp_path):
+    """5 frames, pairs at stride 3: windows start every 3 frames, one fits (frames 0, 3); two need
+    1 + 2 x 3 = 7 frames, or stride (5 - 1) // 2 = 2. The speed_std band is then nodata."""
+    from riverflow.engine.progress import Progress
+
+    write_stack(tmp_path / "s.tif", moving_frames((64, 96), 5, 1.0, 0.0))
+    infos = []
+    res = estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / "v.tif"), frame_stride=3,
+                            background="none", progress=Progress(info=infos.append))
+    assert res.windows == 1
+    (line,) = [m for m in infos if "one time window only" in m]
+    assert "at least 7 frames" in line and "FRAME_STRIDE 2 or less" in line, line
+    assert np.isnan(read_velocity_raster(str(tmp_path / "v.tif")).bands["speed_std"]).all()
+    # with two windows there is no such line
+    infos.clear()
+    estimate_velocity(str(tmp_path / "s.tif"), "farneback", str(tmp_path / "v2.tif"), frame_stride=2,
+                      background="none", progress=Progress(info=infos.append))
+    assert not [m for m in infos if "one time window only" in m]
+
+
 def test_vector_points_sit_on_the_spacing_grid_with_block_means():
     from riverflow.engine.geotiff import Grid
 

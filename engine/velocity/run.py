@@ -141,6 +141,25 @@ def displacement_advice(method, dx, dy, stride, piv_search=None, where="the wate
     return out
 
 
+def single_window_warning(frame_count, sequence_length, stride, window_step=0):
+    """The log line for a stack that holds one time window only: what is lost, and how to get two."""
+    n, stride = int(sequence_length), int(stride)
+    step = int(window_step) if window_step and window_step > 0 else (n - 1) * stride
+    two = frames_needed(n, stride) + step  # the second window starts ``step`` frames after the first
+    # the largest stride for two windows at the default step: 1 + 2 (n-1) stride <= frame_count
+    stride_for_two = (int(frame_count) - 1) // (2 * (n - 1))
+    fixes = [f"a stack of at least {two} frames (END_FRAME, FRAME_STEP=1 when georeferencing)"]
+    spare = int(frame_count) - frames_needed(n, stride)  # frames the first window leaves over
+    if window_step and window_step > 0:
+        if spare >= 1:
+            fixes.append(f"WINDOW_STEP {spare} or less")
+    elif stride_for_two >= 1:
+        fixes.append(f"FRAME_STRIDE {stride_for_two} or less")
+    return ("Warning: the stack holds one time window only, so the output is that window's field, not a "
+            "time average, and its speed_std band (the spread across windows) is nodata: a discharge from it "
+            "carries no velocity uncertainty. Two windows need " + " or ".join(fixes) + ".")
+
+
 def _read_frames(stack, frames, tile, nodata):
     """Gray frames (N, h, w) of ``tile`` and the pixels that are nodata in any of them."""
     out = np.empty((len(frames), tile.rows, tile.cols), dtype=np.float32)
@@ -238,6 +257,8 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
     windows = time_windows(stack.frame_count, n, stride, window_step)
     progress.info(f"{len(windows)} window(s) of {n} frames, stride {stride} ({frames_needed(n, stride)} stack "
                   f"frames each), dT = {dt:.4f} s, R = {grid.res:g} m/px.")
+    if len(windows) == 1:
+        progress.info(single_window_warning(stack.frame_count, n, stride, window_step))
     if not tile_size:
         # A network is run on tiles of about the size it was trained on: far larger inputs
         # gave outliers of tens of m/s with the bundled weights (trained on 64-96 px patches).
