@@ -18,6 +18,13 @@ by the Gaussian 3-point fit; vectors are rejected by
   ``search`` px: the search area is too small for this flow).
 
 The vector grid is then interpolated bilinearly back onto the raster.
+
+One pass, on purpose. Tried on the `small` synthetic surveys (seeds 0-2, strides 1
+and 2, 16 px windows, 8 px search, against the truth): a second pass whose search
+area is offset by the rounded first-pass vector (PIVlab's window offset) lowered
+the median EPE_phys by only 1.0-3.5 %, and a second pass on 8 or 12 px windows raised
+it by 17-98 %: with ensemble correlation over the pairs, the error here is set by
+the texture a window holds, not by in-window loss of pairs.
 """
 
 import warnings
