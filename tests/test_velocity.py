@@ -232,6 +232,9 @@ def test_displacement_advice_names_the_stride_that_fits_the_method():
     assert "below the 0.3 px" in low and "Raise FRAME_STRIDE (about 14 " in low
     (_, high) = advice("raft", 10.0, stride=5)
     assert "beyond the 8 px" in high and "Lower FRAME_STRIDE (about 4)" in high
+    # the range is the shipped weights': other weights get the report only
+    assert len(displacement_advice("mf-raft", np.full((4, 4), 0.1), np.zeros((4, 4)), 1,
+                                   bundled_weights=False)) == 1
     # the classical methods have no training range
     assert len(advice("farneback", 0.1)) == len(advice("dis", 10.0)) == 1
     # LSPIV: the search area bounds each component: 7 px of 8 warns, 3 px or a 5/5 diagonal (7.1 px) does not
@@ -251,6 +254,21 @@ def test_the_log_reports_the_displacement_found_over_the_water(tmp_path):
                       background="none", progress=Progress(info=infos.append))
     (line,) = [m for m in infos if m.startswith("Displacement per stride")]
     assert "median 2.00 px" in line and "over the whole stack (no MASK)" in line, line
+
+
+def test_the_training_range_warning_is_for_the_shipped_weights_only(tmp_path):
+    pytest.importorskip("torch")
+    import shutil
+
+    from riverflow.engine.velocity.mfraft import NetworkFlow
+    from riverflow.models.inference import default_model_path
+
+    if not os.path.isfile(default_model_path() or ""):
+        pytest.skip("bundled MF-RAFT weights not in this checkout")
+    assert NetworkFlow(None, "cpu", 12).shipped and NetworkFlow(None, "cpu", 12, pairwise=True).shipped
+    assert NetworkFlow(default_model_path(), "cpu", 12).shipped
+    mine = shutil.copy(default_model_path(), tmp_path / "mine.safetensors")  # same bytes, a user's file
+    assert not NetworkFlow(str(mine), "cpu", 12).shipped
 
 
 def test_a_stack_of_one_window_says_its_speed_std_is_empty_and_how_to_get_two(tmp_path):

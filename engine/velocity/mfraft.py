@@ -103,6 +103,11 @@ class NetworkFlow:
             raise RiverFlowError(f"The bundled MF-RAFT weights are missing ({path}). Reinstall the plugin, or "
                                  "give a MODEL file written by riverflow:trainmodel.")
         self.path = path
+        # the shipped weights: the training range the velocity log advises on is theirs, not other weights'
+        shipped = [self.inference.default_model_path()]
+        if hasattr(self.inference, "default_two_frame_model_path"):
+            shipped.append(self.inference.default_two_frame_model_path())
+        self.shipped = os.path.realpath(path) in {os.path.realpath(p) for p in shipped if p}
         load_model = getattr(self.inference, "load_model", None)
         if load_model is None:  # the loader lives beside the weights format
             from ...models.weights import load_model

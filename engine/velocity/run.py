@@ -104,13 +104,15 @@ NETWORK_TARGET_DISPLACEMENT = 1.4
 LSPIV_SEARCH_MARGIN = 0.75
 
 
-def displacement_advice(method, dx, dy, stride, piv_search=None, where="the water"):
+def displacement_advice(method, dx, dy, stride, piv_search=None, where="the water", bundled_weights=True):
     """Messages on the displacement per stride found over ``where`` (dx, dy px; NaN = none).
 
     The first message always reports the median and 95th percentile; warnings follow when the
     displacements lie where the method is known to fail: the networks outside the range of
     their training targets (too small: the sub-pixel steps they read worst; too large: beyond
     anything they learnt), LSPIV near the edge of its search area. Each warning names the fix.
+    The training range is that of the shipped weights: with other weights (``bundled_weights``
+    False) the networks get the report only, their own range being unknown here.
     """
     d = np.hypot(dx, dy)
     d = d[np.isfinite(d)]
@@ -118,7 +120,7 @@ def displacement_advice(method, dx, dy, stride, piv_search=None, where="the wate
         return []
     median, p95 = float(np.median(d)), float(np.percentile(d, 95))
     out = [f"Displacement per stride over {where}: median {median:.2f} px, 95th percentile {p95:.2f} px."]
-    if method in NETWORK_METHODS:
+    if method in NETWORK_METHODS and bundled_weights:
         low, high = NETWORK_TRAINED_DISPLACEMENT
         better = max(1, int(round(stride * NETWORK_TARGET_DISPLACEMENT / max(median, 1e-6))))
         if median < low:
@@ -323,7 +325,8 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
     dx, dy = blender.result("dx"), blender.result("dy")
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
     where = "the water" if mask is not None else "the whole stack (no MASK)"
-    for message in displacement_advice(method, dx[inside], dy[inside], stride, piv_search, where):
+    for message in displacement_advice(method, dx[inside], dy[inside], stride, piv_search, where,
+                                       network is not None and network.shipped):
         progress.info(message)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
     speed_std = blender.result("std") * grid.res / dt
