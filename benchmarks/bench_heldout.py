@@ -160,6 +160,7 @@ def strides_for(preset, strides):
 
 def run_method(label, name, sdir, stack, stack_digest, stride, mask):
     from riverflow.engine.velocity.run import estimate_velocity
+    import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT and RAFT with the engine)
 
     method, weights, (background, contrast), passes = METHODS[label]
     weights = WEIGHTS_IN_USE.get(weights, weights)

@@ -136,6 +136,7 @@ def prepare(video, gsd, resolution):
 
 def run_method(label, stack, key):
     from riverflow.engine.velocity.run import estimate_velocity
+    import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT and RAFT with the engine)
 
     method, kw = METHODS[label]
     tag = label.lower().replace(" ", "_").replace("(", "").replace(")", "")

@@ -71,6 +71,7 @@ def main(argv=None):
     p.add_argument("--output", default=RESULT)
     a = p.parse_args(argv)
     from riverflow.engine.velocity.run import estimate_velocity
+    import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT and RAFT with the engine)
 
     seeds = [int(s) for s in a.seeds.split(",")]
     strides = [int(s) for s in a.strides.split(",")]

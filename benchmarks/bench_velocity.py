@@ -48,6 +48,7 @@ OURS = textwrap.dedent("""
     import json, resource, sys, time
     sys.path[:0] = [{root!r}, {tests!r}]
     from riverflow.engine.velocity.run import estimate_velocity
+    import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT and RAFT with the engine)
     from riverflow.engine.geotiff import read_velocity_raster
     import numpy as np, cv2, scipy.ndimage
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

@@ -32,6 +32,7 @@ RUN = textwrap.dedent("""
     import json, resource, sys, time
     sys.path[:0] = [{root!r}]
     from riverflow.engine.velocity.run import estimate_velocity
+    import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT and RAFT with the engine)
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t = time.perf_counter()
     r = estimate_velocity({stack!r}, "mf-raft", {out!r}, frame_stride={stride}, device="cpu", symmetries={passes})

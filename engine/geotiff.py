@@ -479,10 +479,13 @@ class FrameStack:
             return (0.299 * rgb[..., 0] + 0.587 * rgb[..., 1] + 0.114 * rgb[..., 2]).astype(np.float32)
         return rgb
 
-    def read_gray(self, k, window=None):
-        """Frame ``k`` as float32 gray (h, w)."""
-        frame = self.read_frame(k, window, gray=True)
-        return frame.astype(np.float32, copy=False)
+    @property
+    def nodata(self):
+        """The nodata value the frames declare (one for all bands), or None."""
+        bands = min(self.channels, self._ds.RasterCount)
+        values = {self._ds.GetRasterBand(b).GetNoDataValue() for b in range(1, bands + 1)}
+        values.discard(None)
+        return values.pop() if len(values) == 1 else None
 
     def close(self):
         self._ds = None

@@ -9,15 +9,9 @@ from qgis.core import (QgsFeature, QgsFeatureRequest, QgsFeatureSink, QgsField, 
                        QgsCoordinateReferenceSystem, QgsWkbTypes)
 from qgis.PyQt.QtCore import QVariant
 
-from ..engine.velocity.mfraft import SYMMETRY_PASSES
+from ..engine.velocity.options import (BACKGROUND_CHOICES, DEVICES, METHOD_LABELS, ORIENTATION_LABELS,
+                                       ORIENTATION_PASSES)
 from .base import RiverFlowAlgorithm, apply_style_on_load
-
-METHOD_LABELS = ["MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS"]
-DEVICES = ["auto", "cpu", "cuda"]
-BACKGROUNDS = ["none", "mean", "median", "auto"]
-#: ORIENTATION_AVERAGING choices, in the order of their passes (engine.velocity.mfraft.SYMMETRY_PASSES)
-ORIENTATION_PASSES = sorted(SYMMETRY_PASSES)
-ORIENTATIONS = ["none (1 pass)", "mirror images (4 passes)", "mirror images and transposes (8 passes)"]
 
 
 class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
@@ -90,7 +84,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
 
     def initAlgorithm(self, config=None):
         self.addParameter(QgsProcessingParameterRasterLayer("FRAMES", "Frame stack"))
-        self.addParameter(QgsProcessingParameterEnum("METHOD", "Method", options=METHOD_LABELS, defaultValue=0))
+        self.addParameter(QgsProcessingParameterEnum("METHOD", "Method", options=list(METHOD_LABELS), defaultValue=0))
         self.addParameter(QgsProcessingParameterFile("MODEL", "MF-RAFT model (empty = bundled weights)",
                                                      optional=True))
         self.addParameter(QgsProcessingParameterNumber("FRAME_STRIDE", "Frame stride (stack frames)",
@@ -102,7 +96,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                                                        QgsProcessingParameterNumber.Integer, 12, minValue=1))
         self.addParameter(QgsProcessingParameterFeatureSource("MASK", "Water mask",
                                                               [QgsProcessing.TypeVectorPolygon], optional=True))
-        self.addParameter(QgsProcessingParameterEnum("DEVICE", "Device", options=DEVICES, defaultValue=0))
+        self.addParameter(QgsProcessingParameterEnum("DEVICE", "Device", options=list(DEVICES), defaultValue=0))
         self.addParameter(QgsProcessingParameterRasterDestination("OUTPUT", "Velocity raster"))
         self.addParameter(QgsProcessingParameterFeatureSink("OUTPUT_VECTORS", "Velocity vectors",
                                                             QgsProcessing.TypeVectorPoint, optional=True))
@@ -118,7 +112,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterNumber("PIV_SEARCH", "LSPIV search margin (px)",
                                                        QgsProcessingParameterNumber.Integer, 16, minValue=2))
         self.addParameter(QgsProcessingParameterEnum("SUBTRACT_BACKGROUND", "Subtract temporal background",
-                                                     options=BACKGROUNDS, defaultValue=3))
+                                                     options=list(BACKGROUND_CHOICES), defaultValue=3))
         self.addParameter(QgsProcessingParameterBoolean("CONTRAST_NORMALISATION", "Local contrast normalisation",
                                                         defaultValue=True))
         self.addParameter(QgsProcessingParameterNumber("TILE_SIZE", "Tile size (px, 0 = auto)",
@@ -126,7 +120,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterNumber("TILE_OVERLAP", "Tile overlap (px, -1 = auto)",
                                                        QgsProcessingParameterNumber.Integer, -1, minValue=-1))
         self.addParameter(QgsProcessingParameterEnum("ORIENTATION_AVERAGING", "Orientation averaging (networks)",
-                                                     options=ORIENTATIONS, defaultValue=1))
+                                                     options=list(ORIENTATION_LABELS), defaultValue=1))
         self.addParameter(QgsProcessingParameterNumber(
             "WINDOW_STEP", "Window step (stack frames, 0 = auto: windows share only their end frame)",
             QgsProcessingParameterNumber.Integer, 0, minValue=0))
@@ -135,13 +129,41 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addOutput(QgsProcessingOutputNumber("MEDIAN_SPEED", "Median surface speed (m/s)"))
 
     def extra_requirements_for(self, method):
-        return ("scipy",) + (("torch",) if method < 2 else ())
+        """What METHOD (enum index) needs beyond the base requirements: the registered method says."""
+        from ..engine.velocity.methods import flow_method
+
+        return ("scipy",) + tuple(flow_method(method).requirements)
+
+    def velocity_options(self, parameters, context):
+        """The engine's :class:`VelocityOptions` from the dialog's parameters."""
+        from ..engine.velocity.options import VelocityOptions
+
+        fps = self.parameterAsDouble(parameters, "FPS", context)
+        return VelocityOptions(
+            method=self.parameterAsEnum(parameters, "METHOD", context),
+            model_path=self.parameterAsFile(parameters, "MODEL", context) or None,
+            frame_stride=self.parameterAsInt(parameters, "FRAME_STRIDE", context),
+            sequence_length=self.parameterAsInt(parameters, "SEQUENCE_LENGTH", context) or None,
+            iterations=self.parameterAsInt(parameters, "ITERATIONS", context),
+            device=DEVICES[self.parameterAsEnum(parameters, "DEVICE", context)],
+            fps=fps if fps > 0 else None,
+            background=BACKGROUND_CHOICES[self.parameterAsEnum(parameters, "SUBTRACT_BACKGROUND", context)],
+            contrast=self.parameterAsBool(parameters, "CONTRAST_NORMALISATION", context),
+            piv_window=self.parameterAsInt(parameters, "PIV_WINDOW", context),
+            piv_overlap=self.parameterAsInt(parameters, "PIV_OVERLAP", context),
+            piv_search=self.parameterAsInt(parameters, "PIV_SEARCH", context),
+            tile_size=self.parameterAsInt(parameters, "TILE_SIZE", context),
+            tile_overlap=self.parameterAsInt(parameters, "TILE_OVERLAP", context),
+            vector_spacing=self.parameterAsDouble(parameters, "VECTOR_SPACING", context),
+            symmetries=ORIENTATION_PASSES[self.parameterAsEnum(parameters, "ORIENTATION_AVERAGING", context)],
+            window_step=self.parameterAsInt(parameters, "WINDOW_STEP", context))
 
     def run_step(self, parameters, context, feedback):
         from ..engine.dependencies import install_hint, missing
         from ..engine.velocity.run import estimate_velocity
         from ..engine.velocity.water_mask import rasterize_polygons
         from ..engine.geotiff import read_grid
+        from ..models import flow_methods  # noqa: F401 (registers the network methods with the engine)
 
         layer = self.parameterAsRasterLayer(parameters, "FRAMES", context)
         if layer is None:
@@ -165,27 +187,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             mask = rasterize_polygons(grid, wkts)
 
         output = self.parameterAsOutputLayer(parameters, "OUTPUT", context)
-        fps = self.parameterAsDouble(parameters, "FPS", context)
-        result = estimate_velocity(
-            frames_path, method, output,
-            model_path=self.parameterAsFile(parameters, "MODEL", context) or None,
-            frame_stride=self.parameterAsInt(parameters, "FRAME_STRIDE", context),
-            sequence_length=self.parameterAsInt(parameters, "SEQUENCE_LENGTH", context) or None,
-            iterations=self.parameterAsInt(parameters, "ITERATIONS", context),
-            mask=mask,
-            device=DEVICES[self.parameterAsEnum(parameters, "DEVICE", context)],
-            fps=fps if fps > 0 else None,
-            background=BACKGROUNDS[self.parameterAsEnum(parameters, "SUBTRACT_BACKGROUND", context)],
-            contrast=self.parameterAsBool(parameters, "CONTRAST_NORMALISATION", context),
-            piv_window=self.parameterAsInt(parameters, "PIV_WINDOW", context),
-            piv_overlap=self.parameterAsInt(parameters, "PIV_OVERLAP", context),
-            piv_search=self.parameterAsInt(parameters, "PIV_SEARCH", context),
-            tile_size=self.parameterAsInt(parameters, "TILE_SIZE", context),
-            tile_overlap=self.parameterAsInt(parameters, "TILE_OVERLAP", context),
-            vector_spacing=self.parameterAsDouble(parameters, "VECTOR_SPACING", context),
-            symmetries=ORIENTATION_PASSES[self.parameterAsEnum(parameters, "ORIENTATION_AVERAGING", context)],
-            window_step=self.parameterAsInt(parameters, "WINDOW_STEP", context),
-            progress=self.progress(feedback))
+        result = estimate_velocity(frames_path, output_path=output, mask=mask,
+                                   options=self.velocity_options(parameters, context),
+                                   progress=self.progress(feedback))
         feedback.pushInfo(f"{result.windows} window(s), {result.tiles} tile(s), {result.valid_pixels} water pixels, "
                           f"median speed {result.median_speed:.3f} m/s.")
         apply_style_on_load(context, output, "velocity_speed.qml", "Surface speed")

@@ -17,6 +17,7 @@ from riverflow.engine.errors import RiverFlowError
 from riverflow.engine.geotiff import read_velocity_raster
 from riverflow.engine.velocity import lspiv, tiling
 from riverflow.engine.velocity.run import estimate_velocity
+import riverflow.models.flow_methods  # noqa: E402,F401 (registers MF-RAFT and RAFT with the engine)
 from riverflow.engine.velocity.vectors import azimuth, vector_points
 from riverflow.engine.velocity.windows import combine_windows, pixels_to_velocity, time_windows
 
@@ -218,7 +219,13 @@ def test_an_undeclared_black_fill_is_warned_about(tmp_path):
 
 
 def test_displacement_advice_names_the_stride_that_fits_the_method():
-    from riverflow.engine.velocity.run import displacement_advice
+    from riverflow.engine.velocity.run import displacement_advice as advice_of
+    from riverflow.models.flow_methods import SHIPPED_TRAINED_DISPLACEMENT
+
+    def displacement_advice(method, dx, dy, stride, search=None, bundled_weights=True):
+        """The advice a run of ``method`` gives (the networks with the shipped weights' range)."""
+        trained = SHIPPED_TRAINED_DISPLACEMENT if method in ("mf-raft", "raft") and bundled_weights else None
+        return advice_of(dx, dy, stride, trained, search if method == "lspiv" else None)
 
     def advice(method, dx, stride=1, dy=0.0, search=None):
         dx = np.full((20, 20), dx, dtype=np.float64)
@@ -260,7 +267,7 @@ def test_the_training_range_warning_is_for_the_shipped_weights_only(tmp_path):
     pytest.importorskip("torch")
     import shutil
 
-    from riverflow.engine.velocity.mfraft import NetworkFlow
+    from riverflow.models.flow_methods import NetworkFlow
     from riverflow.models.inference import default_model_path
 
     if not os.path.isfile(default_model_path() or ""):

@@ -14,25 +14,13 @@ import numpy as np
 from ..errors import RiverFlowError
 from ..geotiff import FrameStack, write_velocity_raster
 from ..progress import NO_PROGRESS
-from . import classical, lspiv, preprocess
+from . import preprocess
+from .methods import flow_method
+from .options import VelocityOptions, method_label
 from .tiling import TileBlender, plan_tiles
 from .vectors import vector_points
 from .water_mask import check_overlap
-from .windows import combine_windows, frames_needed, pixels_to_velocity, time_step, time_windows
-
-#: METHOD enum of the toolbox, in INTERFACE order, and the engine names
-METHOD_LABELS = ("MF-RAFT", "RAFT (2 frames)", "LSPIV", "Farneback", "DIS")
-METHODS = ("mf-raft", "raft", "lspiv", "farneback", "dis")
-DEVICES = ("auto", "cpu", "cuda")
-NETWORK_METHODS = ("mf-raft", "raft")
-
-#: the network's input size (paper sec. 3.1: 512 x 512 patches)
-DEFAULT_TILE_SIZE = 512
-DEFAULT_TILE_OVERLAP = 64
-#: orientation averaging of the networks by default: the 4 mirror images of each window (4x the
-#: time). The bundled weights' error depends on the footage's orientation (engine/velocity/mfraft.py);
-#: a velocity map must not depend on which way the drone faced.
-DEFAULT_NETWORK_SYMMETRIES = 4
+from .windows import WindowAccumulator, frames_needed, pixels_to_velocity, time_step, time_windows
 
 
 @dataclasses.dataclass
@@ -50,29 +38,6 @@ class VelocityResult:
     median_speed: float
     vectors: dict
     crs_wkt: str
-
-
-def method_name(method):
-    """Engine name of a METHOD given as enum index, label or name."""
-    if isinstance(method, (int, np.integer)):
-        if not 0 <= method < len(METHODS):
-            raise RiverFlowError(f"METHOD {method} is not one of 0..{len(METHODS) - 1} ({', '.join(METHOD_LABELS)}).")
-        return METHODS[method]
-    key = str(method).strip().lower()
-    for name, label in zip(METHODS, METHOD_LABELS):
-        if key in (name, label.lower()):
-            return name
-    raise RiverFlowError(f"METHOD '{method}' is unknown; choose one of {', '.join(METHOD_LABELS)}.")
-
-
-def _stack_nodata(path, bands):
-    from osgeo import gdal
-
-    gdal.UseExceptions()
-    ds = gdal.Open(path)
-    values = {ds.GetRasterBand(b).GetNoDataValue() for b in range(1, min(bands, ds.RasterCount) + 1)}
-    values.discard(None)
-    return values.pop() if len(values) == 1 else None
 
 
 #: share of the cells, 0 in the first and the last frame of a stack that declares no nodata, above which
@@ -94,25 +59,24 @@ def undeclared_fill_fraction(stack):
     return float(zero.mean())
 
 
-#: displacement per stride (px) the bundled weights were trained on: 5th and 99th percentiles of the
-#: training targets over valid pixels (models/README.md: 0.3 / 1.37 median / 5.2 at 95 % / 8.0 px)
-NETWORK_TRAINED_DISPLACEMENT = (0.3, 8.0)
-#: the displacement per stride the networks read best: the median of their training targets (px)
-NETWORK_TARGET_DISPLACEMENT = 1.4
 #: LSPIV: a 95th-percentile displacement (largest component) above this share of PIV_SEARCH means peaks
 #: near the edge of the search area, beyond which the peaks of faster tracers fall outside it
 LSPIV_SEARCH_MARGIN = 0.75
 
 
-def displacement_advice(method, dx, dy, stride, piv_search=None, where="the water", bundled_weights=True):
+def displacement_advice(dx, dy, stride, trained=None, piv_search=None, where="the water"):
     """Messages on the displacement per stride found over ``where`` (dx, dy px; NaN = none).
 
     The first message always reports the median and 95th percentile; warnings follow when the
-    displacements lie where the method is known to fail: the networks outside the range of
-    their training targets (too small: the sub-pixel steps they read worst; too large: beyond
-    anything they learnt), LSPIV near the edge of its search area. Each warning names the fix.
-    The training range is that of the shipped weights: with other weights (``bundled_weights``
-    False) the networks get the report only, their own range being unknown here.
+    displacements lie where the method is known to fail, each naming the fix:
+
+    * ``trained`` = ``(low, high, target)`` px per stride that a network's weights were trained on
+      (``WindowFlow.trained_displacement``; None for weights whose range is unknown): below ``low``
+      the sub-pixel steps it reads worst, above ``high`` beyond anything it learnt;
+    * ``piv_search`` (LSPIV): displacements near the edge of the search area.
+
+    A suggested FRAME_STRIDE is never the stride in use: at stride 1 the fix for too large a
+    displacement is a coarser stack.
     """
     d = np.hypot(dx, dy)
     d = d[np.isfinite(d)]
@@ -120,19 +84,22 @@ def displacement_advice(method, dx, dy, stride, piv_search=None, where="the wate
         return []
     median, p95 = float(np.median(d)), float(np.percentile(d, 95))
     out = [f"Displacement per stride over {where}: median {median:.2f} px, 95th percentile {p95:.2f} px."]
-    if method in NETWORK_METHODS and bundled_weights:
-        low, high = NETWORK_TRAINED_DISPLACEMENT
-        better = max(1, int(round(stride * NETWORK_TARGET_DISPLACEMENT / max(median, 1e-6))))
+    if trained is not None:
+        low, high, target = trained
         if median < low:
+            better = max(stride + 1, int(round(stride * target / max(median, 1e-6))))
             out.append(f"Warning: a median displacement of {median:.2f} px per stride is below the {low:g} px "
                        "the bundled weights were trained down to; such sub-pixel steps are read least "
-                       f"accurately. Raise FRAME_STRIDE (about {better} would give {NETWORK_TARGET_DISPLACEMENT:g} "
+                       f"accurately. Raise FRAME_STRIDE (about {better} would give {target:g} "
                        "px per stride).")
         elif p95 > high:
+            fix = (f"Lower FRAME_STRIDE (about {max(1, int(stride * high / p95))}) or use a coarser frame stack"
+                   if stride > 1 else
+                   "FRAME_STRIDE is already 1: use a coarser frame stack (a larger RESOLUTION when "
+                   f"georeferencing, about {p95 / high:.1f} times the present one)")
             out.append(f"Warning: 5 % of the cells move more than {p95:.1f} px per stride, beyond the {high:g} "
-                       "px the bundled weights were trained on. Lower FRAME_STRIDE (about "
-                       f"{max(1, int(stride * high / p95))}) or use a coarser frame stack.")
-    elif method == "lspiv" and piv_search:
+                       f"px the bundled weights were trained on. {fix}.")
+    elif piv_search:
         # the search area bounds each component, not the magnitude
         component = np.maximum(np.abs(dx), np.abs(dy))
         q95 = float(np.percentile(component[np.isfinite(component)], 95))
@@ -176,116 +143,81 @@ def _read_frames(stack, frames, tile, nodata):
     return out, invalid
 
 
-def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, model_path=None, frame_stride=5,
-                      sequence_length=None, iterations=12, mask=None, device="auto", fps=None,
-                      background="auto", contrast=True, piv_window=32, piv_overlap=50, piv_search=16,
-                      tile_size=None, tile_overlap=None, window_step=0, vector_spacing=0.5,
-                      symmetries=None, progress=NO_PROGRESS):
+def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, progress=NO_PROGRESS, mask=None,
+                      options=None, **keywords):
     """Estimate the time-averaged surface velocity of a frame stack.
 
-    ``mask``: boolean array on the stack grid (True = water) or None.
-    ``fps``: overrides the stack's ``RIVERFLOW_FPS`` (required when it lacks one).
-    ``sequence_length``: None/0 = the model's (MF-RAFT) or 2 (other methods).
-    ``symmetries``: networks only, 1, 4 or 8 passes of orientation averaging
-    (``mfraft.SYMMETRY_PASSES``); None = DEFAULT_NETWORK_SYMMETRIES.
-    Writes ``output_path`` (bands u, v, speed, speed_std, valid_fraction) and
-    returns a :class:`VelocityResult` whose ``vectors`` hold the arrow points.
+    Settings come as a :class:`~.options.VelocityOptions` (``options``) or as its field names
+    (``frame_stride=3, symmetries=1, ...``), not both. ``mask``: boolean array on the stack
+    grid (True = water) or None. Writes ``output_path`` (bands u, v, speed, speed_std,
+    valid_fraction) and returns a :class:`VelocityResult` whose ``vectors`` hold the arrow points.
+    The method must be registered (``methods.flow_method``): the networks by ``models.flow_methods``.
     """
-    method = method_name(method)
-    if background == "auto":
-        # The networks learnt from raw frames, static bed and glare included (models/README.md);
-        # the classical matchers need them removed or they pull velocities towards zero.
-        background = "none" if method in NETWORK_METHODS else "median"
-    if background not in preprocess.BACKGROUNDS:
-        raise RiverFlowError(f"SUBTRACT_BACKGROUND '{background}' is unknown; choose auto, none, mean or median.")
-    if device not in DEVICES:
-        raise RiverFlowError(f"DEVICE '{device}' is unknown; choose auto, cpu or cuda.")
+    if options is None:
+        options = VelocityOptions.from_keywords(method, **keywords)
+    elif keywords:
+        raise TypeError("give the settings either as options= or as keywords, not both")
+    options = options.normalised()
     if not output_path:
         raise RiverFlowError("No OUTPUT raster given.")
     stack = FrameStack(frame_stack_path)
     try:
-        return _estimate(stack, method, output_path, model_path, int(frame_stride), sequence_length,
-                         int(iterations), mask, device, fps, background, contrast, piv_window, piv_overlap,
-                         piv_search, tile_size, tile_overlap, window_step, vector_spacing, symmetries,
-                         progress)
+        return _estimate(stack, output_path, options, mask, progress)
     finally:
         stack.close()
 
 
-def _estimate(stack, method, output_path, model_path, stride, sequence_length, iterations, mask, device, fps,
-              background, contrast, piv_window, piv_overlap, piv_search, tile_size, tile_overlap, window_step,
-              vector_spacing, symmetries, progress):
-    grid = stack.grid
-    if fps is not None and fps > 0:
+def _frame_rate(stack, fps, progress):
+    if fps is not None:
         if stack.fps and abs(stack.fps - fps) > 1e-6 * fps:
             progress.info(f"FPS {fps:g} given; it overrides the stack's RIVERFLOW_FPS {stack.fps:g}.")
-    elif stack.fps:
-        fps = stack.fps
-    else:
-        raise RiverFlowError(
-            f"The frame stack {stack.path} does not record its frame rate (no RIVERFLOW_FPS metadata), so pixel "
-            "displacements cannot be turned into m/s. Give FPS: the frames per second of the stack (the video's "
-            "frame rate divided by the FRAME_STEP used when georeferencing).")
+        return fps
+    if stack.fps:
+        return stack.fps
+    raise RiverFlowError(
+        f"The frame stack {stack.path} does not record its frame rate (no RIVERFLOW_FPS metadata), so pixel "
+        "displacements cannot be turned into m/s. Give FPS: the frames per second of the stack (the video's "
+        "frame rate divided by the FRAME_STEP used when georeferencing).")
+
+
+def _warn_about_fill(stack, progress):
+    """A stack that declares no nodata but is black over a large area: say what it means."""
+    fill = undeclared_fill_fraction(stack)
+    if fill > UNDECLARED_FILL_WARN:
+        progress.info(
+            f"Warning: the frame stack declares no nodata value, yet {100 * fill:.1f} % of its cells are 0 in "
+            "its first and last frames: most likely the area outside the camera view. Those cells count as "
+            "image data, so the velocities there mean nothing (a network can report metres per second over "
+            "black). Declare the fill as nodata (gdal_edit.py -a_nodata 0 on the stack; "
+            "riverflow:georeferencevideo declares it) or limit the work with MASK.")
+
+
+def _estimate(stack, output_path, options, mask, progress):
+    grid = stack.grid
+    fps = _frame_rate(stack, options.fps, progress)
+    stride = options.frame_stride
     dt = time_step(stride, fps)
     if mask is not None:
         mask = np.asarray(mask, dtype=bool)
         check_overlap(mask, grid)
 
-    network = None
-    if method in NETWORK_METHODS:
-        from .mfraft import NetworkFlow
-
-        symmetries = DEFAULT_NETWORK_SYMMETRIES if symmetries is None else int(symmetries)
-        network = NetworkFlow(model_path, device, iterations, pairwise=(method == "raft"), symmetries=symmetries)
-        model_n = network.sequence_length
-        if method == "raft":
-            n = int(sequence_length) if sequence_length else 2
-        else:
-            n = int(sequence_length) if sequence_length else model_n
-            if n != model_n:
-                progress.info(f"SEQUENCE_LENGTH {n} differs from the {model_n} frames the model was trained on; "
-                              "accuracy may suffer.")
-        flow_of = network
-    else:
-        n = int(sequence_length) if sequence_length else 2
-        if method == "lspiv":
-            def flow_of(frames):
-                return lspiv.correlate_window(frames, piv_window, piv_overlap, piv_search)
-        elif method == "farneback":
-            flow_of = classical.farneback_window
-        else:
-            flow_of = classical.dis_window
-
+    method = flow_method(options.method)
+    estimator = method.open(options, progress)
+    n = options.sequence_length or estimator.sequence_length
+    background = estimator.background if options.background == "auto" else options.background
+    window_step = options.window_step or estimator.window_step or 0
     windows = time_windows(stack.frame_count, n, stride, window_step)
     progress.info(f"{len(windows)} window(s) of {n} frames, stride {stride} ({frames_needed(n, stride)} stack "
                   f"frames each), dT = {dt:.4f} s, R = {grid.res:g} m/px.")
     if len(windows) == 1:
         progress.info(single_window_warning(stack.frame_count, n, stride, window_step))
-    if not tile_size:
-        # A network is run on tiles of about the size it was trained on: far larger inputs
-        # gave outliers of tens of m/s with the bundled weights (trained on 64-96 px patches).
-        tile_size = network.preferred_tile_size if network is not None else DEFAULT_TILE_SIZE
-    tile_size = int(tile_size)
-    if tile_overlap is None or tile_overlap < 0:
-        tile_overlap = DEFAULT_TILE_OVERLAP if network is None else max(16, tile_size // 4)
-    tile_overlap = int(tile_overlap)
+    tile_size = options.tile_size or estimator.tile_size
+    tile_overlap = options.tile_overlap if options.tile_overlap is not None else estimator.tile_overlap_for(tile_size)
     tiles = plan_tiles(grid.shape, tile_size, tile_overlap, mask)
-    if method == "lspiv":
-        need = int(piv_window) + 2 * int(piv_search)
-        if min(tiles[0].rows, tiles[0].cols) < need:
-            raise RiverFlowError(
-                f"The frame stack ({grid.width} x {grid.height} px) or TILE_SIZE is smaller than one LSPIV "
-                f"interrogation area ({need} px = PIV_WINDOW + 2 x PIV_SEARCH). Use a smaller PIV_WINDOW / PIV_SEARCH.")
-    nodata = _stack_nodata(stack.path, stack.channels)
+    estimator.check_tile(tiles[0], grid)
+    nodata = stack.nodata
     if nodata is None:
-        fill = undeclared_fill_fraction(stack)
-        if fill > UNDECLARED_FILL_WARN:
-            progress.info(
-                f"Warning: the frame stack declares no nodata value, yet {100 * fill:.1f} % of its cells are 0 in "
-                "its first and last frames: most likely the area outside the camera view. Those cells count as "
-                "image data, so the velocities there mean nothing (a network can report metres per second over "
-                "black). Declare the fill as nodata (gdal_edit.py -a_nodata 0 on the stack; "
-                "riverflow:georeferencevideo declares it) or limit the work with MASK.")
+        _warn_about_fill(stack, progress)
     bg_frames = preprocess.background_frames(stack.frame_count) if background != "none" else None
     if bg_frames is not None and stack.frame_count < preprocess.BACKGROUND_MIN_FRAMES:
         progress.info(f"Warning: SUBTRACT_BACKGROUND={background} on only {stack.frame_count} frames. The temporal "
@@ -304,29 +236,30 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
             del frames
             done += 1
             progress.update(done / total, "temporal background")
-        flows = np.full((len(windows), 2, tile.rows, tile.cols), np.nan, dtype=np.float32)
+        fields = WindowAccumulator(len(windows), (tile.rows, tile.cols))
         for i, frames_idx in enumerate(windows):
             frames, invalid = _read_frames(stack, frames_idx, tile, nodata)
-            prepared = preprocess.prepare_window(frames, bg, contrast, invalid if invalid.any() else None)
-            flow = np.asarray(flow_of(prepared), dtype=np.float32)
+            prepared = preprocess.prepare_window(frames, bg, options.contrast, invalid if invalid.any() else None)
+            flow = np.asarray(estimator(prepared), dtype=np.float32)
             if flow.shape != (2, tile.rows, tile.cols):
-                raise RiverFlowError(f"The {method} flow has shape {flow.shape}, expected (2, {tile.rows}, "
+                raise RiverFlowError(f"The {method.label} flow has shape {flow.shape}, expected (2, {tile.rows}, "
                                      f"{tile.cols}); the model does not fit this RiverFlow version.")
             flow[:, invalid] = np.nan
             if tile_mask is not None:
                 flow[:, ~tile_mask] = np.nan
-            flows[i] = flow
+            fields.add(flow)
             done += 1
             progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
-        dx, dy, std, valid = combine_windows(flows)
-        del flows
+        dx, dy, std, valid = fields.result()
+        del fields
         blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
 
     dx, dy = blender.result("dx"), blender.result("dy")
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
     where = "the water" if mask is not None else "the whole stack (no MASK)"
-    for message in displacement_advice(method, dx[inside], dy[inside], stride, piv_search, where,
-                                       network is not None and network.shipped):
+    piv_search = options.piv_search if method.name == "lspiv" else None
+    for message in displacement_advice(dx[inside], dy[inside], stride, estimator.trained_displacement, piv_search,
+                                       where):
         progress.info(message)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
     speed_std = blender.result("std") * grid.res / dt
@@ -338,23 +271,18 @@ def _estimate(stack, method, output_path, model_path, stride, sequence_length, i
     v[~water] = np.nan
     speed_std[~water] = np.nan
     valid_fraction = np.where(water, valid_fraction, np.nan)
-    metadata = {"RIVERFLOW_METHOD": METHOD_LABELS[METHODS.index(method)], "RIVERFLOW_FRAME_STRIDE": stride,
+    metadata = {"RIVERFLOW_METHOD": method.label, "RIVERFLOW_FRAME_STRIDE": stride,
                 "RIVERFLOW_SEQUENCE_LENGTH": n, "RIVERFLOW_WINDOWS": len(windows), "RIVERFLOW_FPS": repr(float(fps)),
                 "RIVERFLOW_DT": repr(dt), "RIVERFLOW_RESOLUTION": repr(grid.res),
-                "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(contrast)),
+                "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(options.contrast)),
                 "RIVERFLOW_FRAMES_SOURCE": stack.path}
-    if network is not None:
-        metadata.update({"RIVERFLOW_MODEL": network.path, "RIVERFLOW_ITERATIONS": iterations,
-                         "RIVERFLOW_SYMMETRY_PASSES": len(network.passes)})
-    if method == "lspiv":
-        metadata.update({"RIVERFLOW_PIV_WINDOW": piv_window, "RIVERFLOW_PIV_OVERLAP": piv_overlap,
-                         "RIVERFLOW_PIV_SEARCH": piv_search})
+    metadata.update(estimator.metadata)
     progress.update(1.0, "writing")
     write_velocity_raster(output_path, grid, u, v,
                           extra_bands={"speed_std": speed_std, "valid_fraction": valid_fraction},
                           metadata=metadata)
-    vectors = vector_points(grid, u, v, speed_std, valid_fraction, vector_spacing)
+    vectors = vector_points(grid, u, v, speed_std, valid_fraction, options.vector_spacing)
     speed = np.hypot(u, v)
-    return VelocityResult(output_path, method, len(windows), n, stride, float(fps), dt, grid.res, len(tiles),
+    return VelocityResult(output_path, method.name, len(windows), n, stride, float(fps), dt, grid.res, len(tiles),
                           int(water.sum()), float(np.nanmedian(speed)) if water.any() else math.nan, vectors,
                           grid.crs_wkt)

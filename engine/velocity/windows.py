@@ -80,3 +80,70 @@ def combine_windows(flows):
         std = np.nanstd(speed, axis=0)
     std = np.where(count >= 2, std, np.nan)
     return dx, dy, std, count / float(flows.shape[0])
+
+
+#: up to this many windows a tile keeps every window's field and takes the exact per-pixel median;
+#: beyond it the windows are pooled into this many consecutive groups (see WindowAccumulator)
+EXACT_MEDIAN_WINDOWS = 24
+
+
+class WindowAccumulator:
+    """The robust time average of a tile's windows, in memory that does not grow with the stack.
+
+    Up to :data:`EXACT_MEDIAN_WINDOWS` windows: every field is kept and :func:`combine_windows`
+    gives the exact per-pixel median. More windows (a long clip): window ``i`` of ``W`` joins group
+    ``floor(i G / W)`` of ``G = EXACT_MEDIAN_WINDOWS`` consecutive groups, each holding only a
+    NaN-aware running sum; the result is the per-pixel median of the group means ("median of
+    means": a spoilt stretch of video, glare or a gust, spoils its own group and the median over
+    groups ignores it, as the plain median ignores a spoilt window). The speed spread and the
+    valid share are exact over all windows (running sums of the speed and its square, float64).
+    Memory: ``G x 2`` float32 tile planes plus five float64 ones, whatever ``W``.
+    """
+
+    def __init__(self, windows, shape, groups=EXACT_MEDIAN_WINDOWS):
+        self.windows = int(windows)
+        self.shape = tuple(shape)
+        self.exact = self.windows <= groups
+        self.groups = self.windows if self.exact else int(groups)
+        self._seen = 0
+        if self.exact:
+            self._flows = np.full((self.windows, 2) + self.shape, np.nan, dtype=np.float32)
+        else:
+            self._sum = np.zeros((self.groups, 2) + self.shape, dtype=np.float32)
+            self._count = np.zeros((self.groups,) + self.shape, dtype=np.uint16)
+            self._speed = np.zeros(self.shape, dtype=np.float64)
+            self._speed2 = np.zeros(self.shape, dtype=np.float64)
+            self._valid = np.zeros(self.shape, dtype=np.int64)
+
+    def add(self, flow):
+        """The next window's field (2, h, w), NaN where it gave none."""
+        i = self._seen
+        if i >= self.windows:
+            raise ValueError(f"more than the {self.windows} windows announced")
+        self._seen += 1
+        if self.exact:
+            self._flows[i] = flow
+            return
+        ok = np.isfinite(flow[0]) & np.isfinite(flow[1])
+        g = i * self.groups // self.windows
+        self._sum[g] += np.where(ok, flow, 0.0)
+        self._count[g] += ok
+        speed = np.where(ok, np.hypot(flow[0], flow[1]), 0.0).astype(np.float64)
+        self._speed += speed
+        self._speed2 += speed * speed
+        self._valid += ok
+
+    def result(self):
+        """``(dx, dy, speed_std, valid_fraction)`` as :func:`combine_windows`."""
+        if self.exact:
+            return combine_windows(self._flows)
+        with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN pixels stay NaN
+            means = np.where(self._count[:, None] > 0, self._sum / np.maximum(self._count[:, None], 1), np.nan)
+            dx = np.nanmedian(means[:, 0], axis=0)
+            dy = np.nanmedian(means[:, 1], axis=0)
+            n = self._valid.astype(np.float64)
+            mean = self._speed / np.maximum(n, 1)
+            std = np.sqrt(np.maximum(self._speed2 / np.maximum(n, 1) - mean * mean, 0.0)).astype(np.float32)
+        std = np.where(self._valid >= 2, std, np.nan)
+        return dx, dy, std, (self._valid / float(self.windows)).astype(np.float64)

@@ -1,13 +1,11 @@
-"""MF-RAFT and 2-frame RAFT through ``models.inference``.
+"""MF-RAFT and two-frame RAFT as velocity methods of the engine's registry.
 
-``models.inference`` (the network package) provides
-``load_model(path, device) -> (model, metadata)`` (or ``models.weights`` does),
-``predict_flow(model,
-frames (N, H, W) 0..255, iterations, device) -> (2, H, W)`` in px per frame
-step, ``default_model_path()`` and ``select_device(name)``. MF-RAFT feeds
-the whole window (the Fuse-GRU fuses the per-frame features before the
-correlation volume, paper Fig. 3); RAFT (2 frames) is the same network family
-fed two frames at a time, the window's field being the mean over its pairs.
+Importing this module registers both in ``engine.velocity.methods`` (the
+provider and the scripts import it; torch is only imported when a method is
+opened). MF-RAFT feeds the whole window to the network (the Fuse-GRU fuses the
+per-frame features before the correlation volume, paper Fig. 3); RAFT
+(2 frames) is the same network family fed two frames at a time, the window's
+field being the mean over its pairs.
 
 Orientation averaging (``symmetries`` 4 or 8): the window is also run
 mirrored left-right, top-bottom and both (and, with 8, transposed in each of
@@ -23,7 +21,28 @@ import os
 
 import numpy as np
 
-from ..errors import MissingDependencyError, RiverFlowError
+from ..engine.errors import MissingDependencyError, RiverFlowError
+from ..engine.velocity import methods
+from ..engine.velocity.options import ORIENTATION_PASSES
+
+#: orientation-averaging choices: passes -> (mirror x, mirror y, transpose) of each pass
+SYMMETRY_PASSES = {
+    1: ((False, False, False),),
+    4: ((False, False, False), (True, False, False), (False, True, False), (True, True, False)),
+    8: tuple((fx, fy, t) for t in (False, True) for fx, fy in ((False, False), (True, False), (False, True),
+                                                                (True, True))),
+}
+assert tuple(sorted(SYMMETRY_PASSES)) == ORIENTATION_PASSES
+
+#: orientation averaging of the networks by default: the 4 mirror images of each window (4x the
+#: time). The bundled weights' error depends on the footage's orientation (see above);
+#: a velocity map must not depend on which way the drone faced.
+DEFAULT_SYMMETRIES = 4
+
+#: displacement per stride (px) the shipped weights were trained on: 5th and 99th percentiles of the
+#: training targets over valid pixels (models/README.md: 0.3 / 1.37 median / 5.2 at 95 % / 8.0 px),
+#: and the median, the displacement they read best
+SHIPPED_TRAINED_DISPLACEMENT = (0.3, 8.0, 1.4)
 
 
 def inference_module():
@@ -35,18 +54,9 @@ def inference_module():
             "MF-RAFT and RAFT need PyTorch, which this Python cannot import "
             f"({err}). Install python3-torch (Debian/Ubuntu) or 'pip install torch' into QGIS's Python, "
             "or choose METHOD LSPIV, Farneback or DIS.") from err
-    from ...models import inference
+    from . import inference
 
     return inference
-
-
-#: orientation-averaging choices: passes -> (mirror x, mirror y, transpose) of each pass
-SYMMETRY_PASSES = {
-    1: ((False, False, False),),
-    4: ((False, False, False), (True, False, False), (False, True, False), (True, True, False)),
-    8: tuple((fx, fy, t) for t in (False, True) for fx, fy in ((False, False), (True, False), (False, True),
-                                                                (True, True))),
-}
 
 
 def transform_frames(frames, mirror_x, mirror_y, transpose):
@@ -72,10 +82,14 @@ def flow_back(flow, mirror_x, mirror_y, transpose):
     return np.stack([dx, dy])
 
 
-class NetworkFlow:
+class NetworkFlow(methods.WindowFlow):
     """A loaded network, called on one window of frames."""
 
+    background = "none"  # the networks learnt from raw frames, static bed and glare included (README.md)
+    is_network = True
+
     def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1):
+        super().__init__(None)
         if int(symmetries) not in SYMMETRY_PASSES:
             raise RiverFlowError(f"Orientation averaging with {symmetries} passes is not offered; choose 1, 4 or 8.")
         self.passes = SYMMETRY_PASSES[int(symmetries)]
@@ -90,12 +104,10 @@ class NetworkFlow:
             raise
         except Exception as err:  # noqa: BLE001 (torch raises many kinds)
             raise RiverFlowError(f"DEVICE '{device}' cannot be used here ({err}). Choose auto or cpu.") from err
-        if model_path:
-            path = model_path
-        elif pairwise and hasattr(self.inference, "default_two_frame_model_path"):
-            path = self.inference.default_two_frame_model_path()
-        else:
-            path = self.inference.default_model_path()
+        # (a stand-in inference module of the tests may offer the MF-RAFT weights only)
+        two_frame = getattr(self.inference, "default_two_frame_model_path", self.inference.default_model_path)
+        shipped = (self.inference.default_model_path(), two_frame())
+        path = model_path or (shipped[1] if pairwise else shipped[0])
         if not path or not os.path.isfile(path):
             if model_path:
                 raise RiverFlowError(f"MODEL file not found: {model_path}. Choose an existing .safetensors file "
@@ -104,35 +116,38 @@ class NetworkFlow:
                                  "give a MODEL file written by riverflow:trainmodel.")
         self.path = path
         # the shipped weights: the training range the velocity log advises on is theirs, not other weights'
-        shipped = [self.inference.default_model_path()]
-        if hasattr(self.inference, "default_two_frame_model_path"):
-            shipped.append(self.inference.default_two_frame_model_path())
         self.shipped = os.path.realpath(path) in {os.path.realpath(p) for p in shipped if p}
-        load_model = getattr(self.inference, "load_model", None)
-        if load_model is None:  # the loader lives beside the weights format
-            from ...models.weights import load_model
+        self.trained_displacement = SHIPPED_TRAINED_DISPLACEMENT if self.shipped else None
         try:
-            self.model, self.metadata = load_model(path, device=self.device)
+            self.model, self.metadata_of_weights = self.inference.load_model(path, device=self.device)
         except RiverFlowError:
             raise
         except Exception as err:  # noqa: BLE001 (a foreign file can fail in any way inside torch.load)
             raise RiverFlowError(
                 f"MODEL {path} is not RiverFlow MF-RAFT weights ({type(err).__name__}: {err}). Choose a .safetensors "
                 "file written by riverflow:trainmodel, or leave MODEL empty for the bundled weights.") from err
-        metadata = self.metadata if isinstance(self.metadata, dict) else {}
+        weights_metadata = self.metadata_of_weights if isinstance(self.metadata_of_weights, dict) else {}
         try:
-            self.sequence_length = int(metadata["sequence_length"])
+            self.model_sequence_length = int(weights_metadata["sequence_length"])
         except (KeyError, TypeError, ValueError) as err:
             raise RiverFlowError(
                 f"MODEL {path} does not state the sequence length it was trained for (metadata: "
-                f"{sorted(metadata)}). Re-export it with riverflow:trainmodel.") from err
+                f"{sorted(weights_metadata)}). Re-export it with riverflow:trainmodel.") from err
+        self.sequence_length = 2 if pairwise else self.model_sequence_length
+        self.tile_size = self.preferred_tile_size
+        self.metadata = {"RIVERFLOW_MODEL": self.path, "RIVERFLOW_ITERATIONS": self.iterations,
+                         "RIVERFLOW_SYMMETRY_PASSES": len(self.passes)}
+
+    def tile_overlap_for(self, tile_size):
+        # a quarter of the tile: the networks read worst near a tile's edge, with no context beyond it
+        return max(16, int(tile_size) // 4)
 
     @property
     def preferred_tile_size(self):
         """Tile size (px) for this model: its training patch size rounded up to a multiple of 32,
         with a third more for context (128 px for the bundled weights' 96 px patches); 512 px
         when the weights do not say."""
-        metadata = self.metadata if isinstance(self.metadata, dict) else {}
+        metadata = self.metadata_of_weights if isinstance(self.metadata_of_weights, dict) else {}
         patch = None
         training = metadata.get("training_data")
         if isinstance(training, dict):
@@ -161,3 +176,32 @@ class NetworkFlow:
                                                           self.device), dtype=np.float32)
             acc = flow if acc is None else acc + flow
         return acc / (len(frames) - 1)
+
+
+class _NetworkMethod(methods.FlowMethod):
+    requirements = ("torch",)
+    is_network = True
+    pairwise = False
+
+    def open(self, options, progress):
+        symmetries = DEFAULT_SYMMETRIES if options.symmetries is None else int(options.symmetries)
+        network = NetworkFlow(options.model_path, options.device, options.iterations, pairwise=self.pairwise,
+                              symmetries=symmetries)
+        n = options.sequence_length or network.sequence_length
+        if not self.pairwise and n != network.model_sequence_length:
+            progress.info(f"SEQUENCE_LENGTH {n} differs from the {network.model_sequence_length} frames the model "
+                          "was trained on; accuracy may suffer.")
+        return network
+
+
+class MFRaftMethod(_NetworkMethod):
+    name = "mf-raft"
+
+
+class TwoFrameRaftMethod(_NetworkMethod):
+    name = "raft"
+    pairwise = True
+
+
+for _method in (MFRaftMethod(), TwoFrameRaftMethod()):
+    methods.register(_method)

@@ -1,0 +1,155 @@
+"""The velocity methods behind one small interface, and their registry.
+
+A method is a :class:`FlowMethod`: it knows its name, what it needs to run,
+its defaults, and how to :meth:`~FlowMethod.open` an estimator for one run.
+An estimator (:class:`WindowFlow`) turns the prepared frames of one time
+window of one tile into a displacement field ``(2, h, w)`` in px per stride
+([dx right, dy down]). The velocity engine (``run.py``) only ever talks to
+this interface; it never branches on a method's name.
+
+The classical methods (LSPIV, Farneback, DIS) are registered here. The
+networks (MF-RAFT, two-frame RAFT) live in ``models/`` (``models.flow_methods``),
+which registers them when it is imported: the provider imports it, and so does
+any script that wants the networks. The engine itself never imports ``models``:
+every arrow points down.
+
+Adding a method: subclass :class:`FlowMethod`, implement ``open`` returning a
+:class:`WindowFlow`, add its name and label to ``options.METHODS`` /
+``METHOD_LABELS`` (the toolbox enum) and call :func:`register`.
+"""
+
+from ..errors import RiverFlowError
+from .options import DEFAULT_TILE_OVERLAP, DEFAULT_TILE_SIZE, METHOD_LABELS, METHODS, method_label, method_name
+
+
+class WindowFlow:
+    """One run's estimator: ``flow = estimator(frames)`` for frames (N, h, w) in 0..255.
+
+    Attributes the engine reads (defaults suit a classical method):
+
+    * ``sequence_length``: frames per window when SEQUENCE_LENGTH is not given;
+    * ``tile_size`` and :meth:`tile_overlap_for`: tiling when TILE_SIZE / TILE_OVERLAP are not given;
+    * ``background``: SUBTRACT_BACKGROUND when ``auto``;
+    * ``window_step``: stack frames between window starts when WINDOW_STEP is 0
+      (None: ``(N-1) x stride``, windows that share only their end frame);
+    * ``trained_displacement``: ``(low, high, target)`` px per stride the method is
+      known to read well (advice in the log), or None;
+    * ``metadata``: extra ``RIVERFLOW_*`` items for the velocity raster.
+    """
+
+    sequence_length = 2
+    tile_size = DEFAULT_TILE_SIZE
+    background = "median"
+    window_step = None
+    trained_displacement = None
+    is_network = False
+
+    def __init__(self, flow_of, metadata=None):
+        self._flow_of = flow_of
+        self.metadata = dict(metadata or {})
+
+    def __call__(self, frames):
+        return self._flow_of(frames)
+
+    def tile_overlap_for(self, tile_size):
+        """TILE_OVERLAP (px) when not given, for tiles of ``tile_size`` px."""
+        return DEFAULT_TILE_OVERLAP
+
+    def check_tile(self, tile, grid):
+        """Raise a clear error when a tile is too small for the method (LSPIV's interrogation areas)."""
+
+    def adapt(self, sampler, options, progress):
+        """Self-supervised adaptation to the stack (networks); a classical method has nothing to adapt."""
+        return None
+
+
+class FlowMethod:
+    """A velocity method: name, requirements and a factory of estimators."""
+
+    #: engine name (``options.METHODS``)
+    name = ""
+    #: import names needed beyond numpy / GDAL / OpenCV (the provider checks them before running)
+    requirements = ()
+    is_network = False
+
+    @property
+    def label(self):
+        return method_label(self.name)
+
+    def open(self, options, progress):
+        """A :class:`WindowFlow` for a run with ``options`` (normalised :class:`~.options.VelocityOptions`)."""
+        raise NotImplementedError
+
+
+class _Lspiv(WindowFlow):
+    def check_tile(self, tile, grid):
+        need = int(self.metadata["RIVERFLOW_PIV_WINDOW"]) + 2 * int(self.metadata["RIVERFLOW_PIV_SEARCH"])
+        if min(tile.rows, tile.cols) < need:
+            raise RiverFlowError(
+                f"The frame stack ({grid.width} x {grid.height} px) or TILE_SIZE is smaller than one LSPIV "
+                f"interrogation area ({need} px = PIV_WINDOW + 2 x PIV_SEARCH). Use a smaller PIV_WINDOW / PIV_SEARCH.")
+
+
+class LspivMethod(FlowMethod):
+    name = "lspiv"
+
+    def open(self, options, progress):
+        from . import lspiv
+
+        window, overlap, search = options.piv_window, options.piv_overlap, options.piv_search
+
+        def flow_of(frames):
+            return lspiv.correlate_window(frames, window, overlap, search)
+
+        return _Lspiv(flow_of, {"RIVERFLOW_PIV_WINDOW": window, "RIVERFLOW_PIV_OVERLAP": overlap,
+                                "RIVERFLOW_PIV_SEARCH": search})
+
+
+class FarnebackMethod(FlowMethod):
+    name = "farneback"
+
+    def open(self, options, progress):
+        from . import classical
+
+        return WindowFlow(classical.farneback_window)
+
+
+class DisMethod(FlowMethod):
+    name = "dis"
+
+    def open(self, options, progress):
+        from . import classical
+
+        return WindowFlow(classical.dis_window)
+
+
+_REGISTRY = {}
+
+
+def register(method):
+    """Make ``method`` (a :class:`FlowMethod` instance) available by its name; returns it."""
+    if method.name not in METHODS:
+        raise ValueError(f"{method.name!r} is not a METHOD of the toolbox contract ({', '.join(METHODS)})")
+    _REGISTRY[method.name] = method
+    return method
+
+
+def registered():
+    """Names of the registered methods, in toolbox order."""
+    return [name for name in METHODS if name in _REGISTRY]
+
+
+def flow_method(method):
+    """The registered :class:`FlowMethod` for a METHOD given as index, label or name."""
+    name = method_name(method)
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise RiverFlowError(
+            f"METHOD {METHOD_LABELS[METHODS.index(name)]} is not available in this session: the network methods "
+            "come with the package riverflow.models (import riverflow.models.flow_methods, as the toolbox does), "
+            f"and need PyTorch. Available now: {', '.join(method_label(n) for n in registered())}.") from None
+
+
+for _method in (LspivMethod(), FarnebackMethod(), DisMethod()):
+    register(_method)
