@@ -21,6 +21,7 @@ ALGORITHMS = [
     ("validate_field", "ValidateFieldAlgorithm"),
     ("compare_rasters", "CompareRastersAlgorithm"),
     ("discharge", "DischargeAlgorithm"),
+    ("velocity_profile", "VelocityProfileAlgorithm"),
 ]
 
 

@@ -110,6 +110,14 @@ class SectionLine:
         i = np.searchsorted(self.vertex_stations, np.asarray(stations, dtype=np.float64), side="right") - 1
         return self._tangent[np.clip(i, 0, len(self._tangent) - 1)]
 
+    def normal_at(self, stations):
+        """Right-hand unit normal of the direction of travel at each station, (n, 2).
+
+        Not yet "downstream": :func:`downstream_sign` says whether to turn it.
+        """
+        tangent = self.tangent_at(stations)
+        return np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)
+
     def project(self, points):
         """Station and distance from the line of each point (closest point on the polyline)."""
         p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
@@ -299,8 +307,29 @@ class SectionDischarge:
         return abs(d)
 
 
-def _azimuth(dx, dy):
+def azimuth(dx, dy):
+    """Degrees clockwise from north of the vector (dx east, dy north)."""
     return math.degrees(math.atan2(dx, dy)) % 360.0
+
+
+def downstream_sign(flux):
+    """+1 if ``flux`` through the line's right-hand normal is >= 0, else -1.
+
+    "Downstream" is the mean flow direction through the line: turning the
+    normal by this sign makes the flow through it positive, whichever bank
+    the line was drawn from (riverflow:discharge's Q, riverflow:velocityprofile's
+    normal_speed).
+    """
+    return 1.0 if flux >= 0 else -1.0
+
+
+def bank_drawn_from(sign):
+    """The bank a line starts from, looking downstream, given :func:`downstream_sign`.
+
+    Sign +1: the flow goes to the right of the direction of travel, so travel
+    runs from the right bank to the left bank.
+    """
+    return "right bank" if sign > 0 else "left bank"
 
 
 def _verticals(stretches, spacing):
@@ -424,9 +453,7 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
             f"raster (extent {xmin:.2f}, {ymin:.2f} - {xmax:.2f}, {ymax:.2f}, in its CRS). Draw the section across "
             "the river where the raster has velocity, or check the layers' CRS.")
 
-    tangent = line.tangent_at(stations)
-    # right-hand normal of the direction of travel; turned below so that Q > 0
-    normal = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)
+    normal = line.normal_at(stations)  # turned below so that Q > 0
     dpow = np.power(depth, settings.depth_exponent)
     seed_depth = settings.index_min_relative_depth * depth.max()
     seeds = measured & wet & (depth >= seed_depth)
@@ -436,7 +463,7 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
     vn_meas = (u * normal[:, 0] + v * normal[:, 1])[measured]
     coef = alpha * widths * depth
     q_raw = float(coef @ (fill @ vn_meas))
-    sign = 1.0 if q_raw >= 0 else -1.0
+    sign = downstream_sign(q_raw)
     if q_raw == 0.0:
         warnings.append("The measured flow through the section is zero: the flow runs along the line. "
                         "Draw the section across the flow.")
@@ -458,10 +485,9 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
     wq = (widths * depth)[measured]
     mean_n = (normal[measured] * wq[:, None]).sum(axis=0)
     mean_flow = np.array([(u[measured] * wq).sum(), (v[measured] * wq).sum()])
-    normal_azimuth = _azimuth(*mean_n)
-    flow_azimuth = _azimuth(*mean_flow)
-    # sign +1: flow towards the right of travel, so travel runs from the right bank (looking downstream)
-    drawn_from = "right bank" if sign > 0 else "left bank"
+    normal_azimuth = azimuth(*mean_n)
+    flow_azimuth = azimuth(*mean_flow)
+    drawn_from = bank_drawn_from(sign)
 
     missing_wet = filled & wet
     if np.any(missing_wet):
