@@ -12,6 +12,7 @@ ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
 #: (module in this package, class): the toolbox steps, in pipeline order.
 ALGORITHMS = [
     ("georeference_video", "GeoreferenceVideoAlgorithm"),
+    ("extract_frame", "ExtractFrameAlgorithm"),
     ("synthetic_survey", "SyntheticSurveyAlgorithm"),
     ("mesh_to_raster", "MeshToRasterAlgorithm"),
     ("points_to_raster", "PointsToRasterAlgorithm"),
