@@ -172,3 +172,13 @@ def test_cancel_while_decoding_writes_nothing(run_alg, tmp_path):
         run_alg("riverflow:extractframe", {"INPUT": video, "FRAME": 29, "OUTPUT": str(tmp_path / "f.png")},
                 feedback=feedback)
     assert not (tmp_path / "f.png").exists()
+
+
+def test_temporary_output_is_a_png(run_alg, tmp_path):
+    import cv2
+
+    frames = moving_square_frames(2)
+    folder = write_sequence(tmp_path / "seq", frames)
+    res = run_alg("riverflow:extractframe", {"INPUT": str(folder / "frame_001.png"), "OUTPUT": "TEMPORARY_OUTPUT"})
+    assert res["OUTPUT"].endswith(".png") and res["FRAMES"] == 1
+    assert np.array_equal(cv2.imread(res["OUTPUT"]), frames[1])

@@ -167,3 +167,21 @@ def test_cancel_writes_nothing(run_alg, tmp_path):
     with pytest.raises(QgsProcessingException, match="Cancelled by the user; no output was written"):
         run_alg("riverflow:velocityprofile", _params(vel, lines, tmp_path), feedback=feedback)
     assert not (tmp_path / "profile.csv").exists() and not (tmp_path / "profile.html").exists()
+
+
+def test_normal_speed_is_discharges_v_normal_on_the_same_line(run_alg, tmp_path):
+    from discharge_fixtures import WATER_LEVEL, rectangular_bed_table
+
+    # flow 1.2 m/s towards azimuth 30 deg across a line drawn east to west: downstream normal north, 1.2 cos 30
+    vel = rectangular_channel(tmp_path / "v.tif", speed=1.2, azimuth=30.0)
+    line = line_layer([([(E0 + 14.0, N0 + 5.0), (E0, N0 + 5.0)], {})])
+    q = run_alg("riverflow:discharge", {"VELOCITY": vel, "SECTIONS": line, "WATER_LEVEL": WATER_LEVEL,
+                                        "BED_TABLE": rectangular_bed_table(tmp_path / "bed.csv"),
+                                        "STATION_SPACING": 0.5, "OUTPUT_PROFILE": "TEMPORARY_OUTPUT"})
+    prof = run_alg("riverflow:velocityprofile", _params(vel, line, tmp_path, SPACING=0.5))
+    vn_profile = {round(f["station"], 6): f["normal_speed"] for f in prof["OUTPUT"].getFeatures()}
+    vn_discharge = {round(f["station"], 6): f["v_normal"] for f in q["OUTPUT_PROFILE"].getFeatures()}
+    common = sorted(set(vn_profile) & set(vn_discharge))
+    assert len(common) == 21  # the verticals 2..12 m
+    assert [vn_profile[s] for s in common] == pytest.approx([vn_discharge[s] for s in common], abs=1e-12)
+    assert vn_profile[common[0]] == pytest.approx(1.2 * math.cos(math.radians(30.0)), abs=1e-6)
