@@ -40,7 +40,9 @@ def _profile_png(profile):
     ax.plot(s, profile.v, "--", color="#ff7f00", lw=1.0, label="v (north)")
     missing = ~profile.measured
     if missing.any():
-        ax.plot(s[missing], np.zeros(int(missing.sum())), "x", color="#a50026", ms=4, label="no data")
+        # along the bottom of the axes, not at 0 m/s: a station without data has no velocity, not zero
+        ax.plot(s[missing], np.full(int(missing.sum()), 0.02), "x", color="#a50026", ms=4,
+                transform=ax.get_xaxis_transform(), label="no data")
     ax.axhline(0, color="0.6", lw=0.8)
     ax.set_xlabel("station (m from the line's first vertex)")
     ax.set_ylabel("velocity (m/s)")
