@@ -20,6 +20,7 @@ ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
 MENU = [
     ("Create synthetic survey…", "riverflow:syntheticsurvey"),
     (None, None),
+    ("Extract a video frame…", "riverflow:extractframe"),
     ("Georeference UAV video…", "riverflow:georeferencevideo"),
     ("Rasterize FEM velocity field…", "riverflow:meshtoraster"),
     ("Rasterize velocity points…", "riverflow:pointstoraster"),
@@ -31,6 +32,7 @@ MENU = [
     ("Validate against field measurements…", "riverflow:validatefield"),
     ("Compare velocity rasters…", "riverflow:comparerasters"),
     ("Discharge through cross-sections…", "riverflow:discharge"),
+    ("Velocity along a line…", "riverflow:velocityprofile"),
     (None, None),
     ("Model: survey to velocity…", "riverflow:survey_to_velocity"),
     ("Model: survey to validated velocity…", "riverflow:survey_to_validated_velocity"),

@@ -58,4 +58,4 @@ def test_loading_the_provider_imports_no_heavy_module():
     env = dict(os.environ, PYTHONPATH=PKGROOT, QT_QPA_PLATFORM="offscreen")
     out = subprocess.run(["/usr/bin/python3", "-c", code], env=env, capture_output=True, text=True,
                          check=True, timeout=120).stdout.split()
-    assert out == ["13", "0", "0", "0", "0"]  # 10 steps + 3 shipped models
+    assert out == ["15", "0", "0", "0", "0"]  # 12 steps + 3 shipped models
