@@ -185,3 +185,20 @@ def test_normal_speed_is_discharges_v_normal_on_the_same_line(run_alg, tmp_path)
     assert len(common) == 21  # the verticals 2..12 m
     assert [vn_profile[s] for s in common] == pytest.approx([vn_discharge[s] for s in common], abs=1e-12)
     assert vn_profile[common[0]] == pytest.approx(1.2 * math.cos(math.radians(30.0)), abs=1e-6)
+
+
+@pytest.mark.qgis_process
+def test_qgis_process_writes_the_uniform_profile(qgis_process, tmp_path):
+    vel = uniform_raster(tmp_path / "v.tif")
+    gpkg = line_layer([([(E0, N0), (E0 + 6.0, N0 + 8.0)], {"name": "A"})], fields={"name": str},
+                      gpkg=tmp_path / "lines.gpkg")
+    qgis_process("riverflow:velocityprofile", {
+        "VELOCITY": vel, "LINES": gpkg, "ID_FIELD": "name", "SPACING": 2.5,
+        "OUTPUT": str(tmp_path / "stations.gpkg"), "OUTPUT_TABLE": str(tmp_path / "p.csv"),
+        "OUTPUT_REPORT": str(tmp_path / "p.html")})
+    with open(tmp_path / "p.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["station"]) for r in rows] == [0.0, 2.5, 5.0, 7.5, 10.0]
+    assert {r["line_id"] for r in rows} == {"A"}
+    assert [float(r["normal_speed"]) for r in rows] == pytest.approx([0.5] * 5, abs=1e-9)
+    assert (tmp_path / "stations.gpkg").exists() and (tmp_path / "p.html").exists()
