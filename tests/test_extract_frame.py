@@ -7,7 +7,8 @@ import pytest
 
 from riverflow.engine.errors import RiverFlowError
 from riverflow.engine.georeference.camera import Camera
-from riverflow.engine.georeference.frame import extract_frame, undistortion_maps
+from riverflow.engine.georeference.frame import extract_frame, raw_gcp_pixels, undistortion_maps
+from riverflow.engine.georeference.gcps import read_gcps
 from riverflow.engine.video import write_video
 
 W, H = 640, 480
@@ -101,6 +102,12 @@ def test_undistorted_frame_shows_each_raw_point_where_the_lens_formula_puts_it(t
     # and the lens really moved the corner spots (by ~9 px), the centre one hardly
     moved = np.hypot(*(found - raw_points).T)
     assert moved[:4].min() > 5 and moved[4] < 0.2
+    # picked there in the Georeferencer (corner-based, sourceY = minus the row) and taken back to raw pixels
+    points = tmp_path / "u.png.points"
+    points.write_text("mapX,mapY,sourceX,sourceY,enable,dX,dY,residual\n" + "".join(
+        f"{500000 + i},{6100000 + i},{c + 0.5},{-(r + 0.5)},1,0,0,0\n" for i, (c, r) in enumerate(found)))
+    raw = raw_gcp_pixels(read_gcps(str(points)), Camera.from_json(str(tmp_path / "cam.json")))
+    assert np.abs(raw.pixels - raw_points).max() < 0.05
 
 
 def test_undistortion_map_samples_the_raw_pixel_of_each_ideal_pixel():

@@ -17,6 +17,11 @@ a raw pixel ``p`` appears at ``camera.undistort_pixels(p)`` (the pixels the
 georeferencing's homography and pose work in). Output pixels outside the
 trusted zone of the distortion polynomial or outside the raw frame are
 black, with the same rules as the ortho maps (:mod:`.orthorectify`).
+
+georeferencevideo reads GCP pixels as raw-frame pixels (:class:`.gcps.GcpSet`)
+and undistorts them itself; GCPs picked on an undistorted frame are taken back
+to raw pixels with :func:`raw_gcp_pixels` (the lens model forwards), which is
+what a georeferencing that accepts such points has to apply first.
 """
 
 import dataclasses
@@ -73,6 +78,11 @@ def undistort_frame(frame, camera):
     map_x, map_y, ok = undistortion_maps(camera, w, h)
     image = cv2.remap(frame, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
     return image, float(ok.mean())
+
+
+def raw_gcp_pixels(gcps, camera):
+    """``gcps`` (a :class:`.gcps.GcpSet`) picked on a frame undistorted with ``camera``, in raw-frame pixels."""
+    return dataclasses.replace(gcps, pixels=camera.distort_pixels(gcps.pixels))
 
 
 def read_frame(input_path, index, progress=NO_PROGRESS):
