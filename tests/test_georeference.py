@@ -13,12 +13,19 @@ import pytest
 
 from georeference_scenes import nadir_scene, oblique_scene, ortho_grid, phase_shift
 from riverflow.engine.errors import Cancelled, RiverFlowError
-from riverflow.engine.georeference import georeference_video
+from riverflow.engine.georeference import georeference_video as _georeference_video
 from riverflow.engine.georeference.camera import Camera
 from riverflow.engine.georeference.gcps import GcpSet, read_gcps, write_gcps_csv
 from riverflow.engine.geotiff import FrameStack
 from riverflow.engine.progress import Progress
 from riverflow.engine.video import open_video, write_video
+
+
+def georeference_video(*args, **kwargs):
+    """The engine step with FPS 25: the scenes' image sequences are rendered at Scene.fps = 25 frames/s,
+    and an image sequence carries no rate of its own (issue 17: FPS is never assumed)."""
+    kwargs.setdefault("fps", 25.0)
+    return _georeference_video(*args, **kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -149,14 +156,15 @@ def test_oblique_30_deg_pnp_on_water_level_matches_true_ortho(oblique, tmp_path)
     shift, ncc = ortho_error(oblique, out)
     assert shift < 0.5 and ncc > 0.95, (shift, ncc)
     # The homography of the same GCPs (bank elevations 0.3-1.5 m above the water) is visibly wrong.
+    # (measured with the quality gate off: at the default MAX_RMSE_PX 10 it is refused, see test_quality_gate_*)
     r_h = georeference_video(first, gcps, str(tmp_path / "h.tif"), camera_path=cam, extent=grid.extent,
-                             stabilize=False)
+                             stabilize=False, max_rmse_px=None)
     assert r_h.method == "homography" and r_h.rmse_px > 3
 
 
 def test_oblique_without_camera_file_uses_dlt_with_ideal_lens(tmp_path):
     scene = oblique_scene(distortion=False, seed=4)
-    first = scene.write_frames(str(tmp_path / "seq"), 1)
+    first = scene.write_frames(str(tmp_path / "seq"), 2)  # one image alone is refused (no velocity)
     gcps = scene.write_gcps(str(tmp_path), "csv")
     grid = ortho_grid(scene)
     out = str(tmp_path / "stack.tif")
@@ -290,7 +298,7 @@ def test_bad_input_is_refused_with_a_clear_message_and_no_output(case, match, na
         gcps = _gcps_file(tmp_path, nadir, crs="EPSG:4326")
     elif case == "five_for_pnp":
         gcps = _gcps_file(tmp_path, oblique, idx=range(5))
-        video = oblique.write_frames(str(tmp_path / "seq"), 1)
+        video = oblique.write_frames(str(tmp_path / "seq"), 2)
         kw = dict(water_level=oblique.plane_z)
     elif case == "size_limit":
         kw = dict(size_limit=1024**2, extent=ortho_grid(nadir).extent)
@@ -348,12 +356,12 @@ def test_image_sequence_from_a_folder_or_from_a_middle_file(nadir_files):
     with open_video(folder, fps=12.5) as v:
         assert (v.info.frame_count, v.info.fps, v.info.is_sequence) == (3, 12.5, True)
         assert v.frame_indices(1, -1, 1) == [1, 2]
-    with open_video(os.path.join(folder, "frame_0001.png")) as v:
+    with open_video(os.path.join(folder, "frame_0001.png"), fps=25) as v:
         assert (v.info.frame_count, v.info.fps) == (2, 25.0)  # from frame_0001 on, default 25 frames/s
         frames = list(v.frames([0, 1]))
         assert [i for i, _ in frames] == [0, 1] and frames[0][1].shape == (480, 640, 3)
     with pytest.raises(RiverFlowError, match="START_FRAME 5 is after the last frame"):
-        open_video(folder).frame_indices(5, -1, 1)
+        open_video(folder, fps=25).frame_indices(5, -1, 1)
 
 
 def test_ortho_grid_too_large_for_memory_is_refused(nadir_files, tmp_path):

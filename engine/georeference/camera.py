@@ -135,7 +135,9 @@ class Camera:
                                  f"positive focal lengths in pixels, got {K.tolist()}.")
         if not np.all(np.isfinite(dist)):
             raise RiverFlowError(f"Camera file {path}: dist_coeffs contain non-numbers.")
-        return cls(K, dist, int(data.get("image_width") or 0), int(data.get("image_height") or 0))
+        # pyorc camera configurations name the frame size width / height
+        return cls(K, dist, int(data.get("image_width") or data.get("width") or 0),
+                   int(data.get("image_height") or data.get("height") or 0))
 
     def check_image_size(self, width, height, source):
         """Refuse a calibration made for another frame size (e.g. 4K calibration, 1080p video)."""

@@ -93,8 +93,12 @@ class OrthoMap:
         return np.column_stack([x, y])
 
 
-def build_ortho_map(geometry, grid, progress=None, rows_per_block=256):
-    """The remap of ``grid`` (cells on the water plane) into the distorted frame of ``geometry``."""
+def build_ortho_map(geometry, grid, progress=None, rows_per_block=256, keep=None):
+    """The remap of ``grid`` (cells on the water plane) into the distorted frame of ``geometry``.
+
+    ``keep``: optional (h, w) bool, cells to rectify (an area of interest); the others are
+    nodata like cells outside the view.
+    """
     W, H = geometry.width, geometry.height
     xy = np.empty((grid.height, grid.width, 2), dtype=np.float32)
     valid = np.zeros(grid.shape, dtype=bool)
@@ -106,6 +110,8 @@ def build_ortho_map(geometry, grid, progress=None, rows_per_block=256):
         c, r, ok = geometry.world_to_pixel(X, Y)
         # bilinear interpolation needs both neighbours inside the frame
         ok &= (c >= 0) & (c <= W - 1) & (r >= 0) & (r <= H - 1)
+        if keep is not None:
+            ok &= keep[r0:r1]
         xy[r0:r1, :, 0] = np.where(ok, c, OUTSIDE)
         xy[r0:r1, :, 1] = np.where(ok, r, OUTSIDE)
         valid[r0:r1] = ok
@@ -113,8 +119,8 @@ def build_ortho_map(geometry, grid, progress=None, rows_per_block=256):
             progress.update(r1 / grid.height)
     if not valid.any():
         raise RiverFlowError(
-            "No cell of the ortho extent is seen by the camera. Check EXTENT (it must overlap the GCPs' area), "
-            "WATER_LEVEL and the CRS of the GCPs.")
+            "No cell of the ortho extent is seen by the camera. Check EXTENT and AOI (they must overlap the "
+            "GCPs' area), WATER_LEVEL and the CRS of the GCPs.")
     # unmasked projection on the registration nodes (covering the grid's last row / column)
     nc = np.arange(0, (grid.width - 1) // NODE_STEP + 2) * NODE_STEP
     nr = np.arange(0, (grid.height - 1) // NODE_STEP + 2) * NODE_STEP

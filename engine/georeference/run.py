@@ -1,6 +1,7 @@
 """The georeferencing step end to end: video + GCPs (+ camera) -> orthorectified frame stack."""
 
 import dataclasses
+import os
 import queue
 import threading
 
@@ -8,20 +9,27 @@ import numpy as np
 
 from ..errors import RiverFlowError
 from ..geotiff import DEFAULT_SIZE_LIMIT, FrameStackWriter, Grid
+from ..polygon_mask import PolygonMask
 from ..progress import NO_PROGRESS
 from ..video import open_video, to_gray
 from .camera import Camera
-from .gcps import check_inside_image, check_metric_crs, read_gcps
-from .homography import fit_homography
+from .crs import crs_to_wkt, local_engineering_wkt
+from .gcps import GcpSet, check_inside_image, check_metric_crs, read_gcps
+from .homography import fit_homography, homography_from_matrix, image_footprint, read_homography
 from .orthorectify import build_ortho_map
 from .pose import fit_pose
 from .projection import rmse
+from .pyorc_config import crs_text as pyorc_crs_text
+from .pyorc_config import is_pyorc_config, read_pyorc_config
+from .quality import DEFAULT_MAX_RMSE_PX, check_gcp_fit, check_grid_size, check_image_share
 from .stabilize import FrameRegistration, stable_mask_from_polygons
 
 #: above this share of unregistered frames the stack is refused
 MAX_UNREGISTERED_FRACTION = 0.2
 #: largest ortho grid (cells): the remap maps take ~15 bytes a cell
 MAX_ORTHO_CELLS = 100_000_000
+#: ground resolution (m/px) when neither the caller nor a pyorc configuration gives one
+DEFAULT_RESOLUTION = 0.01
 
 
 @dataclasses.dataclass
@@ -32,7 +40,7 @@ class GeoreferenceResult:
     rmse_px: float
     rmse_m: float
     frames: int
-    #: effective frame rate of the stack (source fps / FRAME_STEP)
+    #: effective frame rate of the stack (FPS / numbering step / FRAME_STEP)
     fps: float
     gcps: object
     residual_px: np.ndarray
@@ -47,64 +55,114 @@ class GeoreferenceResult:
 
 
 def georeference_video(input_path, gcps_path, output_path, camera_path=None, water_level=None, crs_wkt=None,
-                       resolution=0.01, extent=None, start_frame=0, end_frame=-1, frame_step=1, stabilize=True,
+                       resolution=None, extent=None, start_frame=0, end_frame=-1, frame_step=1, stabilize=True,
                        grayscale=False, fps=None, water_polygons=None, size_limit=DEFAULT_SIZE_LIMIT,
-                       progress=NO_PROGRESS):
+                       progress=NO_PROGRESS, homography_path=None, aoi_polygons=None,
+                       max_rmse_px=DEFAULT_MAX_RMSE_PX):
     """Orthorectify ``input_path`` onto a north-up grid of ``resolution`` m/px, write the frame stack.
 
-    ``extent``: (xmin, ymin, xmax, ymax) in the GCP CRS, default the GCPs' bounding box.
+    The view comes from ``gcps_path`` (GCP file), from ``homography_path``
+    (a pixel -> map matrix, instead of GCPs) or from a pyorc camera
+    configuration as ``camera_path`` (its GCPs, CRS, water level z_0, bbox
+    and resolution, each unless given here).
+    ``extent``: (xmin, ymin, xmax, ymax) in the output CRS, default the AOI's bounding box, else the
+    GCPs' (the image's footprint for a homography).
+    ``aoi_polygons``: WKT polygons; the stack covers their bounding box and cells outside are nodata.
     ``water_polygons``: rings (n, 2) of map coordinates excluded from stabilisation features.
-    ``fps``: frame rate of an image sequence, or of a video whose container states none.
+    ``fps``: frame rate of the original recording (overrides the container's; required for image
+    sequences). ``max_rmse_px``: refuse a GCP RMSE above it (None: no limit).
     Nothing is written at ``output_path`` unless every frame was processed.
     """
     progress.update(0.0, "reading inputs")
     with open_video(input_path, fps=fps) as video:
         info = video.info
-        gcps = read_gcps(gcps_path)
-        crs = check_metric_crs(crs_wkt or gcps.crs_wkt)
-        camera = Camera.from_json(camera_path) if camera_path else None
+        for note in info.notes:
+            progress.info(note)
+        inputs = _view_inputs(gcps_path, camera_path, homography_path, crs_wkt, water_level, progress)
+        gcps, camera, crs = inputs.gcps, inputs.camera, inputs.crs_wkt
+        water_level = inputs.water_level
+        if resolution is None:
+            resolution = inputs.resolution or DEFAULT_RESOLUTION
+        if aoi_polygons is None and inputs.bbox_wkt:
+            aoi_polygons = [inputs.bbox_wkt]
+            progress.info("Area of interest: the bbox of the pyorc camera configuration.")
         if camera is not None:
             camera.check_image_size(info.width, info.height, info.name)
-        check_inside_image(gcps, info.width, info.height)
 
-        if water_level is not None and gcps.has_z:
-            geometry = fit_pose(gcps, camera, info.width, info.height, float(water_level))
+        if homography_path:
+            geometry = homography_from_matrix(read_homography(homography_path), camera, info.width, info.height,
+                                              water_level, source=f"HOMOGRAPHY ({os.path.basename(homography_path)})")
+            progress.info(f"View from the homography in {os.path.basename(homography_path)}"
+                          + (" (it maps undistorted pixels: CAMERA's lens model is applied)"
+                             if camera is not None and camera.has_distortion else "") + ".")
         else:
-            if water_level is not None:
-                progress.info("GCPs carry no elevation z: a plane homography is used and the GCPs are taken "
-                              "to lie on the water surface.")
-            geometry = fit_homography(gcps, camera, info.width, info.height, water_level)
-        res_px, res_m = geometry.gcp_residuals(gcps)
-        progress.info(f"{geometry.method}: GCP RMSE {rmse(res_px):.3f} px, {rmse(res_m):.4f} m over {len(gcps)} GCPs")
-        if len(gcps) == (4 if geometry.method == "homography" else 6):
-            progress.info("With the minimum number of GCPs the residuals are zero by construction and say "
-                          "nothing about accuracy; add GCPs to check the georeferencing.")
+            check_inside_image(gcps, info.width, info.height)
+            if water_level is not None and gcps.has_z:
+                geometry = fit_pose(gcps, camera, info.width, info.height, float(water_level))
+            else:
+                if water_level is not None:
+                    progress.info("GCPs carry no elevation z: a plane homography is used and the GCPs are taken "
+                                  "to lie on the water surface.")
+                geometry = fit_homography(gcps, camera, info.width, info.height, water_level)
+        if len(gcps):
+            res_px, res_m = geometry.gcp_residuals(gcps)
+            progress.info(f"{geometry.method}: GCP RMSE {rmse(res_px):.3f} px, {rmse(res_m):.4f} m over "
+                          f"{len(gcps)} GCPs")
+        else:
+            res_px, res_m = np.zeros(0), np.zeros(0)
+        check_gcp_fit(gcps, res_px, res_m, geometry.method, max_rmse_px, progress)
 
+        aoi_mask = None
+        if extent is None and aoi_polygons:
+            extent = _polygons_bounds(aoi_polygons)
         if extent is None:
-            xmin, ymin = gcps.world[:, :2].min(axis=0)
-            xmax, ymax = gcps.world[:, :2].max(axis=0)
+            if len(gcps):
+                xmin, ymin = gcps.world[:, :2].min(axis=0)
+                xmax, ymax = gcps.world[:, :2].max(axis=0)
+            else:
+                xy, whole = image_footprint(geometry)
+                if not whole:
+                    raise RiverFlowError(
+                        "Part of the image lies beyond the horizon of the HOMOGRAPHY, so the image has no finite "
+                        "footprint to take as the extent. Give EXTENT or AOI (the river reach you measure).")
+                xmin, ymin = xy.min(axis=0)
+                xmax, ymax = xy.max(axis=0)
             extent = (xmin, ymin, xmax, ymax)
         grid = Grid.from_extent(*extent, resolution, crs)
+        check_grid_size(grid, gcps, _crs_name(crs))
         indices = video.frame_indices(start_frame, end_frame, frame_step)
         channels = 1 if grayscale else 3
         stack_fps = info.fps / frame_step
+        if info.is_sequence or frame_step > 1:
+            progress.info(f"Stack frame rate {stack_fps:g} frames/s = FPS {info.recording_fps:g} of the recording"
+                          + (f" / numbering step {info.numbering_step}" if info.numbering_step > 1 else "")
+                          + f" / FRAME_STEP {frame_step}.")
+        metadata = {"RIVERFLOW_RESOLUTION": repr(grid.res), "RIVERFLOW_GEOREFERENCE": geometry.method,
+                    "RIVERFLOW_RMSE_PX": f"{rmse(res_px):.4f}", "RIVERFLOW_RMSE_M": f"{rmse(res_m):.5f}",
+                    "RIVERFLOW_START_FRAME": str(indices[0]), "RIVERFLOW_FRAME_STEP": str(frame_step),
+                    "RIVERFLOW_SOURCE_FPS": repr(info.recording_fps),
+                    "RIVERFLOW_WATER_LEVEL": "" if water_level is None else repr(float(water_level))}
+        if info.is_sequence:
+            metadata["RIVERFLOW_NUMBERING_STEP"] = str(info.numbering_step)
+            if info.missing_numbers:
+                metadata["RIVERFLOW_MISSING_NUMBERS"] = ",".join(map(str, info.missing_numbers[:1000]))
         writer = FrameStackWriter(
             output_path, grid, len(indices), stack_fps, channels=channels, source=info.name,
-            size_limit=size_limit, nodata=0,
-            extra_metadata={"RIVERFLOW_RESOLUTION": repr(grid.res), "RIVERFLOW_GEOREFERENCE": geometry.method,
-                            "RIVERFLOW_RMSE_PX": f"{rmse(res_px):.4f}", "RIVERFLOW_RMSE_M": f"{rmse(res_m):.5f}",
-                            "RIVERFLOW_START_FRAME": str(indices[0]), "RIVERFLOW_FRAME_STEP": str(frame_step),
-                            "RIVERFLOW_SOURCE_FPS": repr(info.fps),
-                            "RIVERFLOW_WATER_LEVEL": "" if water_level is None else repr(float(water_level))})
+            size_limit=size_limit, nodata=0, extra_metadata=metadata)
         if grid.width * grid.height > MAX_ORTHO_CELLS:
             raise RiverFlowError(
                 f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
                 f"million; its remap alone needs ~{grid.width * grid.height * 15 / 1024**3:.1f} GiB of memory), over "
                 f"the limit of {MAX_ORTHO_CELLS / 1e6:.0f} million. Use a coarser RESOLUTION or a smaller EXTENT "
                 "(the river reach you measure).")
-        ortho = build_ortho_map(geometry, grid, progress.sub(0.0, 0.05))
+        if aoi_polygons:
+            aoi_mask = PolygonMask(grid, aoi_polygons, what="AOI").block(0, grid.height)
+        ortho = build_ortho_map(geometry, grid, progress.sub(0.0, 0.05), keep=aoi_mask)
+        share = check_image_share(ortho, info.width, info.height)
         progress.info(f"ortho grid {grid.width} x {grid.height} cells at {grid.res} m/px, "
-                      f"{100 * ortho.valid_fraction:.1f}% seen by the camera; {len(indices)} frames")
+                      f"{100 * ortho.valid_fraction:.1f}% seen by the camera"
+                      + (" inside the AOI" if aoi_mask is not None else "")
+                      + f" ({100 * share:.0f}% of the image); {len(indices)} frames")
 
         loop = progress.sub(0.05, 1.0)
         unregistered = []
@@ -128,6 +186,90 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
         frames=len(written_sources), fps=stack_fps, gcps=gcps, residual_px=res_px, residual_m=res_m,
         footprint=ortho.footprint(), valid_fraction=ortho.valid_fraction, unregistered=unregistered,
         source_frames=written_sources, geometry=geometry)
+
+
+@dataclasses.dataclass
+class _ViewInputs:
+    gcps: object
+    camera: object
+    crs_wkt: str
+    water_level: float
+    resolution: float = None
+    bbox_wkt: str = ""
+
+
+def _view_inputs(gcps_path, camera_path, homography_path, crs_wkt, water_level, progress):
+    """GCPs, lens, CRS and water level from GCPS / CAMERA (plain or pyorc) / HOMOGRAPHY."""
+    config = read_pyorc_config(camera_path) if camera_path and is_pyorc_config(camera_path) else None
+    camera = config.camera if config is not None else (Camera.from_json(camera_path) if camera_path else None)
+    if homography_path and gcps_path:
+        raise RiverFlowError("Both GCPS and HOMOGRAPHY are given. Give one: GCPS to fit the view, or HOMOGRAPHY "
+                             "for a view already solved (nadir or planar).")
+    if gcps_path:
+        gcps = read_gcps(gcps_path)
+    elif homography_path:
+        gcps = GcpSet([], np.zeros((0, 3)), np.zeros((0, 2)), "", "")
+    elif config is not None:
+        gcps = config.gcps
+        progress.info(f"GCPs from the pyorc camera configuration {os.path.basename(camera_path)}: {len(gcps)} "
+                      f"({'x, y, z' if gcps.has_z else 'x, y on the water surface'}).")
+    else:
+        raise RiverFlowError("No ground control points: give GCPS (a .points or CSV file), HOMOGRAPHY (a 3x3 pixel -> "
+                             "map matrix), or a pyorc camera configuration (with gcps) as CAMERA.")
+    crs_text = crs_wkt or gcps.crs_wkt or (config.crs_wkt if config is not None else "")
+    if crs_text:
+        crs = check_metric_crs(crs_to_wkt(crs_text))
+    elif homography_path:
+        crs = local_engineering_wkt()
+        progress.info("No CRS given for the HOMOGRAPHY: the stack is in a local engineering CRS (metres, the "
+                      "homography's map units). Set CRS if its x, y are coordinates of a real projection.")
+    else:
+        crs = check_metric_crs("")  # raises: no CRS
+    resolution, bbox = None, ""
+    if config is not None:
+        if water_level is None and config.z_0 is not None:
+            water_level = config.z_0
+            progress.info(f"Water level z_0 = {config.z_0:g} from the pyorc configuration (the level at the GCP "
+                          "survey" + (f", h_ref {config.h_ref:g} on the gauge" if config.h_ref is not None else "")
+                          + "); for a video at gauge level h give WATER_LEVEL = z_0 + h - h_ref.")
+        resolution, bbox = config.resolution, config.bbox_wkt
+    return _ViewInputs(gcps, camera, crs, water_level, resolution, bbox)
+
+
+def input_crs_text(gcps_path=None, camera_path=None):
+    """The CRS the inputs carry (GCP file's #CRS line, else a pyorc configuration's crs), as written; '' if none."""
+    if gcps_path:
+        return read_gcps(gcps_path).crs_wkt
+    if camera_path and is_pyorc_config(camera_path):
+        return pyorc_crs_text(camera_path)
+    return ""
+
+
+def _polygons_bounds(polygons_wkt):
+    from osgeo import ogr
+
+    env = None
+    for wkt in polygons_wkt:
+        geom = ogr.CreateGeometryFromWkt(str(wkt)) if wkt else None
+        if geom is None or geom.IsEmpty():
+            continue
+        e = geom.GetEnvelope()  # (minx, maxx, miny, maxy)
+        env = e if env is None else (min(env[0], e[0]), max(env[1], e[1]), min(env[2], e[2]), max(env[3], e[3]))
+    if env is None:
+        raise RiverFlowError("The AOI holds no polygon. Give the polygons of the area to keep, or leave AOI empty.")
+    return (env[0], env[2], env[1], env[3])
+
+
+def _crs_name(wkt):
+    from osgeo import osr
+
+    srs = osr.SpatialReference()
+    try:
+        srs.ImportFromWkt(wkt)
+    except RuntimeError:
+        return ""
+    code = srs.GetAuthorityCode(None)
+    return f"{srs.GetName()}" + (f" (EPSG:{code})" if code else "")
 
 
 def _rectify_frames(video, indices, info, ortho, geometry, writes, stabilize, grayscale, water_polygons,
@@ -164,9 +306,9 @@ def _rectify_loop(frames, indices, info, ortho, geometry, writes, stabilize, gra
             else:
                 registration = reg.matrix
         if grayscale:
-            writes.put(ortho.rectify(gray, registration), index / info.fps)
+            writes.put(ortho.rectify(gray, registration), info.frame_time(index))
         else:  # rectify in OpenCV's BGR order; the stack holds RGB
-            writes.put(ortho.rectify(frame, registration)[..., ::-1], index / info.fps)
+            writes.put(ortho.rectify(frame, registration)[..., ::-1], info.frame_time(index))
         written.append(index)
         loop.update((k + 1) / len(indices), f"frame {k + 1}/{len(indices)}")
     return written
