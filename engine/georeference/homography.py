@@ -101,25 +101,28 @@ def homography_from_matrix(G, camera, width, height, plane_z=None, source="HOMOG
     the image centre a positive det(G) means a mirrored image.
     """
     G = np.asarray(G, dtype=np.float64).reshape(3, 3)
-    scale = np.abs(G).max()
-    if not scale > 0 or abs(np.linalg.det(G / scale)) < 1e-12:
+    centre = np.array([(width - 1) / 2.0, (height - 1) / 2.0, 1.0])
+    w = G[2] @ centre
+    if not np.abs(G).max() > 0 or abs(w) <= 1e-12 * np.abs(G[2]).sum() * max(width, height):
+        raise RiverFlowError(f"The {source} matrix sends the image centre to infinity (the horizon): it is not "
+                             "a view of the water plane. Check that it maps pixels to map coordinates, not the reverse.")
+    # Jacobian of (col, row) -> (x, y) at the image centre: (A - x g^T) / w; det J = det(G) / w^3,
+    # independent of the scale and sign of G and of the map origin (large projected coordinates)
+    m0 = G[:2] @ centre / w
+    J = (G[:2, :2] - np.outer(m0, G[2, :2])) / w
+    det = float(np.linalg.det(J))
+    if not np.isfinite(det) or abs(det) <= 1e-9 * float(np.sum(J**2)):
         raise RiverFlowError(
             f"The {source} matrix is singular (determinant ~0): it maps the image onto a line or a point. "
             "Recompute it from at least four points spread over the image, or give GCPS instead.")
-    G = G / scale
-    centre = np.array([(width - 1) / 2.0, (height - 1) / 2.0, 1.0])
-    w = G[2] @ centre
-    if abs(w) < 1e-12 * np.abs(G[2]).sum():
-        raise RiverFlowError(f"The {source} matrix sends the image centre to infinity (the horizon): it is not "
-                             "a view of the water plane. Check that it maps pixels to map coordinates, not the reverse.")
-    if w < 0:
-        G = -G
-    if np.linalg.det(G) > 0:
+    if det > 0:
         raise RiverFlowError(
             f"The {source} matrix mirrors the image (the determinant of its pixel -> map part is positive after "
             "normalisation, so east and west, or north and south, are swapped). Usually the matrix was made "
             "for pixel rows counted upwards (as QGIS's sourceY = minus the row) or with x and y swapped: "
             "recompute it for pixel (col, row) with rows counted downwards and map (x, y) with y to the north.")
+    if w < 0:
+        G = -G
     q = G @ centre
     origin = np.array([q[0] / q[2], q[1] / q[2], 0.0])
     shift = np.array([[1.0, 0.0, origin[0]], [0.0, 1.0, origin[1]], [0.0, 0.0, 1.0]])

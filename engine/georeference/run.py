@@ -238,11 +238,10 @@ def _view_inputs(gcps_path, camera_path, homography_path, crs_wkt, water_level, 
 
 def input_crs_text(gcps_path=None, camera_path=None):
     """The CRS the inputs carry (GCP file's #CRS line, else a pyorc configuration's crs), as written; '' if none."""
-    if gcps_path:
-        return read_gcps(gcps_path).crs_wkt
-    if camera_path and is_pyorc_config(camera_path):
-        return pyorc_crs_text(camera_path)
-    return ""
+    text = read_gcps(gcps_path).crs_wkt if gcps_path else ""
+    if not text and camera_path and is_pyorc_config(camera_path):
+        text = pyorc_crs_text(camera_path)
+    return text
 
 
 def _polygons_bounds(polygons_wkt):
