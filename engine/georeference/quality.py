@@ -29,8 +29,9 @@ UNKNOWNS = {"homography": 8, "pose": 6, "dlt": 11}
 
 
 def worst_gcps(gcps, res_px, res_m, count=3):
+    """The ``count`` GCPs with the largest image residuals (ids: the CSV's id, a .points file's row number)."""
     order = np.argsort(-np.asarray(res_px))[:count]
-    return ", ".join(f"{gcps.ids[i]} ({res_px[i]:.2f} px, {res_m[i]:.3f} m)" for i in order)
+    return ", ".join(f"GCP {gcps.ids[i]} ({res_px[i]:.2f} px, {res_m[i]:.3f} m)" for i in order)
 
 
 def check_gcp_fit(gcps, res_px, res_m, method, max_rmse_px=DEFAULT_MAX_RMSE_PX, progress=None):
