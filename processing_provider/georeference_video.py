@@ -214,9 +214,10 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
                 sink.addFeature(f, QgsFeatureSink.FastInsert)
             outputs["OUTPUT_FOOTPRINT"] = dest
             apply_style_on_load(context, dest, "footprint.qml", "Ortho footprint")
+        check = (f"GCP RMSE {result.rmse_px:.3f} px, {result.rmse_m:.4f} m" if len(result.gcps)
+                 else "no GCPs to check it")
         feedback.pushInfo(f"{result.frames} frames at {result.fps:g} frames/s, {result.grid.width} x "
-                          f"{result.grid.height} px at {result.grid.res} m/px; GCP RMSE {result.rmse_px:.3f} px, "
-                          f"{result.rmse_m:.4f} m ({result.method})")
+                          f"{result.grid.height} px at {result.grid.res} m/px; {check} ({result.method})")
         return outputs
 
     def _polygons(self, parameters, name, context, crs, as_wkt=False):

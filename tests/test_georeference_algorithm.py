@@ -205,3 +205,10 @@ def test_quality_gate_refuses_rmse_above_max_rmse_px_and_degrees_under_a_project
         run_alg("riverflow:georeferencevideo", {"INPUT": survey["video"], "GCPS": str(degrees),
                                                 "CAMERA": survey["camera"], "OUTPUT": str(tmp_path / "deg.tif")})
     assert not os.path.exists(tmp_path / "stack.tif") and not os.path.exists(tmp_path / "deg.tif")
+
+
+def test_help_describes_every_parameter(riverflow_provider):
+    alg = riverflow_provider.algorithm("georeferencevideo")
+    text = alg.shortHelpString()
+    missing = [p.name() for p in alg.parameterDefinitions() if f"<b>{p.name()}</b>" not in text]
+    assert not missing, missing
