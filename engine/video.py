@@ -322,6 +322,7 @@ def _check_one_size(files):
 
     Sizes come from the file headers (GDAL), so the check costs milliseconds per image.
     """
+    import cv2
     from osgeo import gdal
 
     sizes = []
@@ -336,20 +337,18 @@ def _check_one_size(files):
             ds = None
     finally:
         gdal.PopErrorHandler()
-    if sizes[0] is None:
-        import cv2
-
-        first = cv2.imread(files[0], cv2.IMREAD_COLOR)
-        if first is None:
-            raise RiverFlowError(f"Cannot read image {files[0]}. Check that it is a complete PNG/JPEG/TIFF image.")
-        sizes[0] = (first.shape[1], first.shape[0])
+    # the frame size as frames() will read it (OpenCV applies a JPEG's EXIF orientation, GDAL does not)
+    first = cv2.imread(files[0], cv2.IMREAD_COLOR)
+    if first is None:
+        raise RiverFlowError(f"Cannot read image {files[0]}. Check that it is a complete PNG/JPEG/TIFF image.")
+    reference = sizes[0] or (first.shape[1], first.shape[0])
     for f, size in zip(files, sizes):
-        if size is not None and size != sizes[0]:
+        if size is not None and size != reference:
             raise RiverFlowError(
                 f"Image {f} is {size[0]}x{size[1]} px but {os.path.basename(files[0])} is "
-                f"{sizes[0][0]}x{sizes[0][1]} px; all frames of a sequence need one size. Remove or "
+                f"{reference[0]}x{reference[1]} px; all frames of a sequence need one size. Remove or "
                 "re-export that image (or keep the sequence's images in their own folder).")
-    return sizes[0]
+    return first.shape[1], first.shape[0]
 
 
 def to_gray(frame):

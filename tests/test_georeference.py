@@ -357,7 +357,7 @@ def test_image_sequence_from_a_folder_or_from_a_middle_file(nadir_files):
         assert (v.info.frame_count, v.info.fps, v.info.is_sequence) == (3, 12.5, True)
         assert v.frame_indices(1, -1, 1) == [1, 2]
     with open_video(os.path.join(folder, "frame_0001.png"), fps=25) as v:
-        assert (v.info.frame_count, v.info.fps) == (2, 25.0)  # from frame_0001 on, default 25 frames/s
+        assert (v.info.frame_count, v.info.fps) == (2, 25.0)  # from frame_0001 on, at the FPS given
         frames = list(v.frames([0, 1]))
         assert [i for i, _ in frames] == [0, 1] and frames[0][1].shape == (480, 640, 3)
     with pytest.raises(RiverFlowError, match="START_FRAME 5 is after the last frame"):

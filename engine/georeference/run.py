@@ -83,7 +83,7 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
         water_level = inputs.water_level
         if resolution is None:
             resolution = inputs.resolution or DEFAULT_RESOLUTION
-        if aoi_polygons is None and inputs.bbox_wkt:
+        if aoi_polygons is None and extent is None and inputs.bbox_wkt:
             aoi_polygons = [inputs.bbox_wkt]
             progress.info("Area of interest: the bbox of the pyorc camera configuration.")
         if camera is not None:
