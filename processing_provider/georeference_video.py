@@ -45,7 +45,7 @@ HELP = """<p>Turns a UAV video (mp4/mov/avi/mkv) or an image sequence into an or
 <li><b>STABILIZE</b>: remove camera jitter by registering each frame to the first one on features that do not move (banks). A frame that cannot be registered is named in the log and in the stack metadata; above 20% of such frames the run stops.</li>
 <li><b>WATER_MASK</b> (optional): polygons of the water surface; no stabilisation features are taken inside (recommended when the river fills much of the view).</li>
 <li><b>GRAYSCALE</b>: one gray band per frame instead of three (RGB).</li>
-<li><b>MAX_RMSE_PX</b> (default 10): quality gate. The GCP residuals are reported per GCP (log, OUTPUT_GCPS); an RMSE above 2 px is a warning; above MAX_RMSE_PX the run is refused, naming the GCPs with the largest residuals. A grid under 64 x 64 cells (e.g. longitude/latitude numbers under a projected CRS) or covering under 1% of the image is refused too. With exactly the minimum number of GCPs of the model (4 for the homography) the residuals are zero by construction and the log says so.</li>
+<li><b>MAX_RMSE_PX</b> (default 10; 0 = no limit): quality gate. The GCP residuals are reported per GCP (log, OUTPUT_GCPS); an RMSE above 2 px is a warning; above MAX_RMSE_PX the run is refused, naming the GCPs with the largest residuals. A grid under 64 x 64 cells (e.g. longitude/latitude numbers under a projected CRS) or covering under 1% of the image is refused too. With exactly the minimum number of GCPs of the model (4 for the homography) the residuals are zero by construction and the log says so.</li>
 <li><b>MAX_SIZE_GB</b>: refuse stacks larger than this (GiB, uncompressed), besides refusing stacks larger than the free disk.</li>
 </ul>
 <h3>Outputs</h3>

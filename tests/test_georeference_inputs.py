@@ -350,7 +350,7 @@ def test_rmse_above_max_rmse_px_is_refused_naming_the_worst_gcps(tmp_path):
     cam = scene.camera.to_json(str(tmp_path / "camera.json"))
     kw = dict(camera_path=cam, extent=ortho_grid(scene).extent, stabilize=False, fps=25.0)
     with pytest.raises(RiverFlowError, match=r"GCP RMSE is 1\d\.\d\d px .*above MAX_RMSE_PX 10 px.*Largest "
-                                             r"residuals: GCP G7 \(2\d\.\d\d px"):
+                                             r"residuals in gcps\.csv: GCP G7 \(2\d\.\d\d px"):
         georeference_video(first, gcps, str(tmp_path / "s.tif"), **kw)
     assert not os.path.exists(tmp_path / "s.tif")
     messages, progress = logged()

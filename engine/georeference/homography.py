@@ -104,8 +104,8 @@ def homography_from_matrix(G, camera, width, height, plane_z=None, source="HOMOG
     centre = np.array([(width - 1) / 2.0, (height - 1) / 2.0, 1.0])
     w = G[2] @ centre
     if not np.abs(G).max() > 0 or abs(w) <= 1e-12 * np.abs(G[2]).sum() * max(width, height):
-        raise RiverFlowError(f"The {source} matrix sends the image centre to infinity (the horizon): it is not "
-                             "a view of the water plane. Check that it maps pixels to map coordinates, not the reverse.")
+        raise RiverFlowError(f"The {source} matrix sends the image centre to infinity (the horizon): it is not a "
+                             "view of the water plane. Check that it maps pixels to map coordinates, not the reverse.")
     # Jacobian of (col, row) -> (x, y) at the image centre: (A - x g^T) / w; det J = det(G) / w^3,
     # independent of the scale and sign of G and of the map origin (large projected coordinates)
     m0 = G[:2] @ centre / w
@@ -141,7 +141,8 @@ def image_footprint(geometry, samples=16):
     t = np.linspace(0.0, 1.0, samples)
     border = np.concatenate([
         np.column_stack([t * (W - 1), np.zeros_like(t)]), np.column_stack([np.full_like(t, W - 1), t * (H - 1)]),
-        np.column_stack([(1 - t) * (W - 1), np.full_like(t, H - 1)]), np.column_stack([np.zeros_like(t), (1 - t) * (H - 1)])])
+        np.column_stack([(1 - t) * (W - 1), np.full_like(t, H - 1)]),
+        np.column_stack([np.zeros_like(t), (1 - t) * (H - 1)])])
     und = geometry.camera.undistort_pixels(border) if geometry.camera is not None else border
     Hm = geometry.plane_homography
     q = np.linalg.solve(Hm, np.column_stack([und, np.ones(len(und))]).T).T

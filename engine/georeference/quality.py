@@ -14,6 +14,8 @@
   an EXTENT that misses the view.
 """
 
+import os
+
 import numpy as np
 
 from ..errors import RiverFlowError
@@ -54,12 +56,13 @@ def check_gcp_fit(gcps, res_px, res_m, method, max_rmse_px=DEFAULT_MAX_RMSE_PX, 
                          f"{method}: only {equations - unknowns} spare, so the residuals understate the error; "
                          "add GCPs for a real check.")
     if max_rmse_px is not None and e_px > max_rmse_px:
+        _log(progress, lines)  # every residual in the log before the refusal
         raise RiverFlowError(
             f"The GCP RMSE is {e_px:.2f} px ({e_m:.3f} m), above MAX_RMSE_PX {max_rmse_px:g} px: this georeference "
-            f"would put the velocities in the wrong place. Largest residuals: {worst_gcps(gcps, res_px, res_m)}. "
-            "Check those GCPs (swapped x/y or col/row, a mistyped coordinate, a marker clicked on the wrong "
-            "point), give CAMERA if the lens distorts, or WATER_LEVEL with GCP z for an oblique view; raise "
-            "MAX_RMSE_PX only if you accept this error.")
+            f"would put the velocities in the wrong place. Largest residuals{_of(gcps)}: "
+            f"{worst_gcps(gcps, res_px, res_m)}. Check those GCPs (swapped x/y or col/row, a mistyped coordinate, "
+            "a marker clicked on the wrong point), give CAMERA if the lens distorts, or WATER_LEVEL with GCP z for "
+            "an oblique view; raise MAX_RMSE_PX only if you accept this error.")
     if e_px > WARN_RMSE_PX:
         lines.append(f"Warning: the GCP RMSE {e_px:.2f} px is above {WARN_RMSE_PX:g} px; largest residuals "
                      f"{worst_gcps(gcps, res_px, res_m)}. Check those GCPs before trusting the velocities.")
@@ -76,7 +79,7 @@ def check_grid_size(grid, gcps=None, crs_name=""):
            f"{grid.res:g} m/px); at least {MIN_GRID_CELLS} x {MIN_GRID_CELLS} are needed for velocities. ")
     if gcps is not None and len(gcps) and looks_like_degrees(gcps.world[:, :2]):
         xy = gcps.world[0, :2]
-        msg += (f"The GCP coordinates (e.g. x {xy[0]:.6f}, y {xy[1]:.6f}) look like longitude/latitude in "
+        msg += (f"The GCP coordinates{_of(gcps)} (e.g. x {xy[0]:.6f}, y {xy[1]:.6f}) look like longitude/latitude in "
                 f"degrees, not metres of the projected CRS {crs_name or ''}: reproject the GCPs to that CRS "
                 "(e.g. with QGIS's Reproject layer, or in the Georeferencer) and try again.")
     else:
@@ -101,6 +104,10 @@ def check_image_share(ortho, width, height):
             f"{100 * MIN_IMAGE_SHARE:g}% needed): the EXTENT / AOI misses the camera's view, or the map "
             "coordinates are in another unit or CRS than the GCPs'. Check EXTENT, AOI and the CRS.")
     return share
+
+
+def _of(gcps):
+    return f" in {os.path.basename(gcps.source)}" if getattr(gcps, "source", "") else ""
 
 
 def _log(progress, lines):
