@@ -87,6 +87,8 @@ class NetworkFlow(methods.WindowFlow):
 
     background = "none"  # the networks learnt from raw frames, static bed and glare included (README.md)
     is_network = True
+    #: spread the orientation passes over the windows when there are enough of them (see __call__)
+    rotate_orientations = True
 
     def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1):
         super().__init__(None)
@@ -138,6 +140,41 @@ class NetworkFlow(methods.WindowFlow):
         self.metadata = {"RIVERFLOW_MODEL": self.path, "RIVERFLOW_ITERATIONS": self.iterations,
                          "RIVERFLOW_SYMMETRY_PASSES": len(self.passes)}
 
+    def adapt(self, sampler, options, inference_forwards, progress):
+        """Self-supervised adaptation of a copy of the weights to this stack (``models.adaptation``).
+
+        ``inference_forwards``: tiles x windows of the inference to come (for ADAPTATION_STEPS = -1).
+        The adapted copy replaces the loaded network for this run only; the report says what happened.
+        """
+        from . import adaptation
+
+        steps = options.adaptation_steps
+        if steps < 0:
+            steps = adaptation.auto_steps(inference_forwards, 1, len(self.passes), self.tile_size)
+        model = adaptation.adapted_copy(self.model)
+        report = adaptation.adapt_network(model, sampler, steps, seed=options.seed, progress=progress,
+                                          device=self.device, pairwise=self.pairwise)
+        if report.adapted:
+            self.model = model
+            first, last = report.loss_change()
+            self.metadata.update({"RIVERFLOW_ADAPTATION_STEPS": report.steps,
+                                  "RIVERFLOW_ADAPTATION_LOSS": f"{first:.5f} -> {last:.5f}"})
+        else:
+            self.metadata["RIVERFLOW_ADAPTATION_STEPS"] = 0
+        return report
+
+    def save_adapted(self, path, report, stack_path):
+        """The adapted weights as safetensors, with the stack, steps and loss in the metadata."""
+        from .weights import save_model
+
+        weights = self.metadata_of_weights if isinstance(self.metadata_of_weights, dict) else {}
+        first, last = report.loss_change()
+        save_model(path, self.model, self.model_sequence_length, training_data=weights.get("training_data"),
+                   recipe=weights.get("recipe"), metrics=weights.get("metrics"),
+                   extra={"adapted_from": os.path.basename(self.path), "adaptation_stack": stack_path,
+                          "adaptation_steps": report.steps, "adaptation_loss_first": first,
+                          "adaptation_loss_last": last})
+
     def tile_overlap_for(self, tile_size):
         # a quarter of the tile: the networks read worst near a tile's edge, with no context beyond it
         return max(16, int(tile_size) // 4)
@@ -156,10 +193,17 @@ class NetworkFlow(methods.WindowFlow):
             return 512
         return int(max(64, -(-int(round(4 * float(patch) / 3)) // 32) * 32))
 
-    def __call__(self, frames):
+    def __call__(self, frames, window=0, windows=1):
+        """The window's flow. With at least as many windows as orientation passes, each window is run
+        in one orientation, in turn (window k in pass k mod passes): the median over the windows then
+        averages the orientations at the cost of one pass per window. Fewer windows: every window
+        is run in every orientation and the flows are averaged."""
         frames = np.asarray(frames, dtype=np.float32)
         if len(self.passes) == 1:
             return self._flow(frames)
+        if self.rotate_orientations and windows >= len(self.passes):
+            orientation = self.passes[window % len(self.passes)]
+            return flow_back(self._flow(transform_frames(frames, *orientation)), *orientation).astype(np.float32)
         total = None
         for orientation in self.passes:
             flow = flow_back(self._flow(transform_frames(frames, *orientation)), *orientation)
@@ -187,6 +231,8 @@ class _NetworkMethod(methods.FlowMethod):
         symmetries = DEFAULT_SYMMETRIES if options.symmetries is None else int(options.symmetries)
         network = NetworkFlow(options.model_path, options.device, options.iterations, pairwise=self.pairwise,
                               symmetries=symmetries)
+        # every window, as the classical methods: windows start one stride apart (overlapping when N > 2)
+        network.window_step = options.frame_stride
         n = options.sequence_length or network.sequence_length
         if not self.pairwise and n != network.model_sequence_length:
             progress.info(f"SEQUENCE_LENGTH {n} differs from the {network.model_sequence_length} frames the model "

@@ -4,7 +4,8 @@ from qgis.core import (QgsFeature, QgsFeatureRequest, QgsFeatureSink, QgsField, 
                        QgsGeometry, QgsPointXY, QgsProcessing, QgsProcessingException,
                        QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
-                       QgsProcessingParameterFile, QgsProcessingParameterNumber, QgsProcessingOutputNumber,
+                       QgsProcessingParameterFile, QgsProcessingParameterFileDestination,
+                       QgsProcessingParameterNumber, QgsProcessingOutputNumber,
                        QgsProcessingParameterRasterDestination, QgsProcessingParameterRasterLayer,
                        QgsCoordinateReferenceSystem, QgsWkbTypes)
 from qgis.PyQt.QtCore import QVariant
@@ -80,7 +81,29 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "<b>Window step</b> (stack frames; 0 = auto, (SEQUENCE_LENGTH - 1) x FRAME_STRIDE: each window starts "
             "where the last one ended, so no frame pair counts twice): where the next window starts. Smaller "
             "steps average more, overlapping windows; larger ones skip part of the stack and save time on long "
-            "stacks (the time grows with the number of windows, reported as WINDOWS).")
+            "stacks (the time grows with the number of windows, reported as WINDOWS). Windows are averaged as "
+            "they come: up to 24 by their exact per-pixel median, more (long clips) by the median of 24 "
+            "consecutive group means, so memory does not grow with the length of the clip.<br>"
+            "<b>Adaptation steps</b> (networks; -1 = auto, the default; 0 = off): before measuring, a copy of the "
+            "network is fine-tuned on this stack itself, inside the water, with losses that need no reference: "
+            "each frame must match the next ones moved back by the flow (census photometric loss on the "
+            "background-subtracted frames, over pairs 1-3 strides apart, as a steady surface flow allows), plus "
+            "a smoothness term. This removes much of the gap between the synthetic training surveys and your "
+            "river. Auto chooses a step count costing about as long as the inference. The log shows the loss "
+            "falling. A stack with too little textured water to learn from is measured with the unadapted "
+            "weights, and the log says so.<br>"
+            "<b>Adapted network weights</b> (optional .safetensors): the adapted weights, with the stack, steps "
+            "and loss in their metadata; give them as MODEL (with ADAPTATION_STEPS 0) for later flights over the "
+            "same site.<br>"
+            "<b>Consensus check</b> (networks; on by default): DIS optical flow runs on the same windows and the "
+            "median ratio of the network's along-flow speed to DIS's over the water is logged and returned as "
+            "CONSENSUS_RATIO, with a warning outside 0.9-1.1, where independent methods stop agreeing and neither "
+            "speed should be trusted unchecked.<br>"
+            "<b>Velocity vectors as CSV</b> (optional): x, y, u, v, speed, direction, speed_std, valid_fraction, "
+            "one row per arrow point, the CRS (WKT) in a first '# CRS:' line.<br>"
+            "<b>Velocity raster as NetCDF</b> (optional): CF-1.8 NetCDF with coordinates x, y (cell centres) and "
+            "variables u, v, speed, speed_std, valid_fraction with units and grid_mapping (what pyorc and xarray "
+            "read).")
 
     def initAlgorithm(self, config=None):
         self.addParameter(QgsProcessingParameterRasterLayer("FRAMES", "Frame stack"))
@@ -124,6 +147,21 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterNumber(
             "WINDOW_STEP", "Window step (stack frames, 0 = auto: windows share only their end frame)",
             QgsProcessingParameterNumber.Integer, 0, minValue=0))
+        self.addParameter(QgsProcessingParameterNumber(
+            "ADAPTATION_STEPS", "Self-supervised adaptation steps (networks; -1 = auto, 0 = off)",
+            QgsProcessingParameterNumber.Integer, -1, minValue=-1))
+        self.addParameter(QgsProcessingParameterFileDestination(
+            "OUTPUT_MODEL", "Adapted network weights (networks, optional)", "Safetensors (*.safetensors)",
+            optional=True, createByDefault=False))
+        self.addParameter(QgsProcessingParameterBoolean(
+            "CONSENSUS_CHECK", "Consensus check against DIS (networks)", defaultValue=True))
+        self.addParameter(QgsProcessingParameterFileDestination(
+            "OUTPUT_CSV", "Velocity vectors as CSV (optional)", "CSV files (*.csv)", optional=True,
+            createByDefault=False))
+        self.addParameter(QgsProcessingParameterFileDestination(
+            "OUTPUT_NETCDF", "Velocity raster as CF-1.8 NetCDF (optional)", "NetCDF files (*.nc)", optional=True,
+            createByDefault=False))
+        self.addOutput(QgsProcessingOutputNumber("CONSENSUS_RATIO", "Along-flow speed of the network / DIS's"))
         self.addOutput(QgsProcessingOutputNumber("WINDOWS", "Time windows averaged"))
         self.addOutput(QgsProcessingOutputNumber("DT", "Time between the frames of a window (s)"))
         self.addOutput(QgsProcessingOutputNumber("MEDIAN_SPEED", "Median surface speed (m/s)"))
@@ -156,7 +194,18 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             tile_overlap=self.parameterAsInt(parameters, "TILE_OVERLAP", context),
             vector_spacing=self.parameterAsDouble(parameters, "VECTOR_SPACING", context),
             symmetries=ORIENTATION_PASSES[self.parameterAsEnum(parameters, "ORIENTATION_AVERAGING", context)],
-            window_step=self.parameterAsInt(parameters, "WINDOW_STEP", context))
+            window_step=self.parameterAsInt(parameters, "WINDOW_STEP", context),
+            adaptation_steps=self.parameterAsInt(parameters, "ADAPTATION_STEPS", context),
+            adapted_model_path=self.optional_file_output(parameters, "OUTPUT_MODEL", context),
+            consensus_check=self.parameterAsBool(parameters, "CONSENSUS_CHECK", context))
+
+    def optional_file_output(self, parameters, name, context):
+        """An optional file destination: its path, or None when left empty."""
+        value = parameters.get(name)
+        if value is None or (isinstance(value, str) and not value.strip()):
+            return None
+        path = self.parameterAsFileOutput(parameters, name, context)
+        return path or None
 
     def run_step(self, parameters, context, feedback):
         from ..engine.dependencies import install_hint, missing
@@ -187,14 +236,30 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             mask = rasterize_polygons(grid, wkts)
 
         output = self.parameterAsOutputLayer(parameters, "OUTPUT", context)
-        result = estimate_velocity(frames_path, output_path=output, mask=mask,
-                                   options=self.velocity_options(parameters, context),
+        options = self.velocity_options(parameters, context)
+        csv_path = self.optional_file_output(parameters, "OUTPUT_CSV", context)
+        netcdf_path = self.optional_file_output(parameters, "OUTPUT_NETCDF", context)
+        if options.adapted_model_path:
+            from ..models.adaptation import check_writable
+
+            check_writable(options.adapted_model_path)  # before any work
+        result = estimate_velocity(frames_path, output_path=output, mask=mask, options=options,
                                    progress=self.progress(feedback))
+        from ..engine.velocity.exports import write_vectors_csv, write_velocity_netcdf
+
+        if csv_path:
+            write_vectors_csv(csv_path, result.vectors, result.crs_wkt)
+        if netcdf_path:
+            write_velocity_netcdf(netcdf_path, output, {"riverflow_method": result.method})
         feedback.pushInfo(f"{result.windows} window(s), {result.tiles} tile(s), {result.valid_pixels} water pixels, "
                           f"median speed {result.median_speed:.3f} m/s.")
         apply_style_on_load(context, output, "velocity_speed.qml", "Surface speed")
         results = {"OUTPUT": output, "WINDOWS": result.windows, "DT": result.dt,
-                   "MEDIAN_SPEED": result.median_speed}
+                   "MEDIAN_SPEED": result.median_speed, "CONSENSUS_RATIO": result.consensus_ratio}
+        for name, path in (("OUTPUT_CSV", csv_path), ("OUTPUT_NETCDF", netcdf_path),
+                           ("OUTPUT_MODEL", options.adapted_model_path)):
+            if path and (name != "OUTPUT_MODEL" or (result.adaptation is not None and result.adaptation.adapted)):
+                results[name] = path
 
         # the sink is created only now that all computation has succeeded: nothing half-written
         fields = QgsFields()

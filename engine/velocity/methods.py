@@ -23,7 +23,8 @@ from .options import DEFAULT_TILE_OVERLAP, DEFAULT_TILE_SIZE, METHOD_LABELS, MET
 
 
 class WindowFlow:
-    """One run's estimator: ``flow = estimator(frames)`` for frames (N, h, w) in 0..255.
+    """One run's estimator: ``flow = estimator(frames, window, windows)`` for frames (N, h, w) in 0..255,
+    the ``window``-th of ``windows`` of the run (a network spreads its orientation passes over them).
 
     Attributes the engine reads (defaults suit a classical method):
 
@@ -48,7 +49,7 @@ class WindowFlow:
         self._flow_of = flow_of
         self.metadata = dict(metadata or {})
 
-    def __call__(self, frames):
+    def __call__(self, frames, window=0, windows=1):
         return self._flow_of(frames)
 
     def tile_overlap_for(self, tile_size):

@@ -38,6 +38,10 @@ class VelocityResult:
     median_speed: float
     vectors: dict
     crs_wkt: str
+    #: networks: what the self-supervised adaptation did (``models.adaptation.AdaptationReport``), or None
+    adaptation: object = None
+    #: networks with CONSENSUS_CHECK: median along-flow speed of the method / DIS's over the water
+    consensus_ratio: float = math.nan
 
 
 #: share of the cells, 0 in the first and the last frame of a stack that declares no nodata, above which
@@ -224,35 +228,54 @@ def _estimate(stack, output_path, options, mask, progress):
                       f"{background} of so short a stack still holds the moving surface pattern and biases the "
                       "speeds; use a longer stack, or SUBTRACT_BACKGROUND=none.")
 
+    adaptation = None
+    if estimator.is_network and options.adaptation_steps != 0:
+        adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles) * len(windows), output_path,
+                            progress.sub(0.0, ADAPTATION_SHARE))
+        progress = progress.sub(ADAPTATION_SHARE, 1.0)
+    referee = None
+    if estimator.is_network and options.consensus_check:
+        # the consensus check: DIS on the same windows, after its own pre-processing (median background)
+        referee = flow_method("dis").open(options, progress)
+        referee_blender = TileBlender(grid.shape, ("dx", "dy"), tile_overlap)
+        if bg_frames is None:
+            bg_frames = preprocess.background_frames(stack.frame_count)
+
     blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
     total = max(1, len(tiles) * (len(windows) + (1 if bg_frames is not None else 0)))
     done = 0
     for t, tile in enumerate(tiles):
         tile_mask = mask[tile.slices] if mask is not None else None
-        bg = None
+        bg = referee_bg = None
         if bg_frames is not None:
             frames, _ = _read_frames(stack, bg_frames, tile, None)
-            bg = preprocess.temporal_background(frames, background)
+            if background != "none":
+                bg = preprocess.temporal_background(frames, background)
+            if referee is not None:
+                referee_bg = bg if background == "median" else preprocess.temporal_background(frames, "median")
             del frames
             done += 1
             progress.update(done / total, "temporal background")
         fields = WindowAccumulator(len(windows), (tile.rows, tile.cols))
+        referee_fields = WindowAccumulator(len(windows), (tile.rows, tile.cols)) if referee is not None else None
         for i, frames_idx in enumerate(windows):
             frames, invalid = _read_frames(stack, frames_idx, tile, nodata)
-            prepared = preprocess.prepare_window(frames, bg, options.contrast, invalid if invalid.any() else None)
-            flow = np.asarray(estimator(prepared), dtype=np.float32)
-            if flow.shape != (2, tile.rows, tile.cols):
-                raise RiverFlowError(f"The {method.label} flow has shape {flow.shape}, expected (2, {tile.rows}, "
-                                     f"{tile.cols}); the model does not fit this RiverFlow version.")
-            flow[:, invalid] = np.nan
-            if tile_mask is not None:
-                flow[:, ~tile_mask] = np.nan
-            fields.add(flow)
+            invalid_or_none = invalid if invalid.any() else None
+            prepared = preprocess.prepare_window(frames, bg, options.contrast, invalid_or_none)
+            fields.add(_window_flow(estimator, prepared, (i, len(windows)), tile, invalid, tile_mask, method.label))
+            if referee is not None:
+                prepared = preprocess.prepare_window(frames, referee_bg, options.contrast, invalid_or_none)
+                referee_fields.add(_window_flow(referee, prepared, (i, len(windows)), tile, invalid, tile_mask,
+                                                "DIS"))
             done += 1
             progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
         dx, dy, std, valid = fields.result()
         del fields
         blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
+        if referee is not None:
+            rdx, rdy, _, _ = referee_fields.result()
+            referee_blender.add(tile, {"dx": rdx, "dy": rdy})
+            del referee_fields
 
     dx, dy = blender.result("dx"), blender.result("dy")
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
@@ -261,6 +284,12 @@ def _estimate(stack, output_path, options, mask, progress):
     for message in displacement_advice(dx[inside], dy[inside], stride, estimator.trained_displacement, piv_search,
                                        where):
         progress.info(message)
+    consensus = math.nan
+    if referee is not None:
+        consensus = consensus_ratio(dx[inside], dy[inside], referee_blender.result("dx")[inside],
+                                    referee_blender.result("dy")[inside])
+        for message in consensus_messages(consensus, method.label):
+            progress.info(message)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
     speed_std = blender.result("std") * grid.res / dt
     valid_fraction = blender.result("valid")
@@ -277,6 +306,8 @@ def _estimate(stack, output_path, options, mask, progress):
                 "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(options.contrast)),
                 "RIVERFLOW_FRAMES_SOURCE": stack.path}
     metadata.update(estimator.metadata)
+    if referee is not None:
+        metadata["RIVERFLOW_CONSENSUS_RATIO"] = f"{consensus:.4f}"
     progress.update(1.0, "writing")
     write_velocity_raster(output_path, grid, u, v,
                           extra_bands={"speed_std": speed_std, "valid_fraction": valid_fraction},
@@ -285,4 +316,82 @@ def _estimate(stack, output_path, options, mask, progress):
     speed = np.hypot(u, v)
     return VelocityResult(output_path, method.name, len(windows), n, stride, float(fps), dt, grid.res, len(tiles),
                           int(water.sum()), float(np.nanmedian(speed)) if water.any() else math.nan, vectors,
-                          grid.crs_wkt)
+                          grid.crs_wkt, adaptation, consensus)
+
+
+def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
+    """One window's field (2, h, w) from an estimator, NaN where the data or the water end.
+
+    ``which``: (index, count) of the window in the run."""
+    flow = np.asarray(estimator(prepared, *which), dtype=np.float32)
+    if flow.shape != (2, tile.rows, tile.cols):
+        raise RiverFlowError(f"The {label} flow has shape {flow.shape}, expected (2, {tile.rows}, "
+                             f"{tile.cols}); the model does not fit this RiverFlow version.")
+    flow[:, invalid] = np.nan
+    if tile_mask is not None:
+        flow[:, ~tile_mask] = np.nan
+    return flow
+
+
+#: share of the progress bar the adaptation takes when it runs
+ADAPTATION_SHARE = 0.5
+
+
+def _adapt(stack, estimator, options, n, mask, nodata, inference_forwards, output_path, progress):
+    """Adapt the network to this stack before inference; log the loss; save OUTPUT_MODEL if asked."""
+    from .adaptation_sampler import StackCropSampler
+
+    crop = min(96, stack.grid.width, stack.grid.height)
+    sampler = StackCropSampler(stack, n, options.frame_stride, mask, nodata, options.contrast, "median",
+                               _read_frames, crop, seed=options.seed,
+                               input_background=options.background not in ("auto", "none"))
+    report = estimator.adapt(sampler, options, inference_forwards, progress)
+    if not report.adapted:
+        progress.info(f"Warning: no self-supervised adaptation: {report.skipped_reason}. The unadapted weights are "
+                      "used; check the result against DIS (CONSENSUS_CHECK) or a classical method.")
+        return report
+    first, last = report.loss_change()
+    stride = max(1, report.steps // 10)
+    trace = ", ".join(f"{k + 1}: {report.losses[k]:.4f}" for k in range(0, report.steps, stride))
+    progress.info(f"Self-supervised adaptation to this stack: {report.steps} steps, photometric loss "
+                  f"{first:.4f} -> {last:.4f} (step: loss {trace}).")
+    if options.adapted_model_path:
+        estimator.save_adapted(options.adapted_model_path, report, stack.path)
+        progress.info(f"Adapted weights written to {options.adapted_model_path} (reusable as MODEL for later "
+                      "flights over the same site).")
+    return report
+
+
+#: CONSENSUS_CHECK: a network's along-flow speed within this ratio of DIS's is in consensus
+CONSENSUS_RANGE = (0.9, 1.1)
+
+
+def consensus_ratio(dx, dy, ref_dx, ref_dy):
+    """Median over the cells of (the method's displacement along the reference's direction) / |reference|.
+
+    Cells where the reference moves less than 0.1 px per stride do not count (their direction is noise).
+    NaN when no cell qualifies.
+    """
+    dx, dy, ref_dx, ref_dy = (np.asarray(a, dtype=np.float64) for a in (dx, dy, ref_dx, ref_dy))
+    ref = np.hypot(ref_dx, ref_dy)
+    ok = np.isfinite(dx) & np.isfinite(dy) & np.isfinite(ref) & (ref > 0.1)
+    if not ok.any():
+        return math.nan
+    along = (dx[ok] * ref_dx[ok] + dy[ok] * ref_dy[ok]) / ref[ok]
+    return float(np.median(along / ref[ok]))
+
+
+def consensus_messages(ratio, label):
+    """The log lines of the consensus check, in a hydrologist's words."""
+    if not np.isfinite(ratio):
+        return [f"Consensus check: DIS found too little motion over the water to compare {label} with."]
+    low, high = CONSENSUS_RANGE
+    line = (f"Consensus check: {label} reads {ratio:.2f} times the along-flow speed of DIS (a classical optical "
+            "flow run on the same windows), median over the water.")
+    if low <= ratio <= high:
+        return [line]
+    side = "faster" if ratio > high else "slower"
+    return [line, f"Warning: {label} reads the water {abs(ratio - 1) * 100:.0f} % {side} than DIS, outside the "
+                  f"{low:g}-{high:g} band in which independent methods agree on a well-textured surface. Do not "
+                  "trust either speed, nor a discharge from it, until one is checked: compare with LSPIV, with a "
+                  "float or a gauging, and look at the speed map for patches where the methods differ."]
