@@ -71,11 +71,17 @@ def auto_steps(tiles, windows, passes, tile_size):
     return int(min(max(steps, AUTO_STEPS_RANGE[0]), AUTO_STEPS_RANGE[1]))
 
 
+#: grey levels are divided by this before the census (UFlow's soft census is made for 0..1 images:
+#: differences of a few hundredths then stay in its soft, differentiable range)
+CENSUS_SCALE = 1.0
+
+
 def census(image, radius=3):
     """Soft ternary census transform (B, 1, H, W) -> (B, (2r+1)^2, H, W) (UFlow's form)."""
     import torch
     import torch.nn.functional as F
 
+    image = image / CENSUS_SCALE
     k = 2 * radius + 1
     weights = torch.eye(k * k, dtype=image.dtype, device=image.device).view(k * k, 1, k, k)
     patches = F.conv2d(F.pad(image, (radius,) * 4, mode="replicate"), weights)

@@ -89,6 +89,9 @@ class NetworkFlow(methods.WindowFlow):
     is_network = True
     #: spread the orientation passes over the windows when there are enough of them (see __call__)
     rotate_orientations = True
+    #: every window, as the classical methods use every pair: windows start one stride apart
+    #: (overlapping when N > 2), so the median and the speed spread are over all of the stack
+    window_step_strides = 1
 
     def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1):
         super().__init__(None)
@@ -120,6 +123,8 @@ class NetworkFlow(methods.WindowFlow):
         # the shipped weights: the training range the velocity log advises on is theirs, not other weights'
         self.shipped = os.path.realpath(path) in {os.path.realpath(p) for p in shipped if p}
         self.trained_displacement = SHIPPED_TRAINED_DISPLACEMENT if self.shipped else None
+        # FRAME_STRIDE 0 aims at the median of the training targets (other weights: the same guess)
+        self.target_displacement = SHIPPED_TRAINED_DISPLACEMENT[2]
         try:
             self.model, self.metadata_of_weights = self.inference.load_model(path, device=self.device)
         except RiverFlowError:
@@ -231,8 +236,6 @@ class _NetworkMethod(methods.FlowMethod):
         symmetries = DEFAULT_SYMMETRIES if options.symmetries is None else int(options.symmetries)
         network = NetworkFlow(options.model_path, options.device, options.iterations, pairwise=self.pairwise,
                               symmetries=symmetries)
-        # every window, as the classical methods: windows start one stride apart (overlapping when N > 2)
-        network.window_step = options.frame_stride
         n = options.sequence_length or network.sequence_length
         if not self.pairwise and n != network.model_sequence_length:
             progress.info(f"SEQUENCE_LENGTH {n} differs from the {network.model_sequence_length} frames the model "

@@ -39,7 +39,11 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "<b>Model</b>: network weights (.safetensors) from riverflow:trainmodel; empty = the bundled weights "
             "(MF-RAFT: models/mfraft_bundled.safetensors; RAFT (2 frames): the two-frame baseline trained by the "
             "same recipe, models/raft2_baseline.safetensors).<br>"
-            "<b>Frame stride</b> (stack frames, default 5): spacing of the frames of a window; "
+            "<b>Frame stride</b> (stack frames, default 5; 0 = auto): spacing of the frames of a window; "
+            "auto measures the displacement per frame over the water with a quick DIS probe and chooses the "
+            "stride that brings it nearest what the method reads best (about 1.4 px per stride for the bundled "
+            "networks, 2 px for DIS and Farneback, a quarter of PIV_SEARCH for LSPIV), keeping two windows where "
+            "the stack allows; the log says what it measured and chose. "
             "dT = stride / fps seconds. Longer strides suit slow flows, shorter ones fast turbulent flows "
             "(paper Table 4). The log reports the displacement found per stride over the water and warns, "
             "naming a better stride, where it lies outside what the method handles: the bundled networks were "
@@ -76,10 +80,14 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "run mirrored left-right, top-bottom and both (8 passes: transposed too), the flows are mapped back "
             "and averaged. The result then no longer depends on which way the drone faced: with the bundled "
             "weights the error on one synthetic survey ranged 0.062-0.097 m/s over the 8 orientations of the "
-            "same footage, 0.060 m/s with the 4-pass average. It costs 4 (or 8) times the network time; choose "
-            "none for a quick look.<br>"
-            "<b>Window step</b> (stack frames; 0 = auto, (SEQUENCE_LENGTH - 1) x FRAME_STRIDE: each window starts "
-            "where the last one ended, so no frame pair counts twice): where the next window starts. Smaller "
+            "same footage, 0.060 m/s with the 4-pass average. When the stack holds at least as many windows as "
+            "passes, each window is run in one orientation, in turn, and the median over the windows averages "
+            "the orientations at the cost of one pass per window; with fewer windows every window is run in "
+            "every orientation (4 or 8 times the network time). Choose none for a quick look.<br>"
+            "<b>Window step</b> (stack frames; 0 = auto: for the classical methods (SEQUENCE_LENGTH - 1) x "
+            "FRAME_STRIDE, each window starting where the last one ended, so no frame pair counts twice; for the "
+            "networks FRAME_STRIDE, so that they, too, use every window of the stack): where the next window "
+            "starts. Smaller "
             "steps average more, overlapping windows; larger ones skip part of the stack and save time on long "
             "stacks (the time grows with the number of windows, reported as WINDOWS). Windows are averaged as "
             "they come: up to 24 by their exact per-pixel median, more (long clips) by the median of 24 "
@@ -110,8 +118,8 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterEnum("METHOD", "Method", options=list(METHOD_LABELS), defaultValue=0))
         self.addParameter(QgsProcessingParameterFile("MODEL", "MF-RAFT model (empty = bundled weights)",
                                                      optional=True))
-        self.addParameter(QgsProcessingParameterNumber("FRAME_STRIDE", "Frame stride (stack frames)",
-                                                       QgsProcessingParameterNumber.Integer, 5, minValue=1))
+        self.addParameter(QgsProcessingParameterNumber("FRAME_STRIDE", "Frame stride (stack frames, 0 = auto)",
+                                                       QgsProcessingParameterNumber.Integer, 5, minValue=0))
         self.addParameter(QgsProcessingParameterNumber(
             "SEQUENCE_LENGTH", "Sequence length (frames per window, 0 = from the model / method)",
             QgsProcessingParameterNumber.Integer, 0, minValue=0))
@@ -145,7 +153,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterEnum("ORIENTATION_AVERAGING", "Orientation averaging (networks)",
                                                      options=list(ORIENTATION_LABELS), defaultValue=1))
         self.addParameter(QgsProcessingParameterNumber(
-            "WINDOW_STEP", "Window step (stack frames, 0 = auto: windows share only their end frame)",
+            "WINDOW_STEP", "Window step (stack frames, 0 = auto: every window, one stride apart for the networks)",
             QgsProcessingParameterNumber.Integer, 0, minValue=0))
         self.addParameter(QgsProcessingParameterNumber(
             "ADAPTATION_STEPS", "Self-supervised adaptation steps (networks; -1 = auto, 0 = off)",

@@ -59,3 +59,32 @@ def test_zip_installed_in_fresh_profile_runs_an_algorithm(tmp_path):
     assert result["algorithm_details"]["id"] == "riverflow:comparerasters"
     assert result["results"]["EPE_MEAN"] == pytest.approx(0.1, abs=1e-5)
     assert result["results"]["COUNT"] == 40 * 30
+
+
+def test_the_engine_and_the_models_never_import_qgis_or_qt():
+    """The numeric engine and the network run without QGIS (command lines, benchmarks, CI of the math):
+    no module under engine/ or models/ imports qgis or PyQt, and the engine never imports models/."""
+    import ast
+
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    offenders = []
+    for package in ("engine", "models"):
+        for folder, _, files in os.walk(os.path.join(repo, package)):
+            for name in files:
+                if not name.endswith(".py"):
+                    continue
+                path = os.path.join(folder, name)
+                tree = ast.parse(open(path, encoding="utf-8").read())
+                for node in ast.walk(tree):
+                    if isinstance(node, ast.Import):
+                        modules = [a.name for a in node.names]
+                    elif isinstance(node, ast.ImportFrom):
+                        modules = [("." * node.level) + (node.module or "")]
+                    else:
+                        continue
+                    for module in modules:
+                        top = module.lstrip(".").split(".")[0]
+                        upward = package == "engine" and module.startswith("..") and "models" in module.split(".")
+                        if top in ("qgis", "PyQt5", "PyQt6") or upward:
+                            offenders.append(f"{os.path.relpath(path, repo)}: {module}")
+    assert not offenders, offenders

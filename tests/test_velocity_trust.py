@@ -139,3 +139,101 @@ def stub_network(monkeypatch):
 
     monkeypatch.setattr(flow_methods, "NetworkFlow", Stub)
     return calls
+
+
+# ---------------------------------------------------------------- adaptation: bad input
+
+@pytest.fixture
+def textured_stack(tmp_path):
+    path = tmp_path / "s.tif"
+    write_stack(path, moving_frames((128, 128), 12, 1.0, 0.5, seed=3), res=0.02, fps=20.0)
+    return str(path)
+
+
+def test_too_little_water_to_learn_from_is_said_and_the_unadapted_weights_are_used(tmp_path, textured_stack):
+    pytest.importorskip("torch")
+    from osgeo import gdal
+
+    mask = np.zeros((128, 128), dtype=bool)
+    mask[40:80, 40:80] = True  # 40 x 40 px of water: no 96 px crop is half water
+    logs = []
+    res = estimate_velocity(textured_stack, "mf-raft", str(tmp_path / "v.tif"), frame_stride=1, mask=mask,
+                            symmetries=1, adaptation_steps=5, progress=Progress(info=logs.append))
+    assert res.adaptation is not None and not res.adaptation.adapted
+    (warning,) = [m for m in logs if "no self-supervised adaptation" in m]
+    assert "too few water areas" in warning and "unadapted weights are used" in warning
+    assert gdal.Open(str(tmp_path / "v.tif")).GetMetadataItem("RIVERFLOW_ADAPTATION_STEPS") == "0"
+
+
+def test_adaptation_logs_the_loss_step_by_step_and_writes_reusable_weights(tmp_path, textured_stack):
+    pytest.importorskip("torch")
+    from riverflow.models.weights import load_model
+
+    logs = []
+    res = estimate_velocity(textured_stack, "mf-raft", str(tmp_path / "v.tif"), frame_stride=1, symmetries=1,
+                            adaptation_steps=3, adapted_model_path=str(tmp_path / "site.safetensors"),
+                            progress=Progress(info=logs.append))
+    assert res.adaptation.adapted and res.adaptation.steps == 3 and len(res.adaptation.losses) == 3
+    (line,) = [m for m in logs if m.startswith("Self-supervised adaptation")]
+    assert "3 steps" in line and "1: " in line and "3: " in line
+    model, metadata = load_model(str(tmp_path / "site.safetensors"))
+    assert metadata["adaptation_steps"] == "3" and metadata["adaptation_stack"] == textured_stack
+    assert metadata["sequence_length"] == 6
+    # the same seed gives the same adaptation
+    again = estimate_velocity(textured_stack, "mf-raft", str(tmp_path / "w.tif"), frame_stride=1, symmetries=1,
+                              adaptation_steps=3)
+    assert again.adaptation.losses == res.adaptation.losses
+
+
+def test_cancel_during_adaptation_leaves_no_file(tmp_path, textured_stack):
+    pytest.importorskip("torch")
+    from riverflow.engine.errors import Cancelled
+
+    updates = []
+
+    def cancelled():
+        updates.append(1)
+        return len(updates) > 2  # a couple of progress updates, then the user presses Cancel
+
+    with pytest.raises(Cancelled):
+        estimate_velocity(textured_stack, "mf-raft", str(tmp_path / "v.tif"), frame_stride=1, symmetries=1,
+                          adaptation_steps=20, adapted_model_path=str(tmp_path / "site.safetensors"),
+                          progress=Progress(is_cancelled=cancelled))
+    assert sorted(os.listdir(tmp_path)) == ["s.tif"]
+
+
+def test_an_unwritable_output_model_folder_is_refused_before_any_work(tmp_path, textured_stack, run_alg):
+    (tmp_path / "a_file").write_text("not a folder")
+    with pytest.raises(Exception, match="OUTPUT_MODEL: the folder .* cannot be created"):
+        run_alg("riverflow:estimatevelocity", {"FRAMES": textured_stack, "METHOD": 0, "FRAME_STRIDE": 1,
+                                               "OUTPUT": str(tmp_path / "v.tif"),
+                                               "OUTPUT_MODEL": str(tmp_path / "a_file" / "m.safetensors")})
+    assert not os.path.exists(tmp_path / "v.tif")
+
+
+# ---------------------------------------------------------------- FRAME_STRIDE 0 = auto
+
+@pytest.mark.parametrize("method,per_frame,target", [("dis", 0.7, 2.0), ("farneback", 0.25, 2.0), ("lspiv", 1.0, 4.0)])
+def test_auto_stride_brings_the_displacement_near_what_the_method_reads_best(tmp_path, method, per_frame, target):
+    """DIS and Farneback aim at 2 px per stride, LSPIV (PIV_SEARCH 16) at 4 px: the chosen whole stride puts
+    the true displacement within 15 % of that (the probe's own sub-pixel error included), and the
+    velocity is right in m/s."""
+    write_stack(tmp_path / "s.tif", moving_frames((128, 128), 40, per_frame, 0.0, seed=5), res=0.01, fps=25.0)
+    logs = []
+    res = estimate_velocity(str(tmp_path / "s.tif"), method, str(tmp_path / "v.tif"), frame_stride=0,
+                            background="none", progress=Progress(info=logs.append))
+    assert abs(res.frame_stride * per_frame - target) <= 0.15 * target
+    (line,) = [m for m in logs if m.startswith("FRAME_STRIDE 0 (auto)")]
+    assert f"FRAME_STRIDE {res.frame_stride} gives" in line
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    assert np.nanmedian(vel.u) == pytest.approx(per_frame * 0.01 * 25.0, rel=0.03)
+
+
+def test_auto_stride_keeps_two_windows_on_a_short_stack(tmp_path):
+    """0.1 px per frame would want stride 20 for DIS, but 11 frames allow at most stride 5 for two pairs."""
+    write_stack(tmp_path / "s.tif", moving_frames((96, 96), 11, 0.1, 0.0, seed=6), res=0.01, fps=25.0)
+    res = estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=0,
+                            background="none")
+    assert res.frame_stride == 5 and res.windows == 2
+    with pytest.raises(RiverFlowError, match="FRAME_STRIDE is -1"):
+        estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "w.tif"), frame_stride=-1)

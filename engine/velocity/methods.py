@@ -31,18 +31,22 @@ class WindowFlow:
     * ``sequence_length``: frames per window when SEQUENCE_LENGTH is not given;
     * ``tile_size`` and :meth:`tile_overlap_for`: tiling when TILE_SIZE / TILE_OVERLAP are not given;
     * ``background``: SUBTRACT_BACKGROUND when ``auto``;
-    * ``window_step``: stack frames between window starts when WINDOW_STEP is 0
-      (None: ``(N-1) x stride``, windows that share only their end frame);
+    * ``window_step_strides``: strides between window starts when WINDOW_STEP is 0
+      (None: ``N-1``, windows that share only their end frame);
     * ``trained_displacement``: ``(low, high, target)`` px per stride the method is
       known to read well (advice in the log), or None;
+    * ``target_displacement``: px per stride FRAME_STRIDE 0 (auto) aims at;
     * ``metadata``: extra ``RIVERFLOW_*`` items for the velocity raster.
     """
 
     sequence_length = 2
     tile_size = DEFAULT_TILE_SIZE
     background = "median"
-    window_step = None
+    window_step_strides = None
     trained_displacement = None
+    #: dense optical flow reads a few px per stride best: sub-pixel steps lose relative precision,
+    #: large ones leave the coarse-to-fine pyramid's reach on turbulent water
+    target_displacement = 2.0
     is_network = False
 
     def __init__(self, flow_of, metadata=None):
@@ -102,8 +106,12 @@ class LspivMethod(FlowMethod):
         def flow_of(frames):
             return lspiv.correlate_window(frames, window, overlap, search)
 
-        return _Lspiv(flow_of, {"RIVERFLOW_PIV_WINDOW": window, "RIVERFLOW_PIV_OVERLAP": overlap,
-                                "RIVERFLOW_PIV_SEARCH": search})
+        estimator = _Lspiv(flow_of, {"RIVERFLOW_PIV_WINDOW": window, "RIVERFLOW_PIV_OVERLAP": overlap,
+                                     "RIVERFLOW_PIV_SEARCH": search})
+        # a quarter of the search margin: the peak's sub-pixel error is then small next to the
+        # displacement, and even the fastest tracers stay well inside the search area
+        estimator.target_displacement = max(1.0, 0.25 * float(search))
+        return estimator
 
 
 class FarnebackMethod(FlowMethod):

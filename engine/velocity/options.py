@@ -62,7 +62,7 @@ class VelocityOptions:
 
     method: str = "mf-raft"            # METHOD (engine name, label or enum index)
     model_path: Optional[str] = None   # MODEL (networks; None = the shipped weights)
-    frame_stride: int = 5              # FRAME_STRIDE (stack frames between the frames of a window)
+    frame_stride: int = 5              # FRAME_STRIDE (stack frames between the frames of a window; 0 = auto)
     sequence_length: Optional[int] = None  # SEQUENCE_LENGTH (None/0 = the model's, or 2)
     iterations: int = 12               # ITERATIONS (networks)
     device: str = "auto"               # DEVICE
@@ -96,6 +96,9 @@ class VelocityOptions:
         if int(self.adaptation_steps) < AUTO_ADAPTATION:
             raise RiverFlowError(f"ADAPTATION_STEPS is {self.adaptation_steps}; give -1 (auto), 0 (off) or a "
                                  "positive number of steps.")
+        if int(self.frame_stride) < 0:
+            raise RiverFlowError(f"FRAME_STRIDE is {self.frame_stride}; give 0 (auto) or a whole number of stack "
+                                 "frames, 1 or more.")
         fps = float(self.fps) if self.fps and float(self.fps) > 0 else None
         return dataclasses.replace(
             self, method=method, frame_stride=int(self.frame_stride),

@@ -199,8 +199,6 @@ def _warn_about_fill(stack, progress):
 def _estimate(stack, output_path, options, mask, progress):
     grid = stack.grid
     fps = _frame_rate(stack, options.fps, progress)
-    stride = options.frame_stride
-    dt = time_step(stride, fps)
     if mask is not None:
         mask = np.asarray(mask, dtype=bool)
         check_overlap(mask, grid)
@@ -208,8 +206,13 @@ def _estimate(stack, output_path, options, mask, progress):
     method = flow_method(options.method)
     estimator = method.open(options, progress)
     n = options.sequence_length or estimator.sequence_length
+    stride = options.frame_stride
+    if stride == 0:
+        stride = _auto_stride(stack, estimator, method.label, n, mask, progress)
+        options = dataclasses.replace(options, frame_stride=stride)
+    dt = time_step(stride, fps)
     background = estimator.background if options.background == "auto" else options.background
-    window_step = options.window_step or estimator.window_step or 0
+    window_step = options.window_step or (estimator.window_step_strides or 0) * stride
     windows = time_windows(stack.frame_count, n, stride, window_step)
     progress.info(f"{len(windows)} window(s) of {n} frames, stride {stride} ({frames_needed(n, stride)} stack "
                   f"frames each), dT = {dt:.4f} s, R = {grid.res:g} m/px.")
@@ -331,6 +334,23 @@ def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
     if tile_mask is not None:
         flow[:, ~tile_mask] = np.nan
     return flow
+
+
+def _auto_stride(stack, estimator, label, n, mask, progress):
+    """FRAME_STRIDE 0: the stride that brings the probed displacement nearest the method's target."""
+    from .stride import choose_stride, probe_displacement
+
+    per_frame = probe_displacement(stack, mask, stack.nodata, _read_frames)
+    target = estimator.target_displacement
+    stride = choose_stride(per_frame, target, stack.frame_count, n)
+    if np.isfinite(per_frame) and per_frame >= 0.02:
+        progress.info(f"FRAME_STRIDE 0 (auto): a DIS probe measured a median {per_frame:.2f} px per stack frame over "
+                      f"the water; FRAME_STRIDE {stride} gives about {per_frame * stride:.2f} px per stride "
+                      f"({label} reads about {target:g} px best).")
+    else:
+        progress.info(f"FRAME_STRIDE 0 (auto): the probe found almost no motion; FRAME_STRIDE {stride}, the "
+                      "longest the stack allows, is used. Check that the stack shows moving water.")
+    return stride
 
 
 #: share of the progress bar the adaptation takes when it runs
