@@ -73,7 +73,7 @@ def auto_steps(tiles, windows, passes, tile_size):
 
 #: grey levels are divided by this before the census (UFlow's soft census is made for 0..1 images:
 #: differences of a few hundredths then stay in its soft, differentiable range)
-CENSUS_SCALE = 1.0
+CENSUS_SCALE = 255.0
 
 
 def census(image, radius=3):
@@ -129,7 +129,9 @@ def self_supervised_loss(flow, loss_frames, water):
     """Census consistency over every pair gap 1..MAX_GAP + smoothness; flow (B, 2, H, W) px per stride.
 
     ``loss_frames`` (B, N, H, W): the window after background subtraction; ``water`` (B, 1, H, W) 0/1.
-    Returns the loss and the mean photometric term (for the log).
+    Frame ``k + gap`` and its water are warped back by ``gap x flow`` (one bilinear sample of two
+    planes), then census-transformed and compared with frame ``k``'s census. Returns the loss and the
+    mean photometric term (for the log).
     """
     import torch
 
@@ -138,11 +140,11 @@ def self_supervised_loss(flow, loss_frames, water):
     transforms = [census(loss_frames[:, k:k + 1]) for k in range(n)]
     for gap in range(1, min(MAX_GAP, n - 1) + 1):
         for k in range(n - gap):
-            warped, inside = warp(torch.cat([transforms[k + gap], water], dim=1), gap * flow)
-            target_census, target_water = warped[:, :-1], warped[:, -1:]
+            warped, inside = warp(torch.cat([loss_frames[:, k + gap:k + gap + 1], water], dim=1), gap * flow)
+            target_census, target_water = census(warped[:, :1]), warped[:, 1:]
             valid = water * inside * (target_water > 0.999).to(flow.dtype)
             distance = census_distance(transforms[k], target_census)
-            photometric = photometric + (distance * valid).sum() / (valid.sum() * distance.shape[1] + 1.0)
+            photometric = photometric + (distance * valid).sum() / (valid.sum() + 1.0)
             count += 1
     photometric = photometric / max(count, 1)
     loss = photometric + SMOOTHNESS * smoothness(flow, loss_frames[:, :1])
