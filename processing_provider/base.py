@@ -10,19 +10,30 @@ base class:
 * turns engine errors (:class:`~..engine.errors.RiverFlowError`) into
   ``QgsProcessingException`` with the same text, and a cancel into a clear
   message (the engine has already removed anything half-written);
+* before any work, refuses an output that is one of the run's inputs and an
+  output whose folder cannot be written, and removes partial files a killed
+  run left at the destinations (:mod:`.run_files`);
+* turns OS and GDAL file errors (permission, disk full, missing folder, file
+  in use) into one message naming the path and the fix, in one place;
+* removes this run's partial files after a cancel or an error;
+* under ``qgis_process``, makes SIGINT / SIGTERM cancel the run as the Cancel
+  button does (:mod:`.interruption`);
 * gives :meth:`progress` to hand to the engine.
 
 Imports of numpy / cv2 / torch happen inside ``run``, never at module level.
 """
 
 import os
+import time
 
 from qgis.core import QgsProcessingAlgorithm, QgsProcessingException
 from qgis.PyQt.QtGui import QIcon
 
 from ..engine.dependencies import CORE, install_hint, missing
-from ..engine.errors import Cancelled, RiverFlowError
+from ..engine.errors import Cancelled, RiverFlowError, os_error_message
 from ..engine.progress import Progress
+from .interruption import cancel_on_signals
+from .run_files import RunFiles
 
 PLUGIN_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
@@ -71,8 +82,8 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
 
     def progress(self, feedback):
         """An engine :class:`Progress` that drives ``feedback``."""
-        if feedback is None:
-            return Progress()
+        if feedback is None:  # a signal (see .interruption) still cancels
+            return Progress(None, lambda: getattr(self, "_interrupted", None) is not None and self._interrupted.is_set())
         return Progress(lambda pct, msg: feedback.setProgress(pct),
                         feedback.isCanceled, feedback.pushInfo)
 
@@ -81,12 +92,35 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
         if not ok:
             raise QgsProcessingException(why)
         parameters = self._temporary_for_unset_outputs(parameters)
+        started = time.time()
+        files = None
         try:
-            return self.run_step(parameters, context, feedback)
+            with cancel_on_signals(feedback) as self._interrupted:
+                files = RunFiles(self, parameters, context)
+                files.refuse_overwriting_inputs()
+                files.check_output_folders()
+                for path in files.remove_stale_partials(started):
+                    if feedback is not None:
+                        feedback.pushInfo(f"Removed {path}, left half-written by an earlier run that was killed.")
+                try:
+                    return self.run_step(parameters, context, feedback)
+                except BaseException:
+                    files.remove_partials(started)
+                    raise
         except Cancelled:
             raise QgsProcessingException("Cancelled by the user; no output was written.")
         except RiverFlowError as err:
             raise QgsProcessingException(str(err))
+        except MemoryError:
+            raise QgsProcessingException(
+                "Out of memory. Use a coarser resolution, a smaller extent or fewer frames, or close other "
+                "programs.") from None
+        except (OSError, RuntimeError) as err:
+            outputs = files.destinations() if files is not None else []
+            message = os_error_message(err, outputs, files.inputs if files is not None else [])
+            if message is None:
+                raise
+            raise QgsProcessingException(message) from None
 
     def _temporary_for_unset_outputs(self, parameters):
         """A required output left unset becomes a temporary file, as in the toolbox.

@@ -1,0 +1,202 @@
+"""Issue 18: no input can crash the plugin, corrupt a result or destroy a file.
+
+Each row states the input, the message the user reads, and that no file was
+left behind or destroyed (the folder's files are byte for byte the same
+before and after the refused run).
+"""
+
+import errno
+import hashlib
+import os
+
+import pytest
+
+from discharge_fixtures import E0, N0, WATER_LEVEL, line_layer, rectangular_bed_table, rectangular_channel
+
+RECT_LINE = [(E0, N0 + 5.0), (E0 + 14.0, N0 + 5.0)]
+
+
+def snapshot(folder):
+    """{relative path: sha1} of every file under ``folder`` (partial files included)."""
+    out = {}
+    for root, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(root, name)
+            with open(path, "rb") as f:
+                out[os.path.relpath(path, folder)] = hashlib.sha1(f.read()).hexdigest()
+    return out
+
+
+def _gauging(tmp_path, **extra):
+    """riverflow:discharge on the rectangular channel; returns its parameters."""
+    params = {"VELOCITY": rectangular_channel(tmp_path / "v.tif"),
+              "SECTIONS": line_layer([(RECT_LINE, {})], gpkg=tmp_path / "sections.gpkg"),
+              "BED_TABLE": rectangular_bed_table(tmp_path / "bed.csv"), "WATER_LEVEL": WATER_LEVEL,
+              "OUTPUT_PROFILE": "TEMPORARY_OUTPUT", "OUTPUT_TABLE": str(tmp_path / "q.csv"),
+              "OUTPUT_REPORT": str(tmp_path / "q.html"), "MC_SAMPLES": 500}
+    params.update({k: (v(tmp_path) if callable(v) else v) for k, v in extra.items()})
+    return params
+
+
+def _points_csv(tmp_path):
+    path = tmp_path / "points.csv"
+    path.write_text("x,y,u,v\n" + "".join(f"{E0 + x},{N0 + y},1.0,0.5\n"
+                                          for x in (0, 4, 8) for y in (0, 4, 8)))
+    return str(path)
+
+
+def _link(kind, target_name, link_name):
+    def make(tmp_path):
+        link = tmp_path / link_name
+        (os.symlink if kind == "symlink" else os.link)(tmp_path / target_name, link)
+        return str(link)
+    return make
+
+
+# (algorithm, parameters from tmp_path, message)
+OVERWRITE_ROWS = {
+    "table output is the bed table": (
+        "riverflow:discharge", lambda t: _gauging(t, OUTPUT_TABLE=lambda t: str(t / "bed.csv")),
+        r"OUTPUT_TABLE \(.*bed\.csv\) is the input BED_TABLE itself: the run would overwrite the file it reads"),
+    "report output is a symbolic link to the bed table": (
+        "riverflow:discharge", lambda t: _gauging(t, OUTPUT_REPORT=_link("symlink", "bed.csv", "report.html")),
+        r"OUTPUT_REPORT \(.*report\.html\) is the input BED_TABLE itself"),
+    "profile layer output is the sections GeoPackage": (
+        "riverflow:discharge", lambda t: _gauging(t, OUTPUT_PROFILE=lambda t: str(t / "sections.gpkg")),
+        r"OUTPUT_PROFILE \(.*sections\.gpkg\) is the input SECTIONS itself"),
+    "table output is a hard link to the velocity raster": (
+        "riverflow:discharge", lambda t: _gauging(t, OUTPUT_TABLE=_link("hardlink", "v.tif", "table.csv")),
+        r"OUTPUT_TABLE \(.*table\.csv\) is the input VELOCITY itself"),
+    "two outputs on one file": (
+        "riverflow:discharge", lambda t: _gauging(t, OUTPUT_REPORT=lambda t: str(t / "q.csv")),
+        r"OUTPUT_TABLE and OUTPUT_REPORT are the same file \(.*q\.csv\): each output needs its own file name"),
+    "raster output is the reference raster": (
+        "riverflow:pointstoraster",
+        lambda t: {"INPUT": _points_csv(t), "REFERENCE": rectangular_channel(t / "v.tif"), "OUTPUT": str(t / "v.tif")},
+        r"OUTPUT \(.*v\.tif\) is the input REFERENCE itself"),
+    "raster output is the point file": (
+        "riverflow:pointstoraster",
+        lambda t: {"INPUT": _points_csv(t), "RESOLUTION": 0.5, "U_FIELD": "u", "V_FIELD": "v",
+                   "OUTPUT": str(t / "points.csv")},
+        r"OUTPUT \(.*points\.csv\) is the input INPUT itself"),
+    "comparison table is the prediction": (
+        "riverflow:comparerasters",
+        lambda t: {"PREDICTION": rectangular_channel(t / "p.tif"), "REFERENCE": rectangular_channel(t / "r.tif"),
+                   "OUTPUT_TABLE": str(t / "p.tif"), "OUTPUT_REPORT": str(t / "c.html")},
+        r"OUTPUT_TABLE \(.*p\.tif\) is the input PREDICTION itself"),
+}
+
+
+@pytest.mark.parametrize("row", list(OVERWRITE_ROWS), ids=list(OVERWRITE_ROWS))
+def test_an_output_on_an_input_is_refused_before_any_work(run_alg, tmp_path, row):
+    from qgis.core import QgsProcessingException
+
+    alg, make, message = OVERWRITE_ROWS[row]
+    params = make(tmp_path)
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match=message):
+        run_alg(alg, params)
+    assert snapshot(tmp_path) == before
+
+
+def test_a_folder_output_holding_an_input_is_refused(run_alg, tmp_path):
+    """Folder outputs are replaced as a whole: extractpatches into the folder of its frame stack."""
+    from qgis.core import QgsProcessingException, QgsVectorLayer
+
+    data = tmp_path / "survey"
+    data.mkdir()
+    frames = rectangular_channel(data / "frames.tif")
+    zone = QgsVectorLayer("Polygon?crs=EPSG:32634", "zone", "memory")
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match=r"The folder OUTPUT_DIR \(.*survey\) holds the input FRAMES "
+                                                      r"\(.*frames\.tif\), and the output folder is replaced"):
+        run_alg("riverflow:extractpatches", {"FRAMES": frames, "REFERENCE_FLOW": frames, "ZONE": zone,
+                                             "OUTPUT_DIR": str(data), "OUTPUT_POINTS": "TEMPORARY_OUTPUT"})
+    assert snapshot(tmp_path) == before
+
+
+# ------------------------------------------------------------------ OS and GDAL errors
+def _fail_final_move(error):
+    """Make the atomic writer's final move raise ``error(partial path)``, as a failing disk does."""
+    from riverflow.engine import atomic
+
+    real = atomic.os.replace
+
+    def replace(src, dst, *a, **kw):
+        if ".partial-" in os.path.basename(str(src)):
+            raise error(str(src))
+        return real(src, dst, *a, **kw)
+    return replace
+
+
+OS_ERROR_ROWS = {
+    "disk full": (lambda p: OSError(errno.ENOSPC, "No space left on device", p),
+                  r"The disk is full: writing OUTPUT_TABLE \(.*q\.csv\) failed \(No space left on device\)\. "
+                  r"Free space on that disk"),
+    "permission denied": (lambda p: PermissionError(errno.EACCES, "Permission denied", p),
+                          r"Cannot access OUTPUT_TABLE \(.*q\.csv\): permission denied\. Choose a file in a folder "
+                          r"you can write to"),
+    "file in use": (lambda p: OSError(errno.EBUSY, "Device or resource busy", p),
+                    r"OUTPUT_TABLE \(.*q\.csv\) is in use by another program .* Close it there"),
+    "folder gone": (lambda p: FileNotFoundError(errno.ENOENT, "No such file or directory", p),
+                    r"Cannot find OUTPUT_TABLE \(.*q\.csv\) or its folder .* create the folder, or choose an "
+                    r"existing one"),
+}
+
+
+@pytest.mark.parametrize("row", list(OS_ERROR_ROWS), ids=list(OS_ERROR_ROWS))
+def test_os_errors_while_writing_are_one_message_naming_the_output(run_alg, tmp_path, monkeypatch, row):
+    from qgis.core import QgsProcessingException
+
+    from riverflow.engine import atomic
+
+    make_error, message = OS_ERROR_ROWS[row]
+    params = _gauging(tmp_path)
+    before = snapshot(tmp_path)
+    monkeypatch.setattr(atomic.os, "replace", _fail_final_move(make_error))
+    with pytest.raises(QgsProcessingException, match=message):
+        run_alg("riverflow:discharge", params)
+    monkeypatch.undo()
+    assert snapshot(tmp_path) == before  # no q.csv, no partial file
+
+
+def test_gdal_write_failure_is_a_disk_full_message_and_leaves_no_file(run_alg, tmp_path, monkeypatch):
+    from osgeo import gdal
+    from qgis.core import QgsProcessingException
+
+    params = {"INPUT": _points_csv(tmp_path), "RESOLUTION": 0.5, "U_FIELD": "u", "V_FIELD": "v",
+              "OUTPUT": str(tmp_path / "out.tif")}
+    before = snapshot(tmp_path)
+
+    def full(*args, **kwargs):
+        raise RuntimeError("TIFFAppendToStrip:Write error at scanline 0")
+
+    monkeypatch.setattr(gdal.Band, "WriteArray", full)
+    with pytest.raises(QgsProcessingException, match=r"Writing OUTPUT \(.*out\.tif\) failed: the disk is full or "
+                                                      r"the write was refused \(TIFFAppendToStrip"):
+        run_alg("riverflow:pointstoraster", params)
+    monkeypatch.undo()
+    assert snapshot(tmp_path) == before
+
+
+def test_an_output_under_a_file_is_refused_before_any_work(run_alg, tmp_path):
+    from qgis.core import QgsProcessingException
+
+    params = _gauging(tmp_path, OUTPUT_TABLE=lambda t: str(t / "bed.csv" / "q.csv"))
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match=r"Cannot write OUTPUT_TABLE \(.*bed\.csv/q\.csv\): .*bed\.csv "
+                                                      r"is a file, not a folder"):
+        run_alg("riverflow:discharge", params)
+    assert snapshot(tmp_path) == before
+
+
+@pytest.mark.skipif(os.access("/proc/sys", os.W_OK), reason="needs a read-only folder (/proc/sys in containers)")
+def test_an_output_in_a_read_only_folder_is_refused_before_any_work(run_alg, tmp_path):
+    from qgis.core import QgsProcessingException
+
+    params = _gauging(tmp_path, OUTPUT_TABLE="/proc/sys/q.csv")
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match=r"Cannot write OUTPUT_TABLE \(/proc/sys/q\.csv\): the folder "
+                                                      r"/proc/sys is read-only for you"):
+        run_alg("riverflow:discharge", params)
+    assert snapshot(tmp_path) == before and not os.path.exists("/proc/sys/q.csv")
