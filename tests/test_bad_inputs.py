@@ -200,3 +200,77 @@ def test_an_output_in_a_read_only_folder_is_refused_before_any_work(run_alg, tmp
                                                       r"/proc/sys is read-only for you"):
         run_alg("riverflow:discharge", params)
     assert snapshot(tmp_path) == before and not os.path.exists("/proc/sys/q.csv")
+
+
+# ------------------------------------------------------------------ interruption under qgis_process
+def _start_long_survey(env, folder, cwd):
+    """qgis_process rendering a 60 s survey (about 30 s of work); returns the process once it writes."""
+    import subprocess
+    import time
+
+    proc = subprocess.Popen(["qgis_process.bin", "run", "riverflow:syntheticsurvey", "--", "PRESET=0", "SEED=1",
+                             "DURATION=60", f"OUTPUT_DIR={folder}"], env=env, cwd=str(cwd),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 120
+    # wait for the video to be half-written inside the partial survey folder
+    while time.time() < deadline and proc.poll() is None:
+        partial = [p for p in os.listdir(folder.parent) if p.startswith(f".{folder.name}.partial-")]
+        if partial and any(".video.partial-" in n for n in os.listdir(folder.parent / partial[0])):
+            return proc
+        time.sleep(0.2)
+    proc.kill()
+    raise AssertionError(f"the survey never started writing:\n{proc.communicate()[0]}")
+
+
+@pytest.mark.qgis_process
+@pytest.mark.parametrize("signal_name", ["SIGTERM", "SIGINT"])
+def test_a_signal_cancels_a_qgis_process_run_and_removes_its_partial_files(qgis_process_env, tmp_path, signal_name):
+    import signal
+
+    folder = tmp_path / "survey"
+    proc = _start_long_survey(qgis_process_env, folder, tmp_path)
+    proc.send_signal(getattr(signal, signal_name))
+    out, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 1, out
+    assert f"{signal_name} received: cancelling the run" in out
+    assert "Cancelled by the user; no output was written." in out and "Traceback" not in out
+    assert sorted(os.listdir(tmp_path)) == []  # neither the survey nor a partial folder
+
+
+@pytest.mark.qgis_process
+def test_partial_files_of_a_killed_run_are_removed_by_the_next_run(qgis_process_env, qgis_process, tmp_path):
+    import signal
+
+    folder = tmp_path / "survey"
+    (tmp_path / ".survey.partial-notmine").mkdir()  # not the exact pattern: kept
+    (tmp_path / "notes.txt").write_text("mine")
+    proc = _start_long_survey(qgis_process_env, folder, tmp_path)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=60)
+    left = [p for p in os.listdir(tmp_path) if p.startswith(f".survey.partial-{proc.pid}-")]
+    assert len(left) == 1  # SIGKILL cannot be caught: the killed run's folder stays ...
+    qgis_process("riverflow:syntheticsurvey", {"PRESET": 0, "SEED": 1, "OUTPUT_DIR": str(folder)})
+    # ... until the next run to the same destination removes it
+    assert sorted(os.listdir(tmp_path)) == [".survey.partial-notmine", "notes.txt", "survey"]
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+    assert "survey.json" in os.listdir(folder)
+
+
+def test_in_qgis_itself_the_signal_handlers_are_left_alone(run_alg, tmp_path):
+    """Outside qgis_process (QGIS desktop, its Python console, scripts) SIGINT keeps its own handler."""
+    import signal
+
+    from qgis.core import QgsProcessingFeedback
+
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    seen = []
+
+    class Watch(QgsProcessingFeedback):
+        def setProgressText(self, text):
+            seen.append((signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)))
+
+        def pushInfo(self, info):
+            seen.append((signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)))
+
+    run_alg("riverflow:discharge", _gauging(tmp_path), feedback=Watch())
+    assert seen and set(seen) == {before}
