@@ -58,7 +58,7 @@ OPTIONS still apply on top.</p>
 <p><b>OPTIONS</b> (text, optional): further options as <i>name=value</i> separated by semicolons, e.g.
 <i>texture_style=foam; noise_sigma=4; blur_sigma=1; gsd=0.02; tilt=20</i> (domain randomisation for
 training). Every option and its unit is listed in survey.json of any survey.</p>
-<p><b>OUTPUT_DIR</b>: a new or empty folder (or an earlier survey, which is replaced). It receives
+<p><b>OUTPUT_DIR</b>: a new or empty folder, or the folder of an earlier survey holding nothing but the survey's own files (it is replaced); a folder holding any other file is refused, so nothing of yours is deleted. It receives
 video.mp4, gcps.points (QGIS Georeferencer), gcps.csv (id,x,y,z,col,row), camera.json, camera_track.csv,
 mesh.2dm + mesh_velocity.dat, mesh.slf (Selafin), comsol_export.txt, field_points.gpkg/.csv (speed m/s,
 direction = azimuth clockwise from north, towards), true_velocity.tif (u east, v north, speed, m/s),

@@ -274,3 +274,92 @@ def test_in_qgis_itself_the_signal_handlers_are_left_alone(run_alg, tmp_path):
 
     run_alg("riverflow:discharge", _gauging(tmp_path), feedback=Watch())
     assert seen and set(seen) == {before}
+
+
+# ------------------------------------------------------------------ the synthetic survey's folder
+@pytest.fixture(scope="module")
+def earlier_survey(tmp_path_factory):
+    from riverflow.engine.synthetic import create_survey
+
+    folder = tmp_path_factory.mktemp("earlier") / "survey"
+    create_survey(str(folder), "small", seed=1, duration=0.3)
+    return folder
+
+
+def _user_file(name, text="mine"):
+    def put(folder):
+        path = folder / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return put
+
+
+# (start from the earlier survey?, what the user put there, message)
+SURVEY_FOLDER_ROWS = {
+    "a user's file beside an earlier survey": (
+        True, _user_file("notes.txt"), r"is not empty: it holds notes\.txt, which the survey does not write"),
+    "a user's folder beside an earlier survey": (
+        True, _user_file("photos/p1.jpg"), r"it holds photos, which the survey does not write"),
+    "a user's QGIS project beside an earlier survey": (
+        True, _user_file("survey.qgz"), r"it holds survey\.qgz, which the survey does not write"),
+    "only a README of the user's own": (
+        False, _user_file("README.md"), r"it holds README\.md but no survey\.json of an earlier survey"),
+    "a survey.json that is not a survey": (
+        False, _user_file("survey.json", '{"site": "my river"}'),
+        r"it holds survey\.json but no survey\.json of an earlier survey"),
+}
+
+
+@pytest.mark.parametrize("row", list(SURVEY_FOLDER_ROWS), ids=list(SURVEY_FOLDER_ROWS))
+def test_the_survey_refuses_a_folder_holding_anything_else(earlier_survey, tmp_path, row):
+    import shutil
+
+    from riverflow.engine.errors import RiverFlowError
+    from riverflow.engine.synthetic import create_survey
+
+    from_survey, put, message = SURVEY_FOLDER_ROWS[row]
+    folder = tmp_path / "survey"
+    if from_survey:
+        shutil.copytree(earlier_survey, folder)
+    else:
+        folder.mkdir()
+    put(folder)
+    before = snapshot(tmp_path)
+    with pytest.raises(RiverFlowError, match=message + r".*Choose a new or empty folder"):
+        create_survey(str(folder), "small", seed=2, duration=0.3)
+    assert snapshot(tmp_path) == before
+
+
+def test_an_earlier_survey_is_rewritten_with_its_side_cars(earlier_survey, tmp_path):
+    import json
+    import shutil
+
+    from riverflow.engine.synthetic import create_survey
+    from riverflow.engine.synthetic.survey import survey_file_names
+
+    folder = tmp_path / "survey"
+    shutil.copytree(earlier_survey, folder)
+    (folder / "true_velocity.tif.aux.xml").write_text("<PAMDataset/>")  # QGIS computed statistics
+    create_survey(str(folder), "small", seed=2, duration=0.3)
+    assert sorted(os.listdir(folder)) == survey_file_names() and len(survey_file_names()) == 18
+    with open(folder / "survey.json") as f:
+        meta = json.load(f)
+    assert meta["seed"] == 2 and meta["written_by"] == "riverflow:syntheticsurvey"
+    assert os.listdir(tmp_path) == ["survey"]
+
+
+@pytest.mark.qgis_process
+def test_qgis_process_survey_into_a_folder_with_user_files_says_why(qgis_process_env, earlier_survey, tmp_path):
+    import shutil
+    import subprocess
+
+    folder = tmp_path / "survey"
+    shutil.copytree(earlier_survey, folder)
+    (folder / "thesis.docx").write_text("precious")
+    before = snapshot(tmp_path)
+    proc = subprocess.run(["qgis_process.bin", "run", "riverflow:syntheticsurvey", "--", "PRESET=0",
+                           f"OUTPUT_DIR={folder}"], env=qgis_process_env, cwd=str(tmp_path),
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1
+    assert "is not empty: it holds thesis.docx, which the survey does not write" in proc.stdout + proc.stderr
+    assert snapshot(tmp_path) == before

@@ -162,15 +162,16 @@ def create_survey(output_dir, preset="moderate", seed=0, progress=None, **overri
     ``overrides``: any :class:`~.presets.SurveyParameters` field (e.g.
     ``duration=2``, ``fps=25``, ``texture_style="foam"``, ``noise_sigma=4``,
     ``blur_sigma=1``, ``gsd=0.02``, ``fem_error=False``).
+
+    ``output_dir`` must be new, empty, or an earlier survey holding nothing
+    but its own files: the folder is replaced as a whole, so one holding
+    anything else is refused (:func:`_check_survey_folder`), never emptied.
     """
     progress = progress or Progress()
     output_dir = os.path.abspath(output_dir)
     if os.path.isfile(output_dir):
         raise RiverFlowError(f"{output_dir} is a file; give a folder for the survey.")
-    if os.path.isdir(output_dir) and os.listdir(output_dir) and \
-            not os.path.exists(os.path.join(output_dir, "survey.json")):
-        raise RiverFlowError(f"{output_dir} is not empty and holds no earlier survey; the survey replaces "
-                             "the whole folder, so choose a new or empty folder.")
+    _check_survey_folder(output_dir)
     progress.update(0.0, "building the reach")
     world = build_world(preset, seed, progress.sub(0.0, 0.12), **overrides)
     p = world.params
@@ -196,6 +197,8 @@ def create_survey(output_dir, preset="moderate", seed=0, progress=None, **overri
         _write_camera_track(files.camera_track, track)
         survey = _survey_description(world, grid, footprint, mesh, field, truth_stats, track)
         survey["true_discharge"] = section.true_discharge
+        survey["written_by"] = WRITTEN_BY
+        survey["files"] = survey_file_names()
         survey["gauging_section"] = {
             "line": section.line.tolist(), "true_discharge_m3s": section.true_discharge,
             "true_area_m2": section.true_area, "true_width_m": section.true_width,
@@ -205,8 +208,63 @@ def create_survey(output_dir, preset="moderate", seed=0, progress=None, **overri
         with open(files.survey_json, "w", encoding="utf-8") as out:
             json.dump(survey, out, indent=2)
         _write_readme(files.readme, survey)
+        _check_survey_folder(output_dir)  # again: files put there while the survey was rendering
     progress.update(1.0, "survey written")
     return SurveyFiles.in_folder(output_dir)
+
+
+#: files of a survey folder beyond the SurveyFiles fields (the 2DM's CRS)
+_EXTRA_NAMES = ("mesh.prj",)
+#: side-cars that QGIS, GDAL or SQLite add beside a survey's own files when they are opened
+_SIDE_CARS = (".aux.xml", "-wal", "-shm", "-journal")
+#: ``written_by`` of survey.json: how a folder this engine wrote is told from a user's own
+WRITTEN_BY = "riverflow:syntheticsurvey"
+
+
+def survey_file_names():
+    """Names of the files a survey folder holds (what :func:`create_survey` writes)."""
+    files = SurveyFiles.in_folder("")
+    return sorted([getattr(files, f.name) for f in dataclasses.fields(files) if f.name != "folder"]
+                  + list(_EXTRA_NAMES))
+
+
+def _check_survey_folder(folder):
+    """Refuse a folder that holds anything the survey does not write itself.
+
+    The survey replaces its folder as a whole (all or nothing), so it may do
+    that only to an empty folder or to an earlier survey: survey.json written
+    by this engine and nothing but the survey's own files (and their side-cars).
+    """
+    if os.path.isfile(folder):
+        raise RiverFlowError(f"{folder} is a file; give a folder for the survey.")
+    if not os.path.isdir(folder) or not os.listdir(folder):
+        return
+    own = set(survey_file_names())
+    entries = sorted(os.listdir(folder))
+    foreign = [name for name in entries
+               if name not in own and not any(name.endswith(c) and name[:-len(c)] in own for c in _SIDE_CARS)
+               or os.path.isdir(os.path.join(folder, name))]
+    earlier = _earlier_survey(os.path.join(folder, "survey.json"))
+    if foreign or not earlier:
+        shown = ", ".join(foreign[:5] or entries[:5]) + (" ..." if len(foreign or entries) > 5 else "")
+        why = (f"it holds {shown}, which the survey does not write" if foreign else
+               f"it holds {shown} but no survey.json of an earlier survey")
+        raise RiverFlowError(
+            f"{folder} is not empty: {why}. The survey replaces the whole folder, so those files would be lost. "
+            "Choose a new or empty folder (or move your files out of this one).")
+
+
+def _earlier_survey(path):
+    """True when ``path`` is the survey.json of a survey this engine wrote."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            meta = json.load(f)
+    except (OSError, ValueError):
+        return False
+    if not isinstance(meta, dict):
+        return False
+    # surveys written before ``written_by`` existed carry preset, seed and the gauging section
+    return meta.get("written_by") == WRITTEN_BY or {"preset", "seed", "frame_count", "parameters"} <= set(meta)
 
 
 # ---------------------------------------------------------------------- writers
