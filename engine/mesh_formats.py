@@ -286,6 +286,228 @@ def read_selafin(path):
 
 
 # --------------------------------------------------------------------------
+# Pre-checks: QGIS's mesh library (MDAL) trusts the file; a truncated or
+# corrupt one can crash QGIS outright (a 2DM cut off mid-element: exit 139).
+# These read the structure only, naming the line or byte that is wrong.
+# --------------------------------------------------------------------------
+
+#: 2DM element cards and their node count (MDAL's 2D and 1D elements)
+_2DM_ELEMENTS = {"E2L": 2, "E3L": 3, "E3T": 3, "E6T": 6, "E4Q": 4, "E8Q": 8, "E9Q": 9}
+_FIX_FILE = "Export the mesh again from the modelling software (the file may have been cut off while copying)."
+
+
+def check_mesh_file(path):
+    """Check a mesh or dataset file that QGIS is about to open; raise :class:`RiverFlowError` if broken.
+
+    2DM (``.2dm``), ASCII DAT (``.dat``) and Selafin (``.slf``, ``.selafin``,
+    ``.srf``, ``.res``, ``.geo``) are checked; other formats pass unchecked.
+    """
+    ext = os.path.splitext(path)[1].lower()
+    if not os.path.isfile(path):
+        return
+    if ext == ".2dm":
+        check_2dm(path)
+    elif ext == ".dat":
+        check_dat(path)
+    elif ext in (".slf", ".selafin", ".srf", ".res", ".geo"):
+        check_selafin(path)
+
+
+def _numbers(parts, kind, path, line_no, line, what):
+    try:
+        return [kind(t) for t in parts]
+    except ValueError:
+        raise RiverFlowError(f"{path}, line {line_no}: {what} holds a value that is not a number: "
+                             f"'{line.strip()[:60]}'. {_FIX_FILE}") from None
+
+
+def check_2dm(path):
+    """Counts and references of an SMS 2DM file: every element names existing nodes; no line is cut short."""
+    import array
+
+    node_ids = array.array("q")
+    refs, ref_lines = array.array("q"), array.array("q")
+    n_elements = 0
+    with open(path, "rb") as raw:
+        data = raw.read()
+    ends_cleanly = data.endswith((b"\n", b"\r"))
+    lines = data.decode("utf-8", "replace").splitlines()
+    first = next((i for i, line in enumerate(lines) if line.strip()), None)
+    if first is None:
+        raise RiverFlowError(f"{path} is empty. {_FIX_FILE}")
+    if not lines[first].split()[0] in ("MESH2D", "MESH1D"):
+        raise RiverFlowError(f"{path} is not an SMS 2DM mesh: line {first + 1} should be MESH2D, got "
+                             f"'{lines[first].strip()[:40]}'.")
+    last = len(lines)
+    for line_no, line in enumerate(lines[first + 1:], start=first + 2):
+        parts = line.split()
+        if not parts:
+            continue
+        card = parts[0]
+        cut = line_no == last and not ends_cleanly
+        if card == "ND":
+            if len(parts) < 5:
+                raise RiverFlowError(f"{path}, line {line_no}: the node line has {len(parts) - 1} of its 4 values "
+                                     f"(id x y z){' - the file ends there, cut off' if cut else ''}: "
+                                     f"'{line.strip()[:60]}'. {_FIX_FILE}")
+            node_ids.append(_numbers(parts[1:2], int, path, line_no, line, "the node line")[0])
+            _numbers(parts[2:5], float, path, line_no, line, "the node line")
+        elif card in _2DM_ELEMENTS:
+            k = _2DM_ELEMENTS[card]
+            if len(parts) < k + 2:
+                raise RiverFlowError(f"{path}, line {line_no}: the {card} element has {max(len(parts) - 2, 0)} of its "
+                                     f"{k} node ids{' - the file ends there, cut off' if cut else ''}: "
+                                     f"'{line.strip()[:60]}'. {_FIX_FILE}")
+            ids = _numbers(parts[2:k + 2], int, path, line_no, line, f"the {card} element")
+            refs.extend(ids)
+            ref_lines.extend([line_no] * k)
+            n_elements += 1
+    if not len(node_ids):
+        raise RiverFlowError(f"{path} holds no nodes (ND lines). {_FIX_FILE}")
+    nodes = np.frombuffer(node_ids, dtype=np.int64)
+    if nodes.min() < 1:
+        bad = int(np.flatnonzero(nodes < 1)[0])
+        raise RiverFlowError(f"{path}: node id {nodes[bad]} is not positive (2DM ids start at 1). {_FIX_FILE}")
+    unique, counts = np.unique(nodes, return_counts=True)
+    if np.any(counts > 1):
+        raise RiverFlowError(f"{path}: node id {unique[counts > 1][0]} is defined {counts[counts > 1][0]} times. "
+                             f"{_FIX_FILE}")
+    if len(refs):
+        r = np.frombuffer(refs, dtype=np.int64)
+        missing = ~np.isin(r, unique)
+        if missing.any():
+            i = int(np.flatnonzero(missing)[0])
+            raise RiverFlowError(
+                f"{path}, line {ref_lines[i]}: an element refers to node {r[i]}, which has no ND line (the file "
+                f"defines {len(unique)} nodes, ids {unique[0]}..{unique[-1]}). {_FIX_FILE}")
+    return len(unique), n_elements
+
+
+def check_dat(path):
+    """An ASCII DAT dataset: header cards, then each TS block with ND (``*_els*``: NC) rows of 1 or 2 numbers, ENDDS."""
+    with open(path, "rb") as raw:
+        head = raw.read(4)
+    if len(head) == 4 and struct.unpack("<i", head)[0] == 3000:
+        return  # binary DAT: left to MDAL
+    with open(path, encoding="utf-8", errors="replace") as inp:
+        lines = inp.read().splitlines()
+    width = n_values = None
+    n_cells = 0
+    i = 0
+    steps = 0
+    while i < len(lines):
+        parts = lines[i].split()
+        i += 1
+        if not parts:
+            continue
+        card = parts[0].upper()
+        if card in ("BEGSCL", "BEGVEC"):
+            width = 1 if card == "BEGSCL" else 2
+        elif card == "ND" and len(parts) > 1:
+            n_values = _numbers(parts[1:2], int, path, i, lines[i - 1], "the ND card")[0]
+        elif card == "NC" and len(parts) > 1:
+            n_cells = _numbers(parts[1:2], int, path, i, lines[i - 1], "the NC card")[0]
+        elif card == "TS":
+            if width is None or n_values is None:
+                raise RiverFlowError(f"{path}, line {i}: a time step (TS) before the BEGSCL/BEGVEC and ND cards. "
+                                     f"{_FIX_FILE}")
+            if len(parts) < 3:
+                raise RiverFlowError(f"{path}, line {i}: the TS card needs a status flag and a time: "
+                                     f"'{lines[i - 1].strip()[:60]}'. {_FIX_FILE}")
+            flag, _ = _numbers(parts[1:3], float, path, i, lines[i - 1], "the TS card")
+            # MDAL's convention: a file named *_els* holds one value per face (NC), else one per node (ND)
+            per_row = n_cells if "_els" in os.path.basename(path) else n_values
+            rows = (n_cells if flag else 0) + per_row
+            block = lines[i:i + rows]
+            if len(block) < rows or (len(block) and not block[-1].strip()):
+                raise RiverFlowError(
+                    f"{path}, line {i}: time step {steps + 1} should hold {rows} value rows, but the file ends "
+                    f"at row {len(block)}: it is cut off. {_FIX_FILE}")
+            for k, row in enumerate(block):
+                values = row.split()
+                need = 1 if (flag and k < n_cells) else width
+                if len(values) < need:
+                    raise RiverFlowError(f"{path}, line {i + k + 1}: {len(values)} value(s), {need} expected "
+                                         f"({'vector u v' if need == 2 else 'one value'}). {_FIX_FILE}")
+                _numbers(values[:need], float, path, i + k + 1, row, "the value row")
+            i += rows
+            steps += 1
+        elif card == "ENDDS":
+            width = n_values = None
+            n_cells = 0
+    if steps and width is not None:
+        raise RiverFlowError(f"{path}: the last dataset has no ENDDS line: the file is cut off after "
+                             f"{steps} time step(s). {_FIX_FILE}")
+
+
+def check_selafin(path):
+    """A Selafin file's Fortran records: header sizes, connectivity in range, whole time steps only."""
+    size = os.path.getsize(path)
+    with open(path, "rb") as inp:
+        head = inp.read(4)
+        if len(head) < 4:
+            raise RiverFlowError(f"{path} is empty or not a Selafin file. {_FIX_FILE}")
+        order = ">" if struct.unpack(">i", head)[0] == 80 else "<" if struct.unpack("<i", head)[0] == 80 else None
+        if order is None:
+            raise RiverFlowError(f"{path} is not a Selafin file (its first record is not the 80-character title).")
+        inp.seek(0)
+
+        def record(what, expected=None):
+            at = inp.tell()
+            marker = inp.read(4)
+            if len(marker) < 4:
+                raise RiverFlowError(f"{path}: the file ends at byte {at}, before the {what}: it is cut off. "
+                                     f"{_FIX_FILE}")
+            (n,) = struct.unpack(order + "i", marker)
+            if n < 0 or at + 8 + n > size:
+                raise RiverFlowError(f"{path}: the {what} record at byte {at} declares {n} bytes, past the end of "
+                                     f"the file ({size} bytes): it is cut off or corrupt. {_FIX_FILE}")
+            if expected is not None and n != expected:
+                raise RiverFlowError(f"{path}: the {what} record at byte {at} has {n} bytes, {expected} expected "
+                                     f"from the header. {_FIX_FILE}")
+            payload = inp.read(n)
+            (n2,) = struct.unpack(order + "i", inp.read(4))
+            if n2 != n:
+                raise RiverFlowError(f"{path}: the {what} record at byte {at} is broken (its end marker says {n2} "
+                                     f"bytes, its start {n}). {_FIX_FILE}")
+            return payload
+
+        title = record("title", 80)
+        real = 8 if title[72:80].strip() == b"SERAFIND" else 4
+        nbv1, nbv2 = struct.unpack(order + "ii", record("variable count", 8))
+        if not 0 <= nbv1 <= 1000 or not 0 <= nbv2 <= 1000:
+            raise RiverFlowError(f"{path}: the header gives {nbv1} + {nbv2} variables: corrupt. {_FIX_FILE}")
+        for k in range(nbv1 + nbv2):
+            record(f"name of variable {k + 1}", 32)
+        iparam = struct.unpack(order + "10i", record("IPARAM", 40))
+        if iparam[9] == 1:
+            record("date", 24)
+        nelem, npoin, ndp, _ = struct.unpack(order + "4i", record("mesh size", 16))
+        if nelem <= 0 or npoin <= 0 or ndp <= 0 or ndp > 8:
+            raise RiverFlowError(f"{path}: the header gives {nelem} elements, {npoin} nodes, {ndp} nodes per element: "
+                                 f"corrupt. {_FIX_FILE}")
+        ikle = np.frombuffer(record("connectivity (IKLE)", 4 * nelem * ndp), dtype=order + "i4")
+        if ikle.min() < 1 or ikle.max() > npoin:
+            bad = int(np.flatnonzero((ikle < 1) | (ikle > npoin))[0])
+            raise RiverFlowError(f"{path}: element {bad // ndp + 1} refers to node {ikle[bad]}, outside 1..{npoin}. "
+                                 f"{_FIX_FILE}")
+        record("boundary nodes (IPOBO)", 4 * npoin)
+        record("x coordinates", real * npoin)
+        record("y coordinates", real * npoin)
+        start = inp.tell()
+        step = (8 + real) + (nbv1 + nbv2) * (8 + real * npoin)
+        whole, rest = divmod(size - start, step)
+        if rest:
+            raise RiverFlowError(
+                f"{path}: time step {whole + 1} is cut off at byte {size} (the file holds {whole} whole time steps "
+                f"of {step} bytes and {rest} bytes more). {_FIX_FILE}")
+        for k in range(int(whole)):  # markers only: a corrupt step is named, values are not read
+            inp.seek(start + k * step)
+            record(f"time of step {k + 1}", real)
+    return npoin, nelem, int(whole)
+
+
+# --------------------------------------------------------------------------
 # COMSOL text exports
 # --------------------------------------------------------------------------
 

@@ -22,6 +22,7 @@ from qgis.core import (
     QgsMeshLayer,
     QgsProcessing,
     QgsProcessingParameterCrs,
+    QgsProcessingParameterDefinition,
     QgsProcessingParameterExtent,
     QgsProcessingParameterFeatureSource,
     QgsProcessingParameterFile,
@@ -183,6 +184,55 @@ def to_grid_crs(x, y, u, v, source_crs, grid_crs, context):
     return gx, gy, u * east[:, 0] + v * north[:, 0], u * east[:, 1] + v * north[:, 1]
 
 
+_CHECKED = {}
+
+
+def check_mesh_file_once(path):
+    """:func:`..engine.mesh_formats.check_mesh_file`, remembered per file version.
+
+    QGIS checks the parameters on one algorithm instance and runs another, so
+    the memory is per process: (path, size, mtime) -> checked.
+    """
+    from ..engine.mesh_formats import check_mesh_file
+
+    try:
+        st = os.stat(path)
+    except OSError:
+        return
+    key = (os.path.realpath(path), st.st_size, st.st_mtime_ns)
+    if key in _CHECKED:
+        return
+    check_mesh_file(path)
+    if len(_CHECKED) > 64:
+        _CHECKED.clear()
+    _CHECKED[key] = True
+
+
+class CheckedMeshLayerParameter(QgsProcessingParameterMeshLayer):
+    """A mesh layer parameter that does not let QGIS open a corrupt mesh file to validate it.
+
+    qgis_process validates each parameter by loading the layer (MDAL), which
+    segfaults on e.g. a 2DM cut off mid-element. A file that fails
+    :func:`check_mesh_file_once` is passed here unopened, and the algorithm's
+    ``checkParameterValues`` reports what is wrong with it.
+    """
+
+    def checkValueIsAcceptable(self, value, context=None):  # noqa: N802 (QGIS API)
+        if isinstance(value, str) and value.strip():
+            try:
+                check_mesh_file_once(value.split("|")[0].strip().strip('"'))
+            except RiverFlowError:
+                return True
+        return super().checkValueIsAcceptable(value, context)
+
+    def clone(self):
+        copy = CheckedMeshLayerParameter(self.name(), self.description(), self.defaultValue(),
+                                         bool(self.flags() & QgsProcessingParameterDefinition.FlagOptional))
+        copy.setFlags(self.flags())
+        copy.setHelp(self.help())
+        return copy
+
+
 class MeshToRasterAlgorithm(RiverFlowAlgorithm):
     group_key = "reference"
 
@@ -207,7 +257,7 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
                 "(2DM files carry none; a .prj beside the mesh is used when present).</p>" + GRID_HELP)
 
     def initAlgorithm(self, config=None):
-        self.addParameter(QgsProcessingParameterMeshLayer("INPUT", "Mesh layer"))
+        self.addParameter(CheckedMeshLayerParameter("INPUT", "Mesh layer"))
         self.addParameter(QgsProcessingParameterString(
             "DATASET_GROUP", "Vector dataset group name (default: first vector group)", "", optional=True))
         self.addParameter(QgsProcessingParameterFile(
@@ -222,12 +272,35 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         self.addOutput(QgsProcessingOutputString("DATASET_GROUP", "Dataset group used"))
         self.addOutput(QgsProcessingOutputNumber("TIME_HOURS", "Time of the dataset used (hours)"))
 
+    def checkParameterValues(self, parameters, context):  # noqa: N802 (QGIS API)
+        # before QGIS opens the mesh to validate INPUT: MDAL can crash on a corrupt file
+        message = self._broken_mesh_files(parameters, context)
+        if message:
+            return False, message
+        return super().checkParameterValues(parameters, context)
+
+    def _broken_mesh_files(self, parameters, context):
+        """The error of a corrupt INPUT or DATASET_FILE given as a path (None when they look sound)."""
+        for name in ("INPUT", "DATASET_FILE"):
+            value = parameters.get(name)
+            if isinstance(value, str) and value.strip():
+                path = value.split("|")[0].strip().strip('"')
+                try:
+                    check_mesh_file_once(path)
+                except RiverFlowError as err:
+                    return f"{name}: {err}"
+        return None
+
     def run_step(self, parameters, context, feedback):
         import numpy as np
 
         from ..engine.reference_flow import write_mesh_velocity_raster
 
         progress = self.progress(feedback)
+        # models run child steps without checkParameterValues: check here too (cached, so read once)
+        message = self._broken_mesh_files(parameters, context)
+        if message:
+            raise RiverFlowError(message)
         layer = self.parameterAsMeshLayer(parameters, "INPUT", context)
         if layer is None or not layer.isValid():
             raise RiverFlowError("INPUT is not a valid mesh layer. Open the mesh (2DM, Selafin, UGRID ...) in QGIS "

@@ -363,3 +363,134 @@ def test_qgis_process_survey_into_a_folder_with_user_files_says_why(qgis_process
     assert proc.returncode == 1
     assert "is not empty: it holds thesis.docx, which the survey does not write" in proc.stdout + proc.stderr
     assert snapshot(tmp_path) == before
+
+
+# ------------------------------------------------------------------ corrupt mesh files
+def _small_mesh(folder):
+    """A 4 x 4 node grid (18 triangles) with a (u, v) dataset, as 2DM + DAT and as Selafin."""
+    import numpy as np
+
+    from riverflow.engine.mesh_formats import write_2dm, write_dat_vector, write_selafin
+
+    x, y = np.meshgrid(np.arange(4.0), np.arange(4.0))
+    nodes = np.column_stack([E0 + x.ravel(), N0 + y.ravel(), np.zeros(16)])
+    tri = []
+    for r in range(3):
+        for c in range(3):
+            a = r * 4 + c
+            tri += [[a, a + 1, a + 5], [a, a + 5, a + 4]]
+    tri = np.array(tri)
+    u, v = np.full(16, 0.5), np.full(16, 0.2)
+    files = {"2dm": write_2dm(str(folder / "mesh.2dm"), nodes, tri),
+             "dat": write_dat_vector(str(folder / "mesh.dat"), "velocity", [0.0, 60.0],
+                                     np.stack([np.stack([u, v], -1)] * 2), n_faces=len(tri)),
+             "slf": write_selafin(str(folder / "mesh.slf"), nodes, tri,
+                                  {"VELOCITY U": np.stack([u, u]), "VELOCITY V": np.stack([v, v])}, [0.0, 60.0])}
+    return files
+
+
+def _cut_bytes(name, keep):
+    def corrupt(files):
+        with open(files[name], "rb") as f:
+            data = f.read()
+        with open(files[name], "wb") as f:
+            f.write(data[:keep(data)])
+    return corrupt
+
+
+def _edit_line(name, line_no, edit):
+    def corrupt(files):
+        with open(files[name]) as f:
+            lines = f.read().splitlines(True)
+        lines[line_no - 1] = edit(lines[line_no - 1])
+        with open(files[name], "w") as f:
+            f.write("".join(lines))
+    return corrupt
+
+
+def _selafin_element_out_of_range(files):
+    import struct
+
+    with open(files["slf"], "r+b") as f:
+        data = f.read()
+        at = data.index(struct.pack(">iiii", 18, 16, 3, 1)) + 16 + 4  # first IKLE value after its marker
+        f.seek(at + 4)
+        f.write(struct.pack(">i", 17))  # node 17 of 16
+
+
+# (file the run uses as INPUT, DATASET_FILE or None, corruption, message)
+MESH_ROWS = {
+    "2dm cut off mid-element (QGIS crashed, exit 139)": (
+        "2dm", None, _cut_bytes("2dm", lambda d: d.index(b"E3T 18 ") + 6),
+        r"INPUT: .*mesh\.2dm, line 19: the E3T element has 0 of its 3 node ids - the file ends there, cut off: "
+        r"'E3T 18'\. Export the mesh again"),
+    "2dm cut off mid-node (QGIS crashed)": (
+        "2dm", None, _cut_bytes("2dm", lambda d: d.index(b"ND 5 ") + 8),
+        r"line 24: the node line has 2 of its 4 values \(id x y z\) - the file ends there, cut off"),
+    "2dm element refers to a node that does not exist": (
+        "2dm", None, _edit_line("2dm", 5, lambda line: "E3T 4 2 3 99 1\n"),
+        r"mesh\.2dm, line 5: an element refers to node 99, which has no ND line \(the file defines 16 nodes, "
+        r"ids 1\.\.16\)"),
+    "2dm node coordinate that is not a number": (
+        "2dm", None, _edit_line("2dm", 21, lambda line: "ND 2 500001 6100000 abc\n"),
+        r"mesh\.2dm, line 21: the node line holds a value that is not a number: 'ND 2 500001 6100000 abc'"),
+    "dat cut off inside a time step": (
+        "2dm", "dat", _cut_bytes("dat", lambda d: d.index(b"TS 0 60") + 40),
+        r"DATASET_FILE: .*mesh\.dat, line 25: time step 2 should hold 16 value rows, but the file ends at row 2: it is cut off"),
+    "dat without its ENDDS line": (
+        "2dm", "dat", _cut_bytes("dat", lambda d: d.index(b"ENDDS")),
+        r"mesh\.dat: the last dataset has no ENDDS line: the file is cut off after 2 time step\(s\)"),
+    "selafin cut off in the last time step": (
+        "slf", None, _cut_bytes("slf", lambda d: len(d) - 30),
+        r"mesh\.slf: time step 2 is cut off at byte \d+ \(the file holds 1 whole time steps of 156 bytes and "
+        r"126 bytes more\)"),
+    "selafin cut off in the coordinates": (
+        "slf", None, _cut_bytes("slf", lambda d: 650),
+        r"mesh\.slf: the y coordinates record at byte 624 declares 64 bytes, past the end of the file \(650 bytes\)"),
+    "selafin element refers to a node out of range": (
+        "slf", None, _selafin_element_out_of_range, r"mesh\.slf: element 1 refers to node 17, outside 1\.\.16"),
+}
+
+
+@pytest.mark.parametrize("row", list(MESH_ROWS), ids=list(MESH_ROWS))
+def test_a_corrupt_mesh_file_names_the_line_before_qgis_opens_it(run_alg, tmp_path, row):
+    from qgis.core import QgsProcessingException
+
+    mesh, dataset, corrupt, message = MESH_ROWS[row]
+    files = _small_mesh(tmp_path)
+    corrupt(files)
+    params = {"INPUT": files[mesh], "RESOLUTION": 0.5, "OUTPUT": str(tmp_path / "out.tif")}
+    if dataset:
+        params["DATASET_FILE"] = files[dataset]
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match=message):
+        run_alg("riverflow:meshtoraster", params)
+    assert snapshot(tmp_path) == before
+
+
+def test_the_sound_small_mesh_rasterises(run_alg, tmp_path):
+    """The pre-checks pass the files the corrupt rows start from: u = 0.5, v = 0.2 m/s everywhere inside."""
+    import numpy as np
+
+    from riverflow.engine.geotiff import read_velocity_raster
+
+    files = _small_mesh(tmp_path)
+    for inputs in ({"INPUT": files["2dm"], "DATASET_FILE": files["dat"]}, {"INPUT": files["slf"]}):
+        run_alg("riverflow:meshtoraster", dict(inputs, RESOLUTION=0.5, OUTPUT=str(tmp_path / "out.tif")))
+        r = read_velocity_raster(str(tmp_path / "out.tif"))
+        assert np.nanmax(np.abs(r.u - 0.5)) < 1e-6 and np.nanmax(np.abs(r.v - 0.2)) < 1e-6
+        assert np.count_nonzero(np.isfinite(r.u)) == 36  # 3 m x 3 m at 0.5 m
+
+
+@pytest.mark.qgis_process
+def test_qgis_process_names_the_cut_line_of_a_2dm_instead_of_crashing(qgis_process_env, tmp_path):
+    import subprocess
+
+    files = _small_mesh(tmp_path)
+    MESH_ROWS["2dm cut off mid-element (QGIS crashed, exit 139)"][2](files)
+    proc = subprocess.run(["qgis_process.bin", "run", "riverflow:meshtoraster", "--", f"INPUT={files['2dm']}",
+                           "RESOLUTION=0.5", f"OUTPUT={tmp_path / 'out.tif'}"], env=qgis_process_env,
+                          cwd=str(tmp_path), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, (proc.returncode, proc.stdout, proc.stderr)  # was 139 (segfault)
+    assert "line 19: the E3T element has 0 of its 3 node ids - the file ends there, cut off" in proc.stdout + proc.stderr
+    assert not (tmp_path / "out.tif").exists()
