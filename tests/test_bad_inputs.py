@@ -494,3 +494,35 @@ def test_qgis_process_names_the_cut_line_of_a_2dm_instead_of_crashing(qgis_proce
     assert proc.returncode == 1, (proc.returncode, proc.stdout, proc.stderr)  # was 139 (segfault)
     assert "line 19: the E3T element has 0 of its 3 node ids - the file ends there, cut off" in proc.stdout + proc.stderr
     assert not (tmp_path / "out.tif").exists()
+
+
+# ------------------------------------------------------------------ a text cell in a number column
+CSV_ROWS = {
+    "a word in the x column": (
+        "x,y,u,v\n0,0,1,0.5\n1,0,1,0.5\nn/a,1,1,0.5\n0,1,1,0.5\n", {},
+        r"points\.csv: the column 'x' \(x coordinate\) holds text where numbers are expected: line 4 has 'n/a'\. "
+        r"Correct that value or remove the row\."),
+    "a decimal comma in the u column": (
+        "x;y;u;v\n0;0;1.0;0.5\n1;0;1,5;0.5\n0;1;1.0;0.5\n", {"U_FIELD": "u", "V_FIELD": "v"},
+        r"the column 'u' \(U_FIELD\) holds text where numbers are expected: line 3 has '1,5' \(a decimal comma\? "
+        r"write numbers with a point\)"),
+    "no coordinate column at all": (
+        "east,north,u,v\n0,0,1,0.5\n1,0,1,0.5\n0,1,1,0.5\n", {},
+        r"cannot find a column named x / easting .* for x coordinate\. Columns found: east, north, u, v\. "
+        r"Name the coordinate columns x and y \(or easting and northing\)\."),
+}
+
+
+@pytest.mark.parametrize("row", list(CSV_ROWS), ids=list(CSV_ROWS))
+def test_a_point_file_with_text_in_a_number_column_names_the_row_and_value(run_alg, tmp_path, row):
+    from qgis.core import QgsProcessingException
+
+    text, fields, message = CSV_ROWS[row]
+    (tmp_path / "points.csv").write_text(text)
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match=message) as err:
+        run_alg("riverflow:pointstoraster", dict(fields, INPUT=str(tmp_path / "points.csv"), RESOLUTION=0.5,
+                                                 CRS="EPSG:32634", OUTPUT=str(tmp_path / "out.tif")))
+    assert "the the" not in str(err.value) and "cannot find a column named x" not in str(err.value) or \
+        row == "no coordinate column at all"
+    assert snapshot(tmp_path) == before

@@ -5,6 +5,8 @@ with linear shape functions" (section 2.2); the same construction turns
 measured or exported point velocities into a piecewise-linear field.
 """
 
+import re
+
 import numpy as np
 
 from ..errors import RiverFlowError
@@ -64,24 +66,40 @@ Y_NAMES = ("y", "northing", "north_m", "ycoord", "y_m", "lat", "latitude")
 class PointTable:
     """Velocity samples read from a file: coordinates, named columns, optional triangles."""
 
-    def __init__(self, xy, columns, triangles=None, source=""):
+    def __init__(self, xy, columns, triangles=None, source="", text_columns=None):
         self.xy = np.asarray(xy, dtype=np.float64)
         self.columns = dict(columns)
         self.triangles = triangles
         self.source = source
+        #: columns that are not all numbers: name -> (line number, first value that is not a number)
+        self.text_columns = dict(text_columns or {})
 
-    def find(self, wanted, candidates, role):
-        """The column ``wanted`` (or the first of ``candidates``); an error lists the columns found."""
+    def find(self, wanted, candidates, role, fix=None):
+        """The column ``wanted`` (or the first of ``candidates``); an error lists the columns found.
+
+        ``role`` names what the column is for (a parameter name, or e.g. "the
+        x coordinate"); ``fix`` is the advice when no column fits (default:
+        name the column in the ``role`` parameter).
+        """
         lowered = {name.lower(): name for name in self.columns}
+        text = {name.lower(): name for name in self.text_columns}
         names = [wanted] if wanted else list(candidates)
         for name in names:
             if name and name.lower() in lowered:
                 return self.columns[lowered[name.lower()]]
-        found = ", ".join(self.columns) or "none"
+            if name and name.lower() in text:
+                column = text[name.lower()]
+                line, value = self.text_columns[column]
+                comma = " (a decimal comma? write numbers with a point)" if re.fullmatch(
+                    r"[-+]?\d+,\d*", value.strip()) else ""
+                raise RiverFlowError(
+                    f"{self.source or 'The point file'}: the column '{column}' ({role}) holds text where numbers are "
+                    f"expected: line {line} has '{value[:40]}'{comma}. Correct that value or remove the row.")
+        found = ", ".join(list(self.columns) + [f"{n} (text)" for n in self.text_columns]) or "none"
         what = f"'{wanted}'" if wanted else "a column named " + " / ".join(candidates)
         raise RiverFlowError(
             f"{self.source or 'The point file'}: cannot find {what} for {role}. Columns found: {found}. "
-            f"Name the column in the {role} parameter.")
+            + (fix or f"Name the column in the {role} parameter."))
 
 
 def read_point_table(path):
@@ -117,16 +135,25 @@ def read_point_table(path):
             dialect = csv.excel
         reader = csv.reader(inp, dialect)
         header = [h.strip() for h in next(reader)]
-        rows = [r for r in reader if any(c.strip() for c in r)]
-    columns = {}
+        rows, line_numbers = [], []
+        for r in reader:
+            if any(c.strip() for c in r):
+                rows.append(r)
+                line_numbers.append(reader.line_num)
+    columns, text_columns = {}, {}
     for i, name in enumerate(header):
         try:
             columns[name] = np.array([float(r[i]) if i < len(r) and r[i].strip() else np.nan for r in rows])
-        except ValueError:
-            continue  # a text column (ids, notes)
-    table = PointTable(np.zeros((len(rows), 2)), columns, None, os.path.basename(path))
-    x = table.find(None, X_NAMES, "the x coordinate (column x / easting)")
-    y = table.find(None, Y_NAMES, "the y coordinate (column y / northing)")
+        except ValueError:  # a text column (ids, notes), or a number column with a typo: remember where
+            for r, line in zip(rows, line_numbers):
+                if i < len(r) and r[i].strip() and not _is_number(r[i]):
+                    text_columns[name] = (line, r[i].strip())
+                    break
+    table = PointTable(np.zeros((len(rows), 2)), columns, None, os.path.basename(path), text_columns)
+    x = table.find(None, X_NAMES, "x coordinate",
+                   fix="Name the coordinate columns x and y (or easting and northing).")
+    y = table.find(None, Y_NAMES, "y coordinate",
+                   fix="Name the coordinate columns x and y (or easting and northing).")
     table.xy = np.column_stack([x, y])
     return table
 
