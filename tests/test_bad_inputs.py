@@ -526,3 +526,95 @@ def test_a_point_file_with_text_in_a_number_column_names_the_row_and_value(run_a
     assert "the the" not in str(err.value) and "cannot find a column named x" not in str(err.value) or \
         row == "no coordinate column at all"
     assert snapshot(tmp_path) == before
+
+
+# ------------------------------------------------------------------ discharge at a vertical wall
+def _wall_dem(path, res):
+    """DEM of the rectangular channel: bed 99 between the walls at x = 2 and 12, banks 101; cell edges on the walls."""
+    import numpy as np
+    from osgeo import gdal
+
+    from discharge_fixtures import utm34_wkt
+
+    nx = int(round(18 / res))
+    x = -2.0 + (np.arange(nx) + 0.5) * res
+    ny = int(round(10 / res))  # y from N0 to N0 + 10: the section runs at N0 + 5
+    ds = gdal.GetDriverByName("GTiff").Create(str(path), nx, ny, 1, gdal.GDT_Float64)
+    ds.SetGeoTransform((E0 - 2.0, res, 0, N0 + 10.0, 0, -res))
+    ds.SetProjection(utm34_wkt())
+    ds.GetRasterBand(1).WriteArray(np.tile(np.where((x > 2) & (x < 12), 99.0, 101.0), (ny, 1)))
+    ds = None
+    return str(path)
+
+
+def _wall_points(gap):
+    """Survey points every 0.25 m, and the top and foot of each wall ``gap`` metres apart."""
+    import numpy as np
+
+    xs = [x for x in np.arange(0.0, 14.01, 0.25) if abs(x - 2) > 1e-9 and abs(x - 12) > 1e-9]
+    pts = [(x, 99.0 if 2 < x < 12 else 101.0) for x in xs]
+    pts += [(2 - gap / 2, 101.0), (2 + gap / 2, 99.0), (12 - gap / 2, 99.0), (12 + gap / 2, 101.0)]
+    return np.array([(E0 + x, N0 + 5.0, z) for x, z in pts])
+
+
+WALL_ROWS = {
+    "DEM of 0.1 m cells": lambda t: {"dem": _wall_dem(t / "dem.tif", 0.1), "crs_wkt": ""},
+    "DEM of 0.5 m cells": lambda t: {"dem": _wall_dem(t / "dem.tif", 0.5), "crs_wkt": ""},
+    "survey points 1 cm apart at top and foot": lambda t: {"points": _wall_points(0.01), "max_offset": 1.0},
+    "survey points 10 cm apart at top and foot": lambda t: {"points": _wall_points(0.10), "max_offset": 1.0},
+}
+
+
+@pytest.mark.parametrize("row", list(WALL_ROWS), ids=list(WALL_ROWS))
+def test_a_concrete_channel_is_integrated_with_the_wall_depth_at_its_edges(tmp_path, row):
+    """Rectangle 10 m wide, 1 m deep, 1.2 m/s: Q = 0.85 * 1.2 * 10 = 10.2 m3/s at the default 0.5 m spacing.
+
+    Taken as a slope from depth 0 at the water's edge, the bank cost half a panel of depth on each side:
+    Q came out 5.0 % low (9.69 m3/s) for every row.
+    """
+    import numpy as np
+
+    from riverflow.engine.discharge.gauging import BedSource, MonteCarlo, SectionInput, gauge_sections
+    from riverflow.engine.discharge.sections import DischargeSettings
+
+    vel = rectangular_channel(tmp_path / "v.tif")
+    r = gauge_sections(vel, [SectionInput("s", np.array(RECT_LINE))], BedSource(**WALL_ROWS[row](tmp_path)),
+                       WATER_LEVEL, DischargeSettings(), MonteCarlo(samples=200))[0]
+    assert r.discharge == pytest.approx(10.2, rel=0.01)
+    assert r.discharge == pytest.approx(10.2, rel=1e-6)  # in fact exact: the walls sit on the edges
+    assert r.area == pytest.approx(10.0, rel=1e-9) and r.width == pytest.approx(10.0, abs=0.01)
+    assert r.depth[0] == pytest.approx(1.0) and r.depth[-1] == pytest.approx(1.0)
+    assert not any("vertical wall" in w for w in r.warnings)  # walls inside the bed data: nothing to warn
+
+
+def test_a_sloping_bank_keeps_depth_zero_at_the_water_edge(tmp_path):
+    """The trapezoid's 1:2 banks are no walls: edge depth 0, Q = 0.85 * 1.2 * 8 m2 (unchanged)."""
+    import numpy as np
+
+    from riverflow.engine.discharge.gauging import BedSource, MonteCarlo, SectionInput, gauge_sections
+    from riverflow.engine.discharge.sections import DischargeSettings
+
+    table = tmp_path / "trapezoid.csv"
+    table.write_text("station,elevation\n0,101\n4,99\n10,99\n14,101\n")
+    r = gauge_sections(rectangular_channel(tmp_path / "v.tif"), [SectionInput("s", np.array(RECT_LINE))],
+                       BedSource(table=str(table)), WATER_LEVEL, DischargeSettings(), MonteCarlo(samples=200))[0]
+    assert r.depth[0] == 0.0 and r.depth[-1] == 0.0
+    assert r.discharge == pytest.approx(0.85 * 1.2 * 8.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("end_depth, warned", [(1e-9, False), (0.0004, False), (0.002, True), (1.0, True)])
+def test_the_vertical_wall_warning_tolerates_rounding(tmp_path, end_depth, warned):
+    """Bed data that end where the water is 0.000 m deep meet the water's edge; from 1 mm on it is a wall."""
+    import numpy as np
+
+    from riverflow.engine.discharge.gauging import BedSource, MonteCarlo, SectionInput, gauge_sections
+    from riverflow.engine.discharge.sections import DischargeSettings
+
+    table = tmp_path / "bed.csv"
+    table.write_text(f"station,elevation\n2,{WATER_LEVEL - end_depth!r}\n2.5,99\n11.5,99\n12,{WATER_LEVEL - end_depth!r}\n")
+    r = gauge_sections(rectangular_channel(tmp_path / "v.tif"), [SectionInput("s", np.array(RECT_LINE))],
+                       BedSource(table=str(table)), WATER_LEVEL, DischargeSettings(), MonteCarlo(samples=200))[0]
+    walls = [w for w in r.warnings if "vertical wall" in w]
+    assert len(walls) == (2 if warned else 0), r.warnings
+    if warned:
+        assert f"The water is {end_depth:.3f} m deep at the start of the bed profile" in walls[0]

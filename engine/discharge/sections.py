@@ -8,7 +8,13 @@ The steps, in the order :func:`section_discharge` runs them:
    stops while the water is still deep: a vertical wall).
 2. **Depth.** ``depth = water_level - bed``, clipped at 0; at an edge the
    depth is the limit from the wet side (0 on a sloping bank, the wall depth
-   at a vertical wall).
+   at a vertical wall). A bank that reaches the water steeper than
+   ``_WALL_SLOPE`` within less than half a station spacing (a concrete wall
+   seen through a DEM's cells or two survey points at its top and foot) is a
+   vertical wall too: the edge vertical takes the depth at the wall's foot,
+   as ISO 748's mid-section method does at a wall, since verticals that far
+   apart cannot resolve it (taken as a slope, a rectangular channel came out
+   5 % low at the default 0.5 m spacing).
 3. **Surface velocity.** ``u`` and ``v`` sampled bilinearly from the raster
    (cells without data are left out of the bilinear weights; a station whose
    valid weight is below one half has no velocity) and projected on the unit
@@ -49,6 +55,10 @@ from ..errors import RiverFlowError
 
 #: verticals closer than this to an edge (m) merge into the edge
 _EDGE_TOL = 1e-6
+#: a bank steeper than this (rise / run) over less than half a station spacing is a vertical wall
+_WALL_SLOPE = 2.0
+#: water shallower than this (m) where the bed data end is the water's edge met within rounding, not a wall
+_WALL_MIN_DEPTH = 1e-3
 
 
 @dataclasses.dataclass
@@ -209,6 +219,38 @@ def wetted_stretches(bed, water_level):
         else:
             stretches.append(list(p))
     return [tuple(x) for x in stretches if x[1] - x[0] > _EDGE_TOL]
+
+
+def steep_banks_as_walls(stretches, bed, water_level, max_run):
+    """Stretches whose sloping edges (depth 0) are steep walls get the wall's depth at the edge.
+
+    From each such edge the bed is followed into the water while every piece
+    rises faster than ``_WALL_SLOPE`` (or is vertical) and stays within
+    ``max_run`` metres of the edge; the depth reached there is the wall depth.
+    """
+    s, z = bed.stations, bed.elevations
+
+    def wall_depth(edge, direction):
+        order = np.flatnonzero(s > edge + _EDGE_TOL) if direction > 0 else np.flatnonzero(s < edge - _EDGE_TOL)[::-1]
+        prev_s, depth = edge, 0.0
+        for k in order:
+            if abs(s[k] - edge) > max_run + _EDGE_TOL:
+                break
+            d = water_level - z[k]
+            run = abs(s[k] - prev_s)
+            if d <= depth or (run > _EDGE_TOL and (d - depth) / run < _WALL_SLOPE):
+                break
+            prev_s, depth = s[k], d
+        return depth
+
+    out = []
+    for a, b, da, db in stretches:
+        if da == 0.0:
+            da = wall_depth(a, +1)
+        if db == 0.0:
+            db = wall_depth(b, -1)
+        out.append((a, b, da, db))
+    return out
 
 
 def sample_velocity(velocity, xy):
@@ -396,12 +438,13 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
     for name, s_end, depth_end in (("start", bed.stations[0], stretches[0][2]),
                                    ("end", bed.stations[-1], stretches[-1][3])):
         at_end = abs((stretches[0][0] if name == "start" else stretches[-1][1]) - s_end) <= _EDGE_TOL
-        if at_end and depth_end > 0:
+        if at_end and depth_end >= _WALL_MIN_DEPTH:
             warnings.append(
                 f"The water is {depth_end:.3f} m deep at the {name} of the bed profile (station {s_end:.2f} m): "
                 "the section is taken to end at a vertical wall there. If that is not a wall, extend the line "
                 "and the bed data to the dry bank.")
 
+    stretches = steep_banks_as_walls(stretches, bed, water_level, 0.5 * settings.station_spacing)
     stations, depth_edges, spans = _verticals(stretches, settings.station_spacing)
     bed_z = bed.elevation(stations, "right")
     for i0, d0, i1, d1 in depth_edges:  # the edges take the bed of their wet side
