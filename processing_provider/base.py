@@ -83,7 +83,8 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
     def progress(self, feedback):
         """An engine :class:`Progress` that drives ``feedback``."""
         if feedback is None:  # a signal (see .interruption) still cancels
-            return Progress(None, lambda: getattr(self, "_interrupted", None) is not None and self._interrupted.is_set())
+            return Progress(None, lambda: getattr(self, "_interrupted", None) is not None
+                            and self._interrupted.is_set())
         return Progress(lambda pct, msg: feedback.setProgress(pct),
                         feedback.isCanceled, feedback.pushInfo)
 
