@@ -121,6 +121,10 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
             message = os_error_message(err, outputs, files.inputs if files is not None else [])
             if message is None:
                 raise
+            if feedback is not None:
+                import traceback
+
+                feedback.pushDebugInfo(traceback.format_exc())
             raise QgsProcessingException(message) from None
 
     def _temporary_for_unset_outputs(self, parameters):

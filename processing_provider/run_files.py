@@ -27,16 +27,41 @@ _NO_FILE = {"", "TEMPORARY_OUTPUT", "memory:"}
 
 def _file_part(text):
     """``/a/b.gpkg|layername=x`` or ``ogr:dbname='/a/b.gpkg' table=...`` -> ``/a/b.gpkg``."""
-    text = str(text).strip()
-    if text.startswith("ogr:"):
-        import re
+    return _file_and_layer(text)[0]
 
+
+def _file_and_layer(text):
+    """``(file path, layer or table name or None)`` of a layer source or an ``ogr:`` destination."""
+    import re
+
+    text = str(text).strip()
+    layer = None
+    if text.startswith("ogr:"):
         match = re.search(r"dbname='([^']*)'|dbname=(\S+)", text)
+        table = re.search(r"table=\"([^\"]*)\"|table=(\S+)", text)
+        layer = (table.group(1) or table.group(2)) if table else None
         text = (match.group(1) or match.group(2)) if match else text[4:]
+    else:
+        match = re.search(r"\|layername=([^|]*)", text)
+        layer = match.group(1) if match else None
     text = text.split("|")[0].strip().strip('"')
     if text.startswith("file://"):
         text = text[len("file://"):]
-    return text
+    return text, layer
+
+
+def _first_layer(path):
+    """Name of the first layer of a vector file (what QGIS opens from a bare GeoPackage path), or None."""
+    from osgeo import gdal
+
+    gdal.PushErrorHandler("CPLQuietErrorHandler")
+    try:
+        ds = gdal.OpenEx(path, gdal.OF_VECTOR)
+        return ds.GetLayer(0).GetName() if ds is not None and ds.GetLayerCount() else None
+    except RuntimeError:  # GDAL in exception mode: not a vector file
+        return None
+    finally:
+        gdal.PopErrorHandler()
 
 
 def _same_file(a, b):
@@ -59,20 +84,25 @@ class RunFiles:
     def __init__(self, alg, parameters, context):
         self.inputs = []
         self.outputs = []
+        #: layer names within the files: {(parameter, path): layer}; an ``ogr:`` destination adds a
+        #: table to a GeoPackage without rewriting the file, so only the same table is a clash there
+        self._layers = {}
         for definition in alg.parameterDefinitions():
             name = definition.name()
             value = parameters.get(name)
             if value is None:
                 continue
             if definition.isDestination():
-                path = self._destination_path(alg, definition, parameters, context)
+                path, layer = self._destination_path(alg, definition, parameters, context)
                 if path:
                     self.outputs.append((name, os.path.abspath(path), definition.type() == "folderDestination"))
+                    self._layers[(name, os.path.abspath(path))] = layer
             elif definition.type() in _INPUT_TYPES:
                 for item in value if isinstance(value, (list, tuple)) else [value]:
-                    path = self._input_path(item, context)
+                    path, layer = self._input_path(item, context)
                     if path and os.path.exists(path):
                         self.inputs.append((name, os.path.abspath(path)))
+                        self._layers[(name, os.path.abspath(path))] = layer
 
     @staticmethod
     def _static(value):
@@ -89,24 +119,25 @@ class RunFiles:
     def _destination_path(self, alg, definition, parameters, context):
         value = self._static(parameters.get(definition.name()))
         if not isinstance(value, str) or value.strip() in _NO_FILE or value.startswith("memory:"):
-            return None  # temporary outputs get fresh names; expressions are left to QGIS
+            return None, None  # temporary outputs get fresh names; expressions are left to QGIS
         if value.startswith(("postgres:", "postgis:", "spatialite:", "mssql:", "oracle:")):
-            return None
-        return _file_part(value)
+            return None, None
+        path, layer = _file_and_layer(value)
+        return path, (layer if value.startswith("ogr:") else None)
 
     def _input_path(self, value, context):
         from qgis.core import QgsMapLayer, QgsProcessingUtils
 
         value = self._static(value)
         if isinstance(value, QgsMapLayer):
-            return _file_part(value.source())
+            return _file_and_layer(value.source())
         if not isinstance(value, str) or not value.strip():
-            return None
+            return None, None
         if os.path.exists(_file_part(value)):
-            return _file_part(value)
+            return _file_and_layer(value)
         # a layer id or name in the project: its source, without loading anything new
         layer = QgsProcessingUtils.mapLayerFromString(value, context, allowLoadingNewLayers=False)
-        return _file_part(layer.source()) if layer is not None else None
+        return _file_and_layer(layer.source()) if layer is not None else (None, None)
 
     def destinations(self):
         return [(name, path) for name, path, _ in self.outputs]
@@ -115,7 +146,12 @@ class RunFiles:
         """A run must never write onto what it reads, nor two outputs onto one file."""
         for out_name, out_path, is_folder in self.outputs:
             for in_name, in_path in self.inputs:
-                if _same_file(out_path, in_path):
+                out_layer = self._layers.get((out_name, out_path))
+                in_layer = self._layers.get((in_name, in_path))
+                if out_layer is not None and in_layer is None:
+                    in_layer = _first_layer(in_path)
+                other_table = out_layer is not None and in_layer is not None and out_layer.lower() != in_layer.lower()
+                if _same_file(out_path, in_path) and not other_table:
                     raise RiverFlowError(
                         f"{out_name} ({out_path}) is the input {in_name} itself: the run would overwrite the file "
                         f"it reads. Choose another file name for {out_name}.")

@@ -64,6 +64,10 @@ OVERWRITE_ROWS = {
     "profile layer output is the sections GeoPackage": (
         "riverflow:discharge", lambda t: _gauging(t, OUTPUT_PROFILE=lambda t: str(t / "sections.gpkg")),
         r"OUTPUT_PROFILE \(.*sections\.gpkg\) is the input SECTIONS itself"),
+    "profile layer written into the sections table of its GeoPackage": (
+        "riverflow:discharge",
+        lambda t: _gauging(t, OUTPUT_PROFILE=lambda t: f"ogr:dbname='{t / 'sections.gpkg'}' table=\"sections\" (geom)"),
+        r"OUTPUT_PROFILE \(.*sections\.gpkg\) is the input SECTIONS itself"),
     "table output is a hard link to the velocity raster": (
         "riverflow:discharge", lambda t: _gauging(t, OUTPUT_TABLE=_link("hardlink", "v.tif", "table.csv")),
         r"OUTPUT_TABLE \(.*table\.csv\) is the input VELOCITY itself"),
