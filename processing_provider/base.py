@@ -15,7 +15,9 @@ base class:
   run left at the destinations (:mod:`.run_files`);
 * turns OS and GDAL file errors (permission, disk full, missing folder, file
   in use) into one message naming the path and the fix, in one place;
-* removes this run's partial files after a cancel or an error;
+* makes missing output folders; after a cancel or an error removes this
+  run's partial files, the output files it created (QGIS sinks are written
+  in place) and the folders it made;
 * under ``qgis_process``, makes SIGINT / SIGTERM cancel the run as the Cancel
   button does (:mod:`.interruption`);
 * gives :meth:`progress` to hand to the engine.
@@ -103,10 +105,14 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
                 for path in files.remove_stale_partials(started):
                     if feedback is not None:
                         feedback.pushInfo(f"Removed {path}, left half-written by an earlier run that was killed.")
+                files.note_existing_outputs()
                 try:
+                    files.make_output_folders()
                     return self.run_step(parameters, context, feedback)
                 except BaseException:
                     files.remove_partials(started)
+                    files.remove_new_outputs()
+                    files.remove_made_folders()
                     raise
         except Cancelled:
             raise QgsProcessingException("Cancelled by the user; no output was written.")

@@ -189,6 +189,62 @@ class RunFiles:
             if not is_folder and os.path.isdir(path):
                 raise RiverFlowError(f"{name} ({path}) is a folder: give a file name.")
 
+    #: files a writer puts beside an output (GDAL statistics, SQLite journals, shapefile parts)
+    SIDE_CARS = (".aux.xml", "-wal", "-shm", "-journal")
+    SHAPEFILE_PARTS = (".shx", ".dbf", ".prj", ".cpg", ".qix", ".qmd")
+
+    def _output_files(self):
+        for name, path, is_folder in self.outputs:
+            if is_folder:
+                continue  # replaced atomically by the engine
+            yield path
+            for suffix in self.SIDE_CARS:
+                yield path + suffix
+            stem, ext = os.path.splitext(path)
+            if ext.lower() == ".shp":
+                for part in self.SHAPEFILE_PARTS:
+                    yield stem + part
+
+    def note_existing_outputs(self):
+        """Remember which output files exist before the run (those are never removed)."""
+        self._existed = {path for path in self._output_files() if os.path.lexists(path)}
+
+    def remove_new_outputs(self):
+        """After a failure: output files this run created (QGIS sinks are written in place, not atomically)."""
+        existed = getattr(self, "_existed", None)
+        if existed is None:
+            return
+        for path in self._output_files():
+            if path not in existed and os.path.isfile(path):
+                try:
+                    os.remove(path)
+                except OSError:
+                    pass
+
+    def make_output_folders(self):
+        """Create the missing folders of the outputs (QGIS's vector writers do not); remembered for undo."""
+        self._created = []
+        for _, path, is_folder in self.outputs:
+            folder = os.path.dirname(path)
+            missing = []
+            while folder and not os.path.exists(folder):
+                missing.append(folder)
+                parent = os.path.dirname(folder)
+                if parent == folder:
+                    break
+                folder = parent
+            if missing:
+                os.makedirs(missing[0], exist_ok=True)
+                self._created += missing  # deepest first
+
+    def remove_made_folders(self):
+        """After a failure: the folders :meth:`make_output_folders` created, where still empty."""
+        for folder in getattr(self, "_created", []):
+            try:
+                os.rmdir(folder)
+            except OSError:
+                pass
+
     def remove_stale_partials(self, started):
         """Partial files of these destinations that a killed run left behind."""
         removed = []

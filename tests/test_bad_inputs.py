@@ -622,3 +622,40 @@ def test_the_vertical_wall_warning_tolerates_rounding(tmp_path, end_depth, warne
     assert len(walls) == (2 if warned else 0), r.warnings
     if warned:
         assert f"The water is {end_depth:.3f} m deep at the start of the bed profile" in walls[0]
+
+
+def test_missing_output_folders_are_made_and_removed_again_when_the_run_fails(run_alg, tmp_path):
+    """QGIS's vector writer needs the folder: it is made before the run, and gone again after a refusal."""
+    from qgis.core import QgsProcessingException, QgsVectorLayer
+
+    params = _gauging(tmp_path, OUTPUT_PROFILE=lambda t: str(t / "new" / "deeper" / "p.gpkg"),
+                      OUTPUT_TABLE=lambda t: str(t / "tables" / "q.csv"))
+    res = run_alg("riverflow:discharge", params)
+    assert QgsVectorLayer(res["OUTPUT_PROFILE"], "p", "ogr").featureCount() == 21
+    assert (tmp_path / "tables" / "q.csv").exists()
+    high = tmp_path / "high.csv"
+    high.write_text("station,elevation\n0,101\n14,101\n")
+    dry = _gauging(tmp_path, BED_TABLE=str(high), OUTPUT_PROFILE=lambda t: str(t / "other" / "p.gpkg"),
+                   OUTPUT_TABLE=lambda t: str(t / "other2" / "sub" / "q.csv"))
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match="does not cross the water"):
+        run_alg("riverflow:discharge", dry)
+    assert snapshot(tmp_path) == before and not (tmp_path / "other").exists() and not (tmp_path / "other2").exists()
+
+
+def test_a_run_that_fails_at_its_last_output_removes_the_outputs_it_wrote(run_alg, tmp_path, monkeypatch):
+    """discharge writes the table and the report, then the profile layer cannot be created: nothing stays."""
+    from qgis.core import QgsProcessingException
+
+    from riverflow.processing_provider.discharge import DischargeAlgorithm
+
+    def no_sink(self, parameters, context, crs):
+        assert (tmp_path / "q.csv").exists() and (tmp_path / "q.html").exists()  # written already
+        raise QgsProcessingException("Could not create layer profile.gpkg: Creation of data source failed")
+
+    monkeypatch.setattr(DischargeAlgorithm, "_profile_sink", no_sink)
+    params = _gauging(tmp_path, OUTPUT_PROFILE=lambda t: str(t / "profile.gpkg"))
+    before = snapshot(tmp_path)
+    with pytest.raises(QgsProcessingException, match="Could not create layer profile.gpkg"):
+        run_alg("riverflow:discharge", params)
+    assert snapshot(tmp_path) == before  # no q.csv, no q.html
