@@ -659,3 +659,38 @@ def test_a_run_that_fails_at_its_last_output_removes_the_outputs_it_wrote(run_al
     with pytest.raises(QgsProcessingException, match="Could not create layer profile.gpkg"):
         run_alg("riverflow:discharge", params)
     assert snapshot(tmp_path) == before  # no q.csv, no q.html
+
+
+def test_only_stale_partial_files_of_the_same_destination_are_removed(tmp_path):
+    """A killed run's partials go; a live run's, a newer one, and other names stay."""
+    import subprocess
+    import sys
+    import time
+
+    from riverflow.engine.atomic import atomic_path
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    dead_pid = int(dead.stdout)
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        names = {f".out.partial-{dead_pid}-abcdefgh.tif": False,           # killed run: removed
+                 f".out.partial-{dead_pid}-abcdefgh.tif.aux.xml": False,   # ... with its GDAL side-car
+                 ".out.partial-k3j4h5g6.tif": False,                       # written before pids were in the name
+                 f".out.partial-{live.pid}-abcdefgh.tif": True,            # a run still going
+                 f".out.partial-{dead_pid}-abcdefgh.gpkg": True,           # another destination (out.gpkg)
+                 f".output.partial-{dead_pid}-abcdefgh.tif": True,         # another destination (output.tif)
+                 "out.partial-notours.tif": True}
+        old = time.time() - 3600
+        for name in names:
+            (tmp_path / name).write_text("x")
+            os.utime(tmp_path / name, (old, old))
+        newer = tmp_path / f".out.partial-{dead_pid}-zzzzzzzz.tif"
+        with atomic_path(str(tmp_path / "out.tif")) as tmp:
+            newer.write_text("x")  # modified after this run started: not stale (yet)
+            with open(tmp, "w") as f:
+                f.write("result")
+        kept = {name for name, keep in names.items() if keep} | {newer.name, "out.tif"}
+        assert set(os.listdir(tmp_path)) == kept
+    finally:
+        live.kill()
+        live.wait()
