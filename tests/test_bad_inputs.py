@@ -83,6 +83,14 @@ OVERWRITE_ROWS = {
         lambda t: {"INPUT": _points_csv(t), "RESOLUTION": 0.5, "U_FIELD": "u", "V_FIELD": "v",
                    "OUTPUT": str(t / "points.csv")},
         r"OUTPUT \(.*points\.csv\) is the input INPUT itself"),
+    "velocity raster output is the Selafin mesh": (
+        "riverflow:meshtoraster", lambda t: {"INPUT": _small_mesh(t)["slf"], "RESOLUTION": 0.5,
+                                             "OUTPUT": str(t / "mesh.slf")},
+        r"OUTPUT \(.*mesh\.slf\) is the input INPUT itself"),
+    "velocity raster output is the mesh's dataset file": (
+        "riverflow:meshtoraster", lambda t: {"INPUT": _small_mesh(t)["2dm"], "DATASET_FILE": str(t / "mesh.dat"),
+                                             "RESOLUTION": 0.5, "OUTPUT": str(t / "mesh.dat")},
+        r"OUTPUT \(.*mesh\.dat\) is the input DATASET_FILE itself"),
     "comparison table is the prediction": (
         "riverflow:comparerasters",
         lambda t: {"PREDICTION": rectangular_channel(t / "p.tif"), "REFERENCE": rectangular_channel(t / "r.tif"),
