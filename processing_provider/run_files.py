@@ -75,7 +75,10 @@ def _same_file(a, b):
 
 def _inside(path, folder):
     folder = os.path.realpath(folder)
-    return os.path.commonpath([os.path.realpath(path), folder]) == folder
+    try:
+        return os.path.commonpath([os.path.realpath(path), folder]) == folder
+    except ValueError:  # different drives (Windows)
+        return False
 
 
 class RunFiles:
@@ -146,12 +149,12 @@ class RunFiles:
         """A run must never write onto what it reads, nor two outputs onto one file."""
         for out_name, out_path, is_folder in self.outputs:
             for in_name, in_path in self.inputs:
-                out_layer = self._layers.get((out_name, out_path))
-                in_layer = self._layers.get((in_name, in_path))
-                if out_layer is not None and in_layer is None:
-                    in_layer = _first_layer(in_path)
-                other_table = out_layer is not None and in_layer is not None and out_layer.lower() != in_layer.lower()
-                if _same_file(out_path, in_path) and not other_table:
+                if _same_file(out_path, in_path):
+                    out_layer = self._layers.get((out_name, out_path))
+                    if out_layer is not None:
+                        in_layer = self._layers.get((in_name, in_path)) or _first_layer(in_path)
+                        if in_layer is not None and in_layer.lower() != out_layer.lower():
+                            continue  # another table of the same GeoPackage
                     raise RiverFlowError(
                         f"{out_name} ({out_path}) is the input {in_name} itself: the run would overwrite the file "
                         f"it reads. Choose another file name for {out_name}.")
