@@ -263,7 +263,7 @@ def _earlier_survey(path):
         return False
     if not isinstance(meta, dict):
         return False
-    # surveys written before ``written_by`` existed carry preset, seed and the gauging section
+    # surveys written before ``written_by`` existed: the keys every survey.json has
     return meta.get("written_by") == WRITTEN_BY or {"preset", "seed", "frame_count", "parameters"} <= set(meta)
 
 
