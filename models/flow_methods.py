@@ -180,6 +180,10 @@ class NetworkFlow(methods.WindowFlow):
                           "adaptation_steps": report.steps, "adaptation_loss_first": first,
                           "adaptation_loss_last": last})
 
+    def window_cycle(self, windows):
+        # one orientation per window, in turn (see __call__): the engine averages the orientations
+        return len(self.passes) if self.rotate_orientations and windows >= len(self.passes) else 1
+
     def tile_overlap_for(self, tile_size):
         # a quarter of the tile: the networks read worst near a tile's edge, with no context beyond it
         return max(16, int(tile_size) // 4)

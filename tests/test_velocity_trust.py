@@ -53,6 +53,26 @@ def test_a_long_clip_is_pooled_in_24_groups_robust_to_a_spoilt_stretch_with_the_
     assert acc._sum.shape[0] == 24
 
 
+def test_orientation_cycles_average_out_where_a_plain_median_would_vote_for_one_orientation():
+    """Five windows run in orientations 0, 1, 2, 3, 0 whose bias is +0.3, -0.1, +0.1, -0.3 px: the plain
+    median keeps a biased value; the mean of the per-orientation medians is the truth (1.0 px)."""
+    bias = [0.3, -0.1, 0.1, -0.3, 0.3]
+    flows = np.zeros((5, 2, 3, 3), dtype=np.float32)
+    flows[:, 0] = (1.0 + np.array(bias, dtype=np.float32))[:, None, None]
+    acc = WindowAccumulator(5, (3, 3), cycle=4)
+    for f in flows:
+        acc.add(f)
+    assert np.allclose(acc.result()[0], 1.0)
+    assert np.allclose(combine_windows(flows)[0], 1.1)
+    # a long clip: whole cycles stay in one of the 24 groups, each group mean is unbiased
+    flows = np.zeros((400, 2, 2, 2), dtype=np.float32)
+    flows[:, 0] = (1.0 + np.array([0.3, -0.1, 0.1, -0.3] * 100, dtype=np.float32))[:, None, None]
+    acc = WindowAccumulator(400, (2, 2), cycle=4)
+    for f in flows:
+        acc.add(f)
+    assert np.allclose(acc.result()[0], 1.0, atol=1e-6)
+
+
 def test_networks_use_every_window_and_rotate_their_orientation_passes(tmp_path, stub_network):
     """25 frames, N = 4 at stride 2: windows start every stride (0, 2, ..., 18: 10 windows), where the
     classical default (windows that share only their end frame) gave 4; with 4 orientation passes
@@ -237,3 +257,41 @@ def test_auto_stride_keeps_two_windows_on_a_short_stack(tmp_path):
     assert res.frame_stride == 5 and res.windows == 2
     with pytest.raises(RiverFlowError, match="FRAME_STRIDE is -1"):
         estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "w.tif"), frame_stride=-1)
+
+
+# ---------------------------------------------------------------- results out: CSV and NetCDF
+
+def test_csv_and_netcdf_outputs_hold_the_same_velocities_as_the_raster(tmp_path, run_alg):
+    """1 px per frame east at stride 2, 0.02 m/px, 20 fps: u = 0.4 m/s everywhere; the CSV rows are
+    the arrow points (CRS in the first line), the NetCDF variables the raster's bands with units."""
+    import csv
+
+    write_stack(tmp_path / "s.tif", moving_frames((96, 96), 9, 1.0, 0.0), res=0.02, fps=20.0)
+    out = run_alg("riverflow:estimatevelocity", {
+        "FRAMES": str(tmp_path / "s.tif"), "METHOD": 4, "FRAME_STRIDE": 2, "SUBTRACT_BACKGROUND": 0,
+        "VECTOR_SPACING": 0.2, "OUTPUT": str(tmp_path / "v.tif"), "OUTPUT_CSV": str(tmp_path / "v.csv"),
+        "OUTPUT_NETCDF": str(tmp_path / "v.nc")})
+    assert out["OUTPUT_CSV"] == str(tmp_path / "v.csv") and out["OUTPUT_NETCDF"] == str(tmp_path / "v.nc")
+    lines = open(tmp_path / "v.csv", encoding="utf-8").read().splitlines()
+    assert lines[0].startswith("# CRS: ") and "32634" in lines[0]
+    rows = list(csv.DictReader(lines[1:]))
+    assert list(rows[0]) == ["x", "y", "u", "v", "speed", "direction", "speed_std", "valid_fraction"]
+    u = np.array([float(r["u"]) for r in rows if r["u"]])
+    assert len(u) > 50 and np.median(u) == pytest.approx(0.4, rel=0.02)
+    assert np.median([float(r["direction"]) for r in rows if r["direction"]]) == pytest.approx(90.0, abs=1.0)
+
+    from osgeo import gdal
+
+    vel = read_velocity_raster(str(tmp_path / "v.tif"))
+    nc = gdal.OpenEx(str(tmp_path / "v.nc"), gdal.OF_MULTIDIM_RASTER)
+    root = nc.GetRootGroup()
+    assert root.GetAttribute("Conventions").Read() == "CF-1.8"
+    for name in ("u", "v", "speed", "speed_std", "valid_fraction"):
+        assert name in root.GetMDArrayNames()
+    uvar = root.OpenMDArray("u")
+    assert uvar.GetAttribute("units").Read() == "m s-1"
+    assert uvar.GetSpatialRef() is not None and "32634" in uvar.GetSpatialRef().ExportToWkt()
+    data = uvar.ReadAsArray()
+    np.testing.assert_allclose(np.where(data == -9999, np.nan, data), vel.u, equal_nan=True)
+    x = root.OpenMDArray("x").ReadAsArray()
+    assert x[0] == pytest.approx(vel.grid.x0 + 0.5 * vel.grid.res)

@@ -28,6 +28,8 @@ class Camera:
     dist: np.ndarray
     width: int = 0
     height: int = 0
+    #: False when the camera file had no ``dist_coeffs`` (the lens is then taken as ideal, and the log says so)
+    dist_given: bool = True
 
     def __post_init__(self):
         self.matrix = np.asarray(self.matrix, dtype=np.float64).reshape(3, 3)
@@ -137,7 +139,7 @@ class Camera:
             raise RiverFlowError(f"Camera file {path}: dist_coeffs contain non-numbers.")
         # pyorc camera configurations name the frame size width / height
         return cls(K, dist, int(data.get("image_width") or data.get("width") or 0),
-                   int(data.get("image_height") or data.get("height") or 0))
+                   int(data.get("image_height") or data.get("height") or 0), dist_given="dist_coeffs" in data)
 
     def check_image_size(self, width, height, source):
         """Refuse a calibration made for another frame size (e.g. 4K calibration, 1080p video)."""

@@ -26,8 +26,11 @@ from .stabilize import FrameRegistration, stable_mask_from_polygons
 
 #: above this share of unregistered frames the stack is refused
 MAX_UNREGISTERED_FRACTION = 0.2
-#: largest ortho grid (cells): the remap maps take ~15 bytes a cell
+#: largest ortho grid (cells)
 MAX_ORTHO_CELLS = 100_000_000
+#: memory of the ortho step per grid cell, as measured (issue 18): the float32 remap coordinates (8 bytes),
+#: OpenCV's fixed-point copy of them (6), the validity and AOI masks, and a frame in and out per channel
+ORTHO_BYTES_PER_CELL = 31
 #: ground resolution (m/px) when neither the caller nor a pyorc configuration gives one
 DEFAULT_RESOLUTION = 0.01
 
@@ -152,7 +155,7 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
         if grid.width * grid.height > MAX_ORTHO_CELLS:
             raise RiverFlowError(
                 f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
-                f"million; its remap alone needs ~{grid.width * grid.height * 15 / 1024**3:.1f} GiB of memory), over "
+                f"million; the ortho step alone needs ~{grid.width * grid.height * ORTHO_BYTES_PER_CELL / 1024**3:.1f} GiB of memory), over "
                 f"the limit of {MAX_ORTHO_CELLS / 1e6:.0f} million. Use a coarser RESOLUTION or a smaller EXTENT "
                 "(the river reach you measure).")
         if aoi_polygons:
@@ -202,6 +205,9 @@ def _view_inputs(gcps_path, camera_path, homography_path, crs_wkt, water_level, 
     """GCPs, lens, CRS and water level from GCPS / CAMERA (plain or pyorc) / HOMOGRAPHY."""
     config = read_pyorc_config(camera_path) if camera_path and is_pyorc_config(camera_path) else None
     camera = config.camera if config is not None else (Camera.from_json(camera_path) if camera_path else None)
+    if camera is not None and not camera.dist_given:
+        progress.info(f"The camera file {os.path.basename(camera_path)} gives no dist_coeffs: the lens is taken as "
+                      "free of distortion. If the camera was calibrated, add its k1, k2, p1, p2[, k3].")
     if homography_path and gcps_path:
         raise RiverFlowError("Both GCPS and HOMOGRAPHY are given. Give one: GCPS to fit the view, or HOMOGRAPHY "
                              "for a view already solved (nadir or planar).")

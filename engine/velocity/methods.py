@@ -56,6 +56,10 @@ class WindowFlow:
     def __call__(self, frames, window=0, windows=1):
         return self._flow_of(frames)
 
+    def window_cycle(self, windows):
+        """How many consecutive windows form a cycle of systematically different runs (1: none)."""
+        return 1
+
     def tile_overlap_for(self, tile_size):
         """TILE_OVERLAP (px) when not given, for tiles of ``tile_size`` px."""
         return DEFAULT_TILE_OVERLAP

@@ -259,7 +259,7 @@ def _estimate(stack, output_path, options, mask, progress):
             del frames
             done += 1
             progress.update(done / total, "temporal background")
-        fields = WindowAccumulator(len(windows), (tile.rows, tile.cols))
+        fields = WindowAccumulator(len(windows), (tile.rows, tile.cols), cycle=estimator.window_cycle(len(windows)))
         referee_fields = WindowAccumulator(len(windows), (tile.rows, tile.cols)) if referee is not None else None
         for i, frames_idx in enumerate(windows):
             frames, invalid = _read_frames(stack, frames_idx, tile, nodata)

@@ -98,13 +98,20 @@ class WindowAccumulator:
     groups ignores it, as the plain median ignores a spoilt window). The speed spread and the
     valid share are exact over all windows (running sums of the speed and its square, float64).
     Memory: ``G x 2`` float32 tile planes plus five float64 ones, whatever ``W``.
+
+    ``cycle`` > 1 (a network that runs each window in one orientation, in turn): the systematic
+    difference between orientations must average out, not be voted out, so the exact path takes the
+    median per orientation and averages those, and the pooled path keeps whole cycles in one group.
     """
 
-    def __init__(self, windows, shape, groups=EXACT_MEDIAN_WINDOWS):
+    def __init__(self, windows, shape, groups=EXACT_MEDIAN_WINDOWS, cycle=1):
         self.windows = int(windows)
         self.shape = tuple(shape)
         self.exact = self.windows <= groups
         self.groups = self.windows if self.exact else int(groups)
+        #: windows come in cycles of this many that differ systematically (a network run in one orientation
+        #: per window, in turn): the median is then taken per member of the cycle and those are averaged
+        self.cycle = max(1, int(cycle))
         self._seen = 0
         if self.exact:
             self._flows = np.full((self.windows, 2) + self.shape, np.nan, dtype=np.float32)
@@ -125,7 +132,9 @@ class WindowAccumulator:
             self._flows[i] = flow
             return
         ok = np.isfinite(flow[0]) & np.isfinite(flow[1])
-        g = i * self.groups // self.windows
+        # whole cycles stay in one group, so that every group mean averages the cycle's members
+        cycles = -(-self.windows // self.cycle)
+        g = min(self.groups - 1, (i // self.cycle) * self.groups // cycles)
         self._sum[g] += np.where(ok, flow, 0.0)
         self._count[g] += ok
         speed = np.where(ok, np.hypot(flow[0], flow[1]), 0.0).astype(np.float64)
@@ -136,7 +145,10 @@ class WindowAccumulator:
     def result(self):
         """``(dx, dy, speed_std, valid_fraction)`` as :func:`combine_windows`."""
         if self.exact:
-            return combine_windows(self._flows)
+            dx, dy, std, valid = combine_windows(self._flows)
+            if self.cycle > 1 and self.windows >= self.cycle:
+                dx, dy = _mean_of_member_medians(self._flows, self.cycle)
+            return dx, dy, std, valid
         with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN pixels stay NaN
             means = np.where(self._count[:, None] > 0, self._sum / np.maximum(self._count[:, None], 1), np.nan)
@@ -147,3 +159,13 @@ class WindowAccumulator:
             std = np.sqrt(np.maximum(self._speed2 / np.maximum(n, 1) - mean * mean, 0.0)).astype(np.float32)
         std = np.where(self._valid >= 2, std, np.nan)
         return dx, dy, std, (self._valid / float(self.windows)).astype(np.float64)
+
+
+def _mean_of_member_medians(flows, cycle):
+    """Per-pixel median over the windows of each member of the cycle (windows k, k + cycle, ...), then the
+    NaN-aware mean over the members: robust in time, and unbiased across the members."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN pixels stay NaN
+        members = np.stack([np.nanmedian(flows[k::cycle], axis=0) for k in range(cycle)])
+        mean = np.nanmean(members, axis=0)
+    return mean[0], mean[1]
