@@ -58,21 +58,21 @@ MIN_WATER_SHARE = 0.5
 MIN_CANDIDATES = 4
 #: the automatic step count is clipped to this range
 AUTO_STEPS_RANGE = (10, 150)
-#: one adaptation step costs about this many inference forward passes of one tile of the same area
-#: (forward + backward ~ 3x a forward, at ITERATIONS of 12, measured on the 2-core CPU)
-STEP_COST_IN_FORWARDS = 2.0
+#: one adaptation step (BATCH crops of CROP px, forward and backward at ITERATIONS) costs about this many
+#: inference forward passes of one 128 px tile at 12 iterations: 1.3 s against 0.24 s on the 2-core CPU
+#: (held-out `fast` survey, 640 x 480 px stack)
+STEP_COST_IN_FORWARDS = 5.5
 
 
-def auto_steps(tiles, windows, passes, tile_size):
-    """Steps for ADAPTATION_STEPS = -1: about the cost of inference (tiles x windows x passes forwards)."""
-    area = (CROP / float(tile_size)) ** 2
-    forwards = float(tiles) * float(windows) * float(passes)
-    steps = int(forwards / (STEP_COST_IN_FORWARDS * BATCH * area * ITERATIONS / 12.0))
+def auto_steps(forwards):
+    """Steps for ADAPTATION_STEPS = -1: about the cost of the inference's ``forwards`` tile passes."""
+    steps = int(round(float(forwards) / STEP_COST_IN_FORWARDS))
     return int(min(max(steps, AUTO_STEPS_RANGE[0]), AUTO_STEPS_RANGE[1]))
 
 
 #: grey levels are divided by this before the census (UFlow's soft census is made for 0..1 images:
-#: differences of a few hundredths then stay in its soft, differentiable range)
+#: differences of a few hundredths then stay in its soft, differentiable range; on 0..255 grey levels
+#: it saturates to a sign and the loss around the true flow is half as deep)
 CENSUS_SCALE = 255.0
 
 
@@ -186,14 +186,15 @@ def _orient(arrays, choice):
     return out
 
 
-def adapt_network(model, sampler, steps, seed=0, progress=None, device="cpu", pairwise=False):
+def adapt_network(model, sampler, steps, seed=0, progress=None, device="cpu"):
     """Fine-tune ``model`` in place on crops drawn by ``sampler``; returns an :class:`AdaptationReport`.
 
     ``sampler.draw(rng, crop)`` returns ``(frames, loss_frames, water)``: the network's input
     (N, crop, crop) in 0..255, the background-subtracted frames (N, crop, crop) for the loss and
     the water (crop, crop) bool, or None when the stack has too few crops to learn from
-    (``sampler.candidates``). ``pairwise``: a two-frame network is fed the first two frames and
-    judged on every pair gap all the same (the flow of a steady surface is one field).
+    (``sampler.candidates``). The network is fed the first ``sampler.input_frames`` frames of each
+    window (two for the two-frame RAFT) and judged on every pair gap of the whole window all the
+    same: the flow of a steady surface is one field.
     """
     import torch
 
@@ -222,8 +223,7 @@ def adapt_network(model, sampler, steps, seed=0, progress=None, device="cpu", pa
                 batch_loss.append(loss_frames)
                 batch_water.append(water)
             x = torch.from_numpy(np.stack(batch_frames)[:, :, None].astype(np.float32)).to(device)
-            if pairwise:
-                x = x[:, :2]
+            x = x[:, :sampler.input_frames]
             target = torch.from_numpy(np.stack(batch_loss).astype(np.float32)).to(device)
             water = torch.from_numpy(np.stack(batch_water)[:, None].astype(np.float32)).to(device)
             flow = model(x, iterations=ITERATIONS, all_iterations=False)[-1]

@@ -145,20 +145,23 @@ class NetworkFlow(methods.WindowFlow):
         self.metadata = {"RIVERFLOW_MODEL": self.path, "RIVERFLOW_ITERATIONS": self.iterations,
                          "RIVERFLOW_SYMMETRY_PASSES": len(self.passes)}
 
-    def adapt(self, sampler, options, inference_forwards, progress):
+    def adapt(self, sampler, options, tiles, windows, progress):
         """Self-supervised adaptation of a copy of the weights to this stack (``models.adaptation``).
 
-        ``inference_forwards``: tiles x windows of the inference to come (for ADAPTATION_STEPS = -1).
-        The adapted copy replaces the loaded network for this run only; the report says what happened.
+        ``tiles`` x ``windows``: the inference to come, which ADAPTATION_STEPS = -1 sizes the step count
+        by. The adapted copy replaces the loaded network for this run only; the report says what happened.
         """
         from . import adaptation
 
         steps = options.adaptation_steps
         if steps < 0:
-            steps = adaptation.auto_steps(inference_forwards, 1, len(self.passes), self.tile_size)
+            passes = 1 if self.window_cycle(windows) > 1 else len(self.passes)
+            calls = 1 if not self.pairwise else max(1, self.sequence_length - 1)
+            scale = (self.tile_size / 128.0) ** 2
+            steps = adaptation.auto_steps(tiles * windows * passes * calls * scale)
         model = adaptation.adapted_copy(self.model)
         report = adaptation.adapt_network(model, sampler, steps, seed=options.seed, progress=progress,
-                                          device=self.device, pairwise=self.pairwise)
+                                          device=self.device)
         if report.adapted:
             self.model = model
             first, last = report.loss_change()

@@ -391,14 +391,16 @@ def test_mfraft_feeds_model_length_windows_and_converts_by_eq10(tmp_path, stub_i
     write_stack(tmp_path / "s.tif", moving_frames((96, 96), 25, 1.0, 0.0), res=0.02, fps=20.0)
     res = estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"),
                             model_path=str(tmp_path / "m.pt"), frame_stride=4, iterations=7, symmetries=1)
-    assert res.sequence_length == 4 and res.windows == 2  # 25 frames, windows (0,4,8,12), (12,16,20,24)
-    assert [c[0] for c in stub_inference] == [(4, 96, 96)] * 2
+    # 25 frames: the networks use every window, one stride apart: (0,4,8,12), (4,...,16), (8,...,20), (12,...,24)
+    assert res.sequence_length == 4 and res.windows == 4
+    assert [c[0] for c in stub_inference] == [(4, 96, 96)] * 4
     assert all(0 <= c[1] and c[2] <= 255 and c[3] == 7 for c in stub_inference)
     vel = read_velocity_raster(str(tmp_path / "v.tif"))
     assert np.allclose(vel.u, 1.5 * 0.02 / 0.2) and np.allclose(vel.v, 0.5 * 0.02 / 0.2)
     stub_inference.clear()
     estimate_velocity(str(tmp_path / "s.tif"), "RAFT (2 frames)", str(tmp_path / "r.tif"),
                       model_path=str(tmp_path / "m.pt"), frame_stride=4, symmetries=1)
+    # pairs one stride apart: 6 windows of 2 frames, each one network call
     assert {c[0] for c in stub_inference} == {(2, 96, 96)} and len(stub_inference) == 6
 
 

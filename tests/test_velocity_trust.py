@@ -224,7 +224,7 @@ def test_cancel_during_adaptation_leaves_no_file(tmp_path, textured_stack):
 
 def test_an_unwritable_output_model_folder_is_refused_before_any_work(tmp_path, textured_stack, run_alg):
     (tmp_path / "a_file").write_text("not a folder")
-    with pytest.raises(Exception, match="OUTPUT_MODEL: the folder .* cannot be created"):
+    with pytest.raises(Exception, match=r"Cannot write OUTPUT_MODEL .* is a file, not a folder"):
         run_alg("riverflow:estimatevelocity", {"FRAMES": textured_stack, "METHOD": 0, "FRAME_STRIDE": 1,
                                                "OUTPUT": str(tmp_path / "v.tif"),
                                                "OUTPUT_MODEL": str(tmp_path / "a_file" / "m.safetensors")})

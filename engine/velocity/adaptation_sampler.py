@@ -24,9 +24,12 @@ class StackCropSampler:
     """Random training windows of ``crop`` px crops inside the water of a frame stack."""
 
     def __init__(self, stack, sequence_length, stride, mask, nodata, contrast, background, read_frames, crop,
-                 seed=0, input_background=False):
+                 seed=0, input_background=False, input_frames=None):
         self.stack = stack
         self.n = int(sequence_length)
+        #: the first ``input_frames`` of each drawn window are the network's input (all by default);
+        #: the loss sees every frame
+        self.input_frames = int(input_frames) if input_frames else self.n
         self.stride = int(stride)
         self.contrast = bool(contrast)
         self.background = background
@@ -48,8 +51,9 @@ class StackCropSampler:
         c = self.crop
         if grid.height < c or grid.width < c or self.stack.frame_count < self.span:
             return []
-        rows = range(0, grid.height - c + 1, max(1, c // 2))
-        cols = range(0, grid.width - c + 1, max(1, c // 2))
+        # crop positions a quarter crop apart: overlapping crops, several even on a small stack
+        rows = range(0, grid.height - c + 1, max(8, c // 4))
+        cols = range(0, grid.width - c + 1, max(8, c // 4))
         first = self.stack.read_frame(0)
         if first.ndim == 3:
             first = first.mean(axis=-1)

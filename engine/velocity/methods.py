@@ -67,7 +67,7 @@ class WindowFlow:
     def check_tile(self, tile, grid):
         """Raise a clear error when a tile is too small for the method (LSPIV's interrogation areas)."""
 
-    def adapt(self, sampler, options, progress):
+    def adapt(self, sampler, options, tiles, windows, progress):
         """Self-supervised adaptation to the stack (networks); a classical method has nothing to adapt."""
         return None
 

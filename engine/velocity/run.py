@@ -233,7 +233,7 @@ def _estimate(stack, output_path, options, mask, progress):
 
     adaptation = None
     if estimator.is_network and options.adaptation_steps != 0:
-        adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles) * len(windows), output_path,
+        adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles), len(windows),
                             progress.sub(0.0, ADAPTATION_SHARE))
         progress = progress.sub(ADAPTATION_SHARE, 1.0)
     referee = None
@@ -357,15 +357,17 @@ def _auto_stride(stack, estimator, label, n, mask, progress):
 ADAPTATION_SHARE = 0.5
 
 
-def _adapt(stack, estimator, options, n, mask, nodata, inference_forwards, output_path, progress):
+def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress):
     """Adapt the network to this stack before inference; log the loss; save OUTPUT_MODEL if asked."""
     from .adaptation_sampler import StackCropSampler
 
     crop = min(96, stack.grid.width, stack.grid.height)
-    sampler = StackCropSampler(stack, n, options.frame_stride, mask, nodata, options.contrast, "median",
+    # at least 4 frames a window for the loss: pairs 1-3 strides apart constrain the scale of the flow
+    # (a two-frame network is fed the first two)
+    sampler = StackCropSampler(stack, max(n, 4), options.frame_stride, mask, nodata, options.contrast, "median",
                                _read_frames, crop, seed=options.seed,
-                               input_background=options.background not in ("auto", "none"))
-    report = estimator.adapt(sampler, options, inference_forwards, progress)
+                               input_background=options.background not in ("auto", "none"), input_frames=n)
+    report = estimator.adapt(sampler, options, tiles, windows, progress)
     if not report.adapted:
         progress.info(f"Warning: no self-supervised adaptation: {report.skipped_reason}. The unadapted weights are "
                       "used; check the result against DIS (CONSENSUS_CHECK) or a classical method.")
