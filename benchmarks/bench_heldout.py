@@ -58,28 +58,33 @@ BUNDLED = os.path.join(REPO, "models", "mfraft_bundled.safetensors")
 RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
 #: --weights / --two-frame-weights: bundled path -> the file evaluated in its place
 WEIGHTS_IN_USE = {}
-#: label -> (engine method, weights, preprocessing (background, contrast), orientation-averaging passes)
+#: label -> (engine method, weights, preprocessing (background, contrast), orientation-averaging passes,
+#: other engine settings)
 METHODS = {
     # the networks with the plugin's defaults for them: raw frames (as trained), contrast normalisation,
-    # MF-RAFT with the default 4-pass orientation averaging and, to show what it does, with one pass
-    "MF-RAFT": ("mf-raft", BUNDLED, ("none", True), 4),
-    "MF-RAFT (1 pass)": ("mf-raft", BUNDLED, ("none", True), 1),
-    # one pass: four would take about 40 min more here (and changed nothing measurable on the small survey)
-    "RAFT 2-frame (1 pass)": ("raft", RAFT2, ("none", True), 1),
-    "MF-RAFT (median background)": ("mf-raft", BUNDLED, ("median", True), 4),
-    "DIS": ("dis", None, ("median", True), 1),
-    "Farneback": ("farneback", None, ("median", True), 1),
-    "LSPIV": ("lspiv", None, ("median", True), 1),
+    # every window one stride apart with the 4 orientations spread over the windows, and the toolbox's
+    # default self-supervised adaptation (ADAPTATION_STEPS -1) or none
+    "MF-RAFT (adapted)": ("mf-raft", BUNDLED, ("none", True), 4, {"adaptation_steps": -1}),
+    "MF-RAFT": ("mf-raft", BUNDLED, ("none", True), 4, {}),
+    "MF-RAFT (1 pass)": ("mf-raft", BUNDLED, ("none", True), 1, {}),
+    "RAFT 2-frame (adapted)": ("raft", RAFT2, ("none", True), 4, {"adaptation_steps": -1}),
+    "RAFT 2-frame (1 pass)": ("raft", RAFT2, ("none", True), 1, {}),
+    "MF-RAFT (median background)": ("mf-raft", BUNDLED, ("median", True), 4, {}),
+    "DIS": ("dis", None, ("median", True), 1, {}),
+    "Farneback": ("farneback", None, ("median", True), 1, {}),
+    "LSPIV": ("lspiv", None, ("median", True), 1, {}),
     # the classical methods on the raw frames the networks see (on 30-frame clips the temporal median
     # still holds part of the moving pattern, so the default background subtraction can hurt them)
-    "DIS (raw frames)": ("dis", None, ("none", False), 1),
-    "Farneback (raw frames)": ("farneback", None, ("none", False), 1),
+    "DIS (raw frames)": ("dis", None, ("none", False), 1, {}),
+    "Farneback (raw frames)": ("farneback", None, ("none", False), 1, {}),
 }
 #: "MF-RAFT (median background)" is left out: the weights were trained on raw frames, and on the
 #: background-subtracted, contrast-normalised frames 1 % of the moderate survey's cells came out above
 #: 17 m/s (compare_rasters refuses such a raster)
-DEFAULT_METHODS = ("MF-RAFT", "MF-RAFT (1 pass)", "RAFT 2-frame (1 pass)", "DIS", "Farneback", "LSPIV",
-                   "DIS (raw frames)", "Farneback (raw frames)")
+DEFAULT_METHODS = ("MF-RAFT (adapted)", "MF-RAFT", "DIS", "Farneback", "LSPIV")
+#: the velocity engine's network defaults changed (every window, orientations spread over the windows):
+#: outputs cached under the older key are not reused
+ENGINE_TAG = "w1"
 
 
 def log(msg):
@@ -162,14 +167,15 @@ def run_method(label, name, sdir, stack, stack_digest, stride, mask):
     from riverflow.engine.velocity.run import estimate_velocity
     import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT and RAFT with the engine)
 
-    method, weights, (background, contrast), passes = METHODS[label]
+    method, weights, (background, contrast), passes, extra = METHODS[label]
     weights = WEIGHTS_IN_USE.get(weights, weights)
     # every setting in the cache key: a changed setting is recomputed, never read from an older run
     key = f"{method}_bg{background}_c{int(bool(contrast))}_stack{stack_digest}"
     if weights:
         if not os.path.exists(weights):
             return None, None
-        key += "_" + digest(weights) + f"_t{NETWORK_TILE}_p{passes}"
+        key += "_" + digest(weights) + f"_t{NETWORK_TILE}_p{passes}_{ENGINE_TAG}"
+        key += "".join(f"_{k[:5]}{v}" for k, v in sorted(extra.items()))
     out = os.path.join(WORK, "velocity", f"{name}_s{stride}_{key}.tif")
     seconds = None
     timing = out + ".json"
@@ -179,7 +185,7 @@ def run_method(label, name, sdir, stack, stack_digest, stride, mask):
                           sequence_length=recipe.SEQUENCE_LENGTH if method == "mf-raft" else None,
                           mask=mask, device="cpu", background=background, contrast=contrast,
                           tile_size=NETWORK_TILE if weights else TILE_SIZE,
-                          tile_overlap=NETWORK_OVERLAP if weights else 64, symmetries=passes)
+                          tile_overlap=NETWORK_OVERLAP if weights else 64, symmetries=passes, **extra)
         seconds = time.time() - began
         with open(timing, "w", encoding="utf-8") as f:
             json.dump({"seconds": seconds}, f)
@@ -190,12 +196,28 @@ def run_method(label, name, sdir, stack, stack_digest, stride, mask):
     return out, seconds
 
 
+def along_ratio(pred, ref):
+    """Median along-flow speed / reference speed over the faster 70 % of the reference's water cells."""
+    import numpy as np
+
+    from riverflow.engine.geotiff import read_velocity_raster
+
+    p, r = read_velocity_raster(pred), read_velocity_raster(ref)
+    h, w = min(p.u.shape[0], r.u.shape[0]), min(p.u.shape[1], r.u.shape[1])
+    pu, pv, ru, rv = p.u[:h, :w], p.v[:h, :w], r.u[:h, :w], r.v[:h, :w]
+    ok = np.isfinite(pu) & np.isfinite(pv) & np.isfinite(ru) & np.isfinite(rv)
+    speed = np.hypot(ru[ok], rv[ok])
+    fast = speed > np.percentile(speed, 30)
+    along = (pu[ok] * ru[ok] + pv[ok] * rv[ok])[fast] / speed[fast] ** 2
+    return float(np.median(along))
+
+
 def compare(pred, ref):
     from riverflow.engine.validation.compare import compare_rasters
 
     c = compare_rasters(pred, ref)
     f = c.full
-    return {"count": f.count, "epe_ms": f.epe_mean, "aae11": f.aae11_mean, "angle": f.angle_mean, "mape": f.mape,
+    return {"along": along_ratio(pred, ref),"count": f.count, "epe_ms": f.epe_mean, "aae11": f.aae11_mean, "angle": f.angle_mean, "mape": f.mape,
             "rmse": f.rmse, "epe_px": f.epe_px_mean, "fl": f.fl_pct,
             "filtered": {"epe_ms": c.filtered.epe_mean, "aae11": c.filtered.aae11_mean,
                          "angle": c.filtered.angle_mean, "mape": c.filtered.mape, "rmse": c.filtered.rmse}}
@@ -277,8 +299,12 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT):
              f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {HELDOUT_DURATION} s at 30 fps "
              f"(`small`: 256 x 160 px, {SMALL_DURATION} s at 10 fps); georeferenced with "
              "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
-             "`engine.velocity.run.estimate_velocity` (networks on 128 px tiles with 32 px overlap, the others on one tile; MF-RAFT: one 6-frame window, averaged over its 4 mirror images (the default) or one pass; RAFT, DIS, Farneback, "
-             "LSPIV: the same frames as 5 pair windows, median over the windows; every method with the plugin's defaults: "
+             "`engine.velocity.run.estimate_velocity` (networks on 128 px tiles with 32 px overlap, the others on "
+             "one tile; MF-RAFT: 6-frame windows starting one stride apart, each run in one of its 4 mirror "
+             "orientations in turn and the orientations averaged over the windows (the default), or one pass; "
+             "'(adapted)': after the toolbox's default self-supervised adaptation to the stack (ADAPTATION_STEPS "
+             "-1); RAFT, DIS, Farneback, LSPIV: pair windows one stride apart, median over the windows; every "
+             "method with the plugin's defaults: "
              "the networks on raw gray frames, as trained, DIS, Farneback and LSPIV after the temporal-median background "
              "subtraction, all with contrast normalisation; the 'raw frames' rows: no subtraction, no normalisation); "
              "metrics from `engine.validation.compare.compare_rasters` over every water cell (boulders "
@@ -287,17 +313,21 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT):
              "Columns: EPE_phys = mean end-point error in m/s (Eq. 9-10); AAE = Eq. 11 on pixel displacements "
              "per stride (the +1 terms damp it at small displacements); Angle = the plain angle between the "
              "flow directions (deg); MAPE = mean absolute percentage error of the speed; RMSE of the speed "
-             "(m/s); EPE/mean = EPE_phys divided by the survey's mean surface speed (the aim is < 10 %).", ""]
+             "(m/s); EPE/mean = EPE_phys divided by the survey's mean surface speed (the aim is < 10 %); "
+             "along-flow speed ratio = median over the faster 70 % of the cells of the method's velocity "
+             "projected on the reference direction, divided by the reference speed. Time: CPU wall time of the "
+             "velocity step (adaptation included).", ""]
     for ref, title in (("truth", "against the TRUE field (true_velocity.tif)"),
                        ("fem", "against the FEM reference (mesh.slf rasterised on the stack grid)")):
         lines += [f"## All water cells, {title}", "",
-                  "| Preset | Stride | Method | EPE_phys (m/s) | EPE/mean (%) | AAE Eq. 11 (deg) | Angle (deg) | "
-                  "MAPE (%) | RMSE (m/s) | EPE (px) | FL (%) | Cells | Time (s) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "| Preset | Stride | Method | EPE_phys (m/s) | EPE/mean (%) | along-flow speed ratio | "
+                  "AAE Eq. 11 (deg) | Angle (deg) | MAPE (%) | RMSE (m/s) | EPE (px) | FL (%) | Cells | Time (s) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             m = r[ref]
             lines.append(f"| {r['preset']} | {r['stride']} | {r['method']} | {fmt(m['epe_ms'])} | "
-                         f"{fmt(100 * m['epe_ms'] / r['mean_speed'], 1)} | {fmt(m['aae11'], 2)} | "
+                         f"{fmt(100 * m['epe_ms'] / r['mean_speed'], 1)} | {fmt(m.get('along'), 3)} | "
+                         f"{fmt(m['aae11'], 2)} | "
                          f"{fmt(m['angle'], 2)} | {fmt(m['mape'], 1)} | {fmt(m['rmse'])} | {fmt(m['epe_px'], 2)} | "
                          f"{fmt(m['fl'], 1)} | {m['count']} | {fmt(r['seconds'], 0)} |")
         lines.append("")
@@ -316,16 +346,17 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT):
 
 
 def aims(rows):
-    """The issue's aims, checked per preset and stride against the TRUE field."""
-    out = ["## Aims (issue 5), per preset and stride, against the TRUE field", "",
-           "| Preset | Stride | AAE Eq. 11 < 10 deg | Angle < 10 deg | EPE_phys < 10 % of mean speed | "
-           "better EPE than RAFT 2-frame | than DIS | than Farneback | than LSPIV |",
+    """The aims of issue 16, per preset and stride, against the TRUE field."""
+    out = ["## Aims (issue 16), per preset and stride, against the TRUE field", "",
+           "| Preset | Stride | adapted MF-RAFT along-flow ratio | within 0.97-1.03 | EPE below DIS | below "
+           "Farneback | below both | below unadapted MF-RAFT | time / unadapted |",
            "|---|---|---|---|---|---|---|---|---|"]
     keys = sorted({(r["preset"], r["seed"], r["stride"]) for r in rows}, key=lambda k: (rows and k))
     yes = {True: "yes", False: "**no**", None: "n/a"}
+    both = cases = 0
     for preset, seed, stride in keys:
         by = {r["method"]: r for r in rows if (r["preset"], r["seed"], r["stride"]) == (preset, seed, stride)}
-        mf = by.get("MF-RAFT")
+        mf = by.get("MF-RAFT (adapted)")
         if mf is None:
             continue
         t = mf["truth"]
@@ -333,10 +364,17 @@ def aims(rows):
         def better(label):
             return None if label not in by else t["epe_ms"] < by[label]["truth"]["epe_ms"]
 
-        out.append(f"| {preset} | {stride} | {yes[t['aae11'] < 10]} | {yes[t['angle'] < 10]} | "
-                   f"{yes[t['epe_ms'] < 0.1 * mf['mean_speed']]} | {yes[better('RAFT 2-frame (1 pass)')]} | "
-                   f"{yes[better('DIS')]} | {yes[better('Farneback')]} | {yes[better('LSPIV')]} |")
-    out.append("")
+        ratio = t.get("along")
+        within = None if ratio is None else 0.97 <= ratio <= 1.03
+        two = None if better("DIS") is None or better("Farneback") is None else better("DIS") and better("Farneback")
+        cases += 1
+        both += bool(two)
+        plain = by.get("MF-RAFT")
+        slower = (fmt(mf["seconds"] / plain["seconds"], 2) if plain and mf.get("seconds") and plain.get("seconds")
+                  else "n/a")
+        out.append(f"| {preset} | {stride} | {fmt(ratio, 3)} | {yes[within]} | {yes[better('DIS')]} | "
+                   f"{yes[better('Farneback')]} | {yes[two]} | {yes[better('MF-RAFT')]} | {slower} |")
+    out += ["", f"Adapted MF-RAFT below both DIS and Farneback in {both} of {cases} cases (aim: 8 of 10).", ""]
     return out
 
 

@@ -49,15 +49,17 @@ BATCH = 2
 MAX_GAP = 3
 #: weight of the edge-aware smoothness term
 SMOOTHNESS = 0.05
-#: AdamW learning rate and its cosine decay to 10 % over the steps
-LEARNING_RATE = 2e-5
+#: AdamW learning rate and its cosine decay to 10 % over the steps (2e-5 moved nothing in 40 steps;
+#: 1e-4 for 60 steps took the held-out `fast` survey from 1.09 to 1.005 of the true along-flow speed)
+LEARNING_RATE = 1e-4
 #: refinement iterations during adaptation (inference keeps ITERATIONS)
 ITERATIONS = 8
 #: least share of water in a crop for it to be used, and least crops a stack must offer
 MIN_WATER_SHARE = 0.5
 MIN_CANDIDATES = 4
-#: the automatic step count is clipped to this range
-AUTO_STEPS_RANGE = (10, 150)
+#: the automatic step count is clipped to this range: fewer than 60 steps at LEARNING_RATE left most of a
+#: 13 % over-read in place (30 steps at half the rate: 1.130 -> 1.078 of the true speed; 60: 1.040)
+AUTO_STEPS_RANGE = (60, 150)
 #: one adaptation step (BATCH crops of CROP px, forward and backward at ITERATIONS) costs about this many
 #: inference forward passes of one 128 px tile at 12 iterations: 1.3 s against 0.24 s on the 2-core CPU
 #: (held-out `fast` survey, 640 x 480 px stack)

@@ -295,3 +295,29 @@ def test_csv_and_netcdf_outputs_hold_the_same_velocities_as_the_raster(tmp_path,
     np.testing.assert_allclose(np.where(data == -9999, np.nan, data), vel.u, equal_nan=True)
     x = root.OpenMDArray("x").ReadAsArray()
     assert x[0] == pytest.approx(vel.grid.x0 + 0.5 * vel.grid.res)
+
+
+# ---------------------------------------------------------------- adaptation: the known answer
+
+def test_adaptation_corrects_the_bundled_networks_over_read_of_an_unseen_texture(tmp_path):
+    """A fine-grained texture (a kind the training renders never made) moving a uniform 3 px per frame
+    (2.4 right, 1.8 down; 1.2 m/s at 0.02 m/px and 20 fps): the bundled MF-RAFT reads it 13 % fast
+    (measured 1.130 of the speed, median EPE 0.164 m/s). 60 steps of self-supervised adaptation on the
+    stack itself brought it to 1.040 and 0.080 m/s: less than half the speed bias and half the error,
+    with no reference at all."""
+    pytest.importorskip("torch")
+    write_stack(tmp_path / "s.tif", moving_frames((160, 160), 8, 2.4, 1.8, seed=2), res=0.02, fps=20.0)
+    true_u, true_v = 2.4 * 0.02 * 20, -1.8 * 0.02 * 20
+    results = {}
+    for steps in (0, 60):
+        out = str(tmp_path / f"v{steps}.tif")
+        estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", out, frame_stride=1, background="none",
+                          device="cpu", adaptation_steps=steps)
+        vel = read_velocity_raster(out)
+        ratio = float(np.nanmedian(np.hypot(vel.u, vel.v)) / np.hypot(true_u, true_v))
+        epe = float(np.nanmedian(np.hypot(vel.u - true_u, vel.v - true_v)))
+        results[steps] = (ratio, epe)
+    (ratio0, epe0), (ratio1, epe1) = results[0], results[60]
+    assert ratio0 > 1.08, results  # the mis-read this test is about
+    assert abs(ratio1 - 1.0) < 0.5 * abs(ratio0 - 1.0), results
+    assert epe1 < 0.7 * epe0, results

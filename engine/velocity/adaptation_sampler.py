@@ -81,6 +81,8 @@ class StackCropSampler:
         return Tile(r, col, self.crop, self.crop, (False, False, False, False))
 
     def _background_of(self, position):
+        if self.background == "none":
+            return None
         if position not in self._backgrounds:
             frames, _ = self._read(self.stack, preprocess.background_frames(self.stack.frame_count),
                                    self._tile(*position), None)

@@ -353,6 +353,9 @@ def _auto_stride(stack, estimator, label, n, mask, progress):
     return stride
 
 
+#: the adaptation's loss subtracts the temporal background only when the pattern travels this far (px)
+#: over the stack: about three times the size of foam patches and ripples on the orthophotos
+ADAPTATION_MIN_TRAVEL_PX = 16.0
 #: share of the progress bar the adaptation takes when it runs
 ADAPTATION_SHARE = 0.5
 
@@ -361,10 +364,22 @@ def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress)
     """Adapt the network to this stack before inference; log the loss; save OUTPUT_MODEL if asked."""
     from .adaptation_sampler import StackCropSampler
 
+    from .stride import probe_displacement
+
     crop = min(96, stack.grid.width, stack.grid.height)
+    # The loss compares frames after removing the temporal median (the static bed and fixed glare match
+    # themselves at zero motion), but only where the surface pattern travels well beyond its own size
+    # over the stack: otherwise the median still holds the pattern, subtracting it leaves mostly noise,
+    # and the loss learns nothing (a 1 s clip of calm water moves ~6 px).
+    travel = probe_displacement(stack, mask, nodata, _read_frames) * (stack.frame_count - 1)
+    loss_background = "median" if np.isfinite(travel) and travel >= ADAPTATION_MIN_TRAVEL_PX else "none"
+    if loss_background == "none":
+        progress.info(f"Adaptation: the surface pattern travels about {travel:.0f} px over the whole stack, too "
+                      "little for a clean temporal background; the loss compares the frames as they are.")
     # at least 4 frames a window for the loss: pairs 1-3 strides apart constrain the scale of the flow
     # (a two-frame network is fed the first two)
-    sampler = StackCropSampler(stack, max(n, 4), options.frame_stride, mask, nodata, options.contrast, "median",
+    sampler = StackCropSampler(stack, max(n, 4), options.frame_stride, mask, nodata, options.contrast,
+                               loss_background,
                                _read_frames, crop, seed=options.seed,
                                input_background=options.background not in ("auto", "none"), input_frames=n)
     report = estimator.adapt(sampler, options, tiles, windows, progress)
