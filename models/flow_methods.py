@@ -153,6 +153,10 @@ class NetworkFlow(methods.WindowFlow):
         """
         from . import adaptation
 
+        import torch
+
+        if not isinstance(self.model, torch.nn.Module):  # a foreign inference module's own model object
+            return adaptation.AdaptationReport(0, [], "this MODEL is not a PyTorch network RiverFlow can train")
         steps = options.adaptation_steps
         if steps < 0:
             passes = 1 if self.window_cycle(windows) > 1 else len(self.passes)

@@ -33,6 +33,9 @@ def main():
     pkgroot = os.path.join("/tmp", "riverflow-build-models")
     os.makedirs(pkgroot, exist_ok=True)
     link = os.path.join(pkgroot, "riverflow")
+    # another checkout may have made the link: the models must be built from this one
+    if os.path.lexists(link) and os.path.realpath(link) != os.path.realpath(REPO):
+        os.remove(link)
     if not os.path.lexists(link):
         os.symlink(REPO, link)
     sys.path.insert(0, pkgroot)
@@ -174,8 +177,8 @@ def georeference_child(model):
 def velocity_inputs(model):
     q = _q()
     add_input(model, q.QgsProcessingParameterEnum("method", "Velocity method", options=METHODS, defaultValue=0), 50, 470)
-    add_input(model, q.QgsProcessingParameterNumber("frame_stride", "Frame stride (stack frames between compared frames)",
-                                                     q.QgsProcessingParameterNumber.Integer, 5, minValue=1), 50, 530)
+    add_input(model, q.QgsProcessingParameterNumber("frame_stride", "Frame stride (stack frames between compared frames, 0 = auto)",
+                                                     q.QgsProcessingParameterNumber.Integer, 5, minValue=0), 50, 530)
     add_input(model, q.QgsProcessingParameterVectorLayer("water_mask", "Water area polygons (optional)",
                                                           [q.QgsProcessing.TypeVectorPolygon], optional=True), 50, 590)
 
