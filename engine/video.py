@@ -137,7 +137,7 @@ class VideoSource:
             target = next(wanted, None)
 
 
-def open_video(path, fps=None):
+def open_video(path, fps=None, single_image=False):
     """Open a video file, an image folder, the first file of a numbered sequence, or a list of images.
 
     ``path``: a video; a folder of images; one image of a numbered sequence
@@ -145,7 +145,8 @@ def open_video(path, fps=None):
     or several image files separated by ``;`` (or ``,``).
     ``fps``: frame rate of the original recording; overrides a video
     container's rate; required for image sequences and for clips whose
-    container states no usable rate.
+    container states no usable rate. ``single_image``: accept a sequence of one image (one frame
+    to look at, riverflow:extractframe); velocities need two, so georeferencing refuses it.
     """
     import cv2
 
@@ -153,11 +154,11 @@ def open_video(path, fps=None):
         raise RiverFlowError("No input video given. Choose a video file (mp4/mov/avi/mkv) or an image sequence.")
     files = _listed_files(path)
     if files is not None:
-        return _open_sequence(path, fps, files=files)
+        return _open_sequence(path, fps, files=files, single_image=single_image)
     if not os.path.exists(path):
         raise RiverFlowError(f"Input video not found: {path}. Check the path.")
     if os.path.isdir(path) or os.path.splitext(path)[1].lower() in IMAGE_EXTENSIONS:
-        return _open_sequence(path, fps)
+        return _open_sequence(path, fps, single_image=single_image)
     cap = cv2.VideoCapture(path)
     if not cap.isOpened():
         raise RiverFlowError(
@@ -249,7 +250,7 @@ def _sequence_numbers(files):
     return numbers
 
 
-def _open_sequence(path, fps, files=None):
+def _open_sequence(path, fps, files=None, single_image=False):
     if files is not None:
         files = sorted((os.path.abspath(f) for f in files), key=lambda f: _natural_key(os.path.basename(f)))
         name = os.path.basename(files[0])
@@ -280,7 +281,7 @@ def _open_sequence(path, fps, files=None):
             files = [numbered[k] for k in sorted(numbered)]
         name = os.path.basename(files[0])
         what = f"The sequence from {base}"
-    if len(files) < 2:
+    if len(files) < 2 and not single_image:
         raise RiverFlowError(
             f"{what} holds a single image ({os.path.basename(files[0])}): one frame gives no velocity. "
             "Give the folder or the first file of the numbered frames, a list of images, or the video.")

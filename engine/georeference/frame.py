@@ -32,8 +32,11 @@ import numpy as np
 from ..atomic import atomic_path
 from ..errors import RiverFlowError
 from ..progress import NO_PROGRESS
-from ..video import DEFAULT_SEQUENCE_FPS, open_video
+from ..video import open_video
 from .camera import Camera
+
+#: one frame needs no time base; image sequences and clips without a rate must still be given one to open
+FRAME_RATE_UNUSED = 1.0
 
 IMAGE_FORMATS = (".png", ".tif", ".tiff")
 #: the frames up to the wanted one are decoded in this many stretches (progress, cancel)
@@ -91,7 +94,7 @@ def read_frame(input_path, index, progress=NO_PROGRESS):
     if index < 0:
         raise RiverFlowError(f"FRAME must be 0 or more (0 = the first frame), got {index}.")
     # The frame rate does not pick a frame: a video that states none still opens.
-    with open_video(input_path, fps=DEFAULT_SEQUENCE_FPS) as video:
+    with open_video(input_path, fps=FRAME_RATE_UNUSED, single_image=True) as video:
         info = video.info
         if index >= info.frame_count:
             raise RiverFlowError(
