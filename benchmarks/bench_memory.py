@@ -8,7 +8,7 @@ Each case runs in its own Python process on a synthetic frame stack (a
 texture moving 0.8 px per frame), every method at the plugin's defaults with
 FRAME_STRIDE 1, and reports the process's peak resident memory (``ru_maxrss``
 of the child) and the time. DIS runs on a 544 x 414 px stack (the size of the
-issue's measurement), MF-RAFT on a 256 x 256 px stack with one orientation pass
+issue's measurement), MF-RAFT on a 128 x 128 px stack (one tile) with one orientation pass
 (the network's cost per window would otherwise make the 1,600-frame case take
 hours on the CPU; memory per window and the aggregation code are the same).
 Writes benchmarks/results/memory.md; stacks under benchmarks/_work/memory/.
@@ -26,7 +26,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 WORK = os.path.join(REPO, "benchmarks", "_work", "memory")
 RESULT = os.path.join(REPO, "benchmarks", "results", "memory.md")
-SHAPES = {"dis": (414, 544), "mf-raft": (256, 256)}
+SHAPES = {"dis": (414, 544), "mf-raft": (128, 128)}
 
 CHILD = r"""
 import json, resource, sys, time

@@ -228,6 +228,7 @@ def load_model(path=None, device="cpu"):
             raise RiverFlowError(f"The bundled MF-RAFT weights ({path}) are missing from this installation. "
                                  "Reinstall the plugin, or choose a model trained with riverflow:trainmodel.")
     state, _, metadata = read_model_file(path)
+    check_config_size(metadata.get("config"), state, path)
     try:
         model = MFRAFT(metadata["config"])
     except (ValueError, TypeError, KeyError) as err:
@@ -238,6 +239,53 @@ def load_model(path=None, device="cpu"):
     model.to(device)
     model.eval()
     return model, metadata
+
+
+#: no channel count of a configuration may exceed this (the full paper network uses 256)
+MAX_CONFIG_CHANNELS = 2048
+
+
+def config_parameter_count(config):
+    """Parameters the configuration would build, counted without allocating them (meta tensors),
+    or None where this torch cannot build on the meta device (torch < 2.0)."""
+    import torch
+
+    from .mfraft import MFRAFT
+
+    if not hasattr(torch.device("meta"), "__enter__"):
+        return None
+    with torch.device("meta"):
+        return sum(p.numel() for p in MFRAFT(config).parameters())
+
+
+def check_config_size(config, state, path):
+    """Refuse, before any allocation, a configuration far larger than the weights the file holds."""
+    held = sum(int(t.numel()) for t in state.values())
+
+    def channels(value):
+        if isinstance(value, bool):
+            return []
+        if isinstance(value, int):
+            return [value]
+        if isinstance(value, (list, tuple)):
+            return [c for v in value for c in channels(v)]
+        if isinstance(value, dict):
+            return [c for v in value.values() for c in channels(v)]
+        return []
+
+    if not isinstance(config, dict):
+        return
+    largest = max(channels(config) or [0])
+    try:
+        wanted = config_parameter_count(config)
+    except Exception:  # noqa: BLE001 (a malformed configuration fails in the builder, with its own message)
+        wanted = None
+    if (wanted is not None and wanted > 2 * max(held, 1)) or largest > MAX_CONFIG_CHANNELS:
+        size = f"{wanted:,} parameters ({4 * wanted / 2 ** 30:.1f} GiB)" if wanted else \
+            f"{largest} channels in a layer (at most {MAX_CONFIG_CHANNELS})"
+        raise RiverFlowError(f"Model file {path}: its configuration asks for {size}, but the file holds "
+                             f"{held:,} weights. The file is damaged or not a RiverFlow model; nothing was "
+                             "allocated. Choose a model written by riverflow:trainmodel.")
 
 
 def _config_name(config):

@@ -321,3 +321,21 @@ def test_adaptation_corrects_the_bundled_networks_over_read_of_an_unseen_texture
     assert ratio0 > 1.08, results  # the mis-read this test is about
     assert abs(ratio1 - 1.0) < 0.5 * abs(ratio0 - 1.0), results
     assert epe1 < 0.7 * epe0, results
+
+
+def test_a_weights_file_whose_configuration_asks_for_gigabytes_is_refused_before_allocation(tmp_path):
+    """A bundled weights file whose config is edited to 12,000-channel features (tens of GB): refused,
+    naming the size and the weights the file holds, and nothing is allocated."""
+    pytest.importorskip("torch")
+    import json
+
+    from riverflow.models.inference import default_model_path
+    from riverflow.models.weights import load_model, read_safetensors, write_safetensors
+
+    tensors, metadata = read_safetensors(default_model_path())
+    config = json.loads(metadata["config"])
+    config["feature_dim"] = 12000
+    metadata["config"] = json.dumps(config)
+    write_safetensors(str(tmp_path / "huge.safetensors"), tensors, metadata)
+    with pytest.raises(RiverFlowError, match=r"asks for .* but the file holds 1,286,064 weights"):
+        load_model(str(tmp_path / "huge.safetensors"))
