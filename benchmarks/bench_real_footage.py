@@ -65,6 +65,10 @@ NETWORK_TILE_STEP = 96
 FAST = 1.5
 #: label -> (engine method, extra keyword arguments)
 METHODS = {
+    # the toolbox's defaults for the networks: every window one stride apart, orientations in turn,
+    # self-supervised adaptation to this clip (ADAPTATION_STEPS -1)
+    "MF-RAFT (adapted, every window)": ("mf-raft", {"adaptation_steps": -1}),
+    "MF-RAFT (every window)": ("mf-raft", {}),
     "MF-RAFT": ("mf-raft", {"window_step": WINDOW_STEP}),
     "MF-RAFT (1 pass)": ("mf-raft", {"window_step": WINDOW_STEP, "symmetries": 1}),
     "RAFT 2-frame (1 pass)": ("raft", {"window_step": WINDOW_STEP, "symmetries": 1}),

@@ -152,7 +152,8 @@ def survey_inputs(model):
     P = q.QgsProcessingParameterFile
     add_input(model, P("video", "UAV video (mp4/mov/avi/mkv) or first image of a sequence",
                        behavior=P.File), 50, 50)
-    add_input(model, P("gcps", "Ground control points (.points or CSV x,y,z,col,row)", behavior=P.File), 50, 110)
+    add_input(model, P("gcps", "Ground control points (.points or CSV x,y,z,col,row; optional with a homography or "
+                       "a pyorc camera file)", behavior=P.File, optional=True), 50, 110)
     cam = P("camera", "Camera calibration JSON (optional)", behavior=P.File, optional=True)
     add_input(model, cam, 50, 170)
     add_input(model, q.QgsProcessingParameterNumber("water_level", "Water-surface elevation (m, optional: oblique views)",
@@ -162,6 +163,14 @@ def survey_inputs(model):
     add_input(model, q.QgsProcessingParameterExtent("extent", "Ortho extent (optional: the GCP area)", optional=True), 50, 350)
     add_input(model, q.QgsProcessingParameterNumber("end_frame", "Last frame (-1 = all)",
                                                      q.QgsProcessingParameterNumber.Integer, -1, minValue=-1), 50, 410)
+    add_input(model, P("homography", "Pixel-to-map homography JSON (optional, instead of GCPs: RIVeR's "
+                       "transformation.json)", behavior=P.File, optional=True), 200, 50)
+    add_input(model, q.QgsProcessingParameterNumber("fps", "Frame rate of the recording (optional; required for image "
+                                                     "sequences and clips without a rate)",
+                                                     q.QgsProcessingParameterNumber.Double, optional=True,
+                                                     minValue=0.0), 200, 110)
+    add_input(model, q.QgsProcessingParameterVectorLayer("aoi", "Area of interest polygons (optional)",
+                                                          [q.QgsProcessing.TypeVectorPolygon], optional=True), 200, 170)
 
 
 def georeference_child(model):
@@ -169,7 +178,8 @@ def georeference_child(model):
         model, "riverflow:georeferencevideo", "georeference", "Georeference UAV video",
         {"INPUT": src_param("video"), "GCPS": src_param("gcps"), "CAMERA": src_param("camera"),
          "WATER_LEVEL": src_param("water_level"), "RESOLUTION": src_param("resolution"),
-         "EXTENT": src_param("extent"), "END_FRAME": src_param("end_frame")},
+         "EXTENT": src_param("extent"), "END_FRAME": src_param("end_frame"),
+         "HOMOGRAPHY": src_param("homography"), "FPS": src_param("fps"), "AOI": src_param("aoi")},
         {"OUTPUT": "Frame stack", "OUTPUT_GCPS": "GCP residuals", "OUTPUT_FOOTPRINT": "Ortho footprint"},
         350, 100)
 
