@@ -81,6 +81,11 @@ def main(argv=None):
             rows.append(row)
             print(f"{method} {frames} frames: {row['windows']} windows, peak {row['peak_mib']:.0f} MiB, "
                   f"{row['seconds']:.0f} s", flush=True)
+            write_table(args, rows)  # after every case: a stopped run keeps what it measured
+    print(f"wrote {args.output}")
+
+
+def write_table(args, rows):
     lines = ["# Peak memory of estimatevelocity against clip length", "",
              f"Command: `/usr/bin/python3 benchmarks/bench_memory.py --frames {args.frames} --methods "
              f"{args.methods}`  ",
@@ -98,7 +103,6 @@ def main(argv=None):
               "per-tile state is 24 x 2 planes whatever the clip's length."]
     with open(args.output, "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")
-    print(f"wrote {args.output}")
 
 
 if __name__ == "__main__":
