@@ -133,33 +133,26 @@ def remove_stale_partials(destination, older_than):
     modified before ``older_than`` (seconds since the epoch), whose process
     no longer runs (or, for names without a process id, any).
     """
-    removed = []
-    for path, pid in partials_of(destination):
-        if pid is not None and process_alive(pid):
-            continue
-        try:
-            if os.path.getmtime(path) >= older_than:
-                continue
-        except OSError:
-            continue
-        _remove_path(path)
-        removed.append(path)
-    return removed
+    return _remove_partials(destination, lambda pid, mtime: (pid is None or not process_alive(pid))
+                            and mtime < older_than)
 
 
 def remove_own_partials(destination, since):
     """Remove the partial files / folders this process wrote for ``destination`` since ``since``."""
+    return _remove_partials(destination, lambda pid, mtime: pid == os.getpid() and mtime >= since - 1.0)
+
+
+def _remove_partials(destination, remove):
+    """Remove the partials of ``destination`` for which ``remove(pid, mtime)`` holds; returns their paths."""
     removed = []
     for path, pid in partials_of(destination):
-        if pid != os.getpid():
-            continue
         try:
-            if os.path.getmtime(path) < since - 1.0:
-                continue
+            mtime = os.path.getmtime(path)
         except OSError:
-            continue
-        _remove_path(path)
-        removed.append(path)
+            continue  # gone meanwhile
+        if remove(pid, mtime):
+            _remove_path(path)
+            removed.append(path)
     return removed
 
 

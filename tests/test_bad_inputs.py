@@ -216,20 +216,24 @@ def test_an_output_in_a_read_only_folder_is_refused_before_any_work(run_alg, tmp
 
 # ------------------------------------------------------------------ interruption under qgis_process
 def _start_long_survey(env, folder, cwd):
-    """qgis_process rendering a 60 s survey (about 30 s of work); returns the process once it writes."""
+    """qgis_process rendering a 240 s survey (a wide window on a fast machine); returns the process once it writes."""
     import subprocess
     import time
 
     proc = subprocess.Popen(["qgis_process.bin", "run", "riverflow:syntheticsurvey", "--", "PRESET=0", "SEED=1",
-                             "DURATION=60", f"OUTPUT_DIR={folder}"], env=env, cwd=str(cwd),
+                             "DURATION=240", f"OUTPUT_DIR={folder}"], env=env, cwd=str(cwd),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.time() + 120
-    # wait for the video to be half-written inside the partial survey folder
+    # wait for the partial survey folder to hold its first file (the run is then mid-way, whatever the
+    # machine's speed: waiting for one particular file lost the race on a quiet machine)
     while time.time() < deadline and proc.poll() is None:
         partial = [p for p in os.listdir(folder.parent) if p.startswith(f".{folder.name}.partial-")]
-        if partial and any(".video.partial-" in n for n in os.listdir(folder.parent / partial[0])):
-            return proc
-        time.sleep(0.2)
+        try:
+            if partial and os.listdir(folder.parent / partial[0]):
+                return proc
+        except FileNotFoundError:
+            pass  # renamed into place meanwhile: the loop sees the process end
+        time.sleep(0.05)
     proc.kill()
     raise AssertionError(f"the survey never started writing:\n{proc.communicate()[0]}")
 
