@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""Known-answer motion: how each method reads a texture that moves by an exact displacement.
+
+    python3 benchmarks/bench_exact_motion.py [--weights candidate.safetensors] [--output results/exact_motion.md]
+
+Scenes, none drawn by the exact-motion training generator (``models/exact_motion.py``) so that weights
+fine-tuned on it are judged on textures they never saw:
+
+* ``spectral``: Gaussian-spectrum noise (correlation length 4 px),
+* ``spots``: 300 Gaussian spots of 2 px radius on a 192 px square (sparse tracers),
+* ``navizence``: a water crop of the real clip in ``../shared/data/real/navizence`` (real surface
+  texture; the clip's own motion plays no part: one frame is moved by the exact displacement),
+* ``spectral + bed``: the spectral surface over a static bed texture at visibility 0.3 (the truth
+  is the surface's motion; the bed does not move).
+
+Every scene moves uniformly by 0.5, 1.5, 3 and 6 px per stride at 17 degrees from the image x axis
+over the networks' sequence length (6 frames); frames are produced by cubic resampling of a larger
+image (no wrap-around). The methods run as the plugin runs them on one 128 px tile (the networks'
+tile): contrast normalisation, the networks on raw frames with 4 orientation passes averaged, DIS and
+Farneback with the static layer removed exactly (the ideal temporal background; on a pure
+translation a median over these few frames would keep part of the texture and bias them). Reported: the median speed over the tile divided by the
+true displacement, and the same over the tile's outer 16 px ring against its inner 64 px (the cause
+of tile seams: a network that reads differently near a tile's edge).
+"""
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+RESULT = os.path.join(HERE, "results", "exact_motion.md")
+CLIP = os.path.join(os.path.dirname(REPO), "shared", "data", "real", "navizence", "navizence_uav_30m.mp4")
+DISPLACEMENTS = (0.5, 1.5, 3.0, 6.0)
+ANGLE = math.radians(17.0)
+TILE = 128
+RING = 16
+
+
+def _package():
+    root = tempfile.mkdtemp(prefix="riverflow-bench-exact-")
+    os.symlink(REPO, os.path.join(root, "riverflow"))
+    sys.path.insert(0, root)
+
+
+def spectral(rng, size, length=4.0):
+    f = rng.standard_normal((size, size)) + 1j * rng.standard_normal((size, size))
+    k = np.hypot(np.fft.fftfreq(size)[:, None], np.fft.fftfreq(size)[None])
+    img = np.fft.ifft2(f * np.exp(-(k * length) ** 2) * (k > 0)).real
+    return (img - img.mean()) / img.std()
+
+
+def spots(rng, size, count=None, radius=2.0):
+    count = count or int(300 * (size / 192.0) ** 2)
+    img = np.zeros((size, size))
+    yy, xx = np.mgrid[:size, :size]
+    for _ in range(count):
+        cy, cx = rng.uniform(0, size, 2)
+        img += np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2 * radius * radius))
+    return (img - img.mean()) / img.std()
+
+
+def navizence(size):
+    import cv2
+
+    cap = cv2.VideoCapture(CLIP)
+    ok, frame = cap.read()
+    cap.release()
+    if not ok:
+        return None
+    gray = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY).astype(np.float64)
+    h, w = gray.shape
+    # the river fills the middle of this clip's frames; the crop avoids banks and the frame border
+    r0, c0 = h // 2 - size // 2, w // 2 - size // 2
+    img = gray[r0:r0 + size, c0:c0 + size]
+    return (img - img.mean()) / img.std()
+
+
+def move(image, d, n):
+    """Frames k = 0..n-1 of ``image`` moved by k d (px) at ANGLE, cropped to TILE px at the centre."""
+    import cv2
+
+    dx, dy = d * math.cos(ANGLE), d * math.sin(ANGLE)
+    size = image.shape[0]
+    c = (size - TILE) // 2
+    out = []
+    for k in range(n):
+        m = np.float32([[1, 0, k * dx], [0, 1, k * dy]])
+        moved = cv2.warpAffine(image.astype(np.float32), m, (size, size), flags=cv2.INTER_CUBIC,
+                               borderMode=cv2.BORDER_REFLECT101)
+        out.append(moved[c:c + TILE, c:c + TILE])
+    return np.array(out)
+
+
+def scenes(seed=0):
+    rng = np.random.default_rng(seed)
+    margin = int(max(DISPLACEMENTS) * 6) + 16
+    size = TILE + 2 * margin
+    out = {"spectral": spectral(rng, size), "spots": spots(rng, size)}
+    real = navizence(size)
+    if real is not None:
+        out["navizence"] = real
+    out["spectral + bed"] = None  # built per displacement: a static layer is not moved
+    return out, size
+
+
+def to_grey(frames):
+    return np.clip(128.0 + 30.0 * frames, 0, 255).astype(np.float32)
+
+
+def methods(weights):
+    from riverflow.engine.velocity import preprocess
+    from riverflow.engine.velocity.classical import dis_window, farneback_window
+    from riverflow.models.flow_methods import NetworkFlow
+    from riverflow.models.inference import default_model_path
+
+    def classical(fn):
+        def run(frames, static):
+            return fn(preprocess.prepare_window(frames, static, True))
+        return run
+
+    def network(path):
+        net = NetworkFlow(path, "cpu", 12, symmetries=4)
+
+        def run(frames, static):
+            return net(preprocess.prepare_window(frames, None, True))
+        return run, net.sequence_length
+
+    table = {"MF-RAFT (bundled)": network(default_model_path())}
+    for label, path in weights:
+        table[label] = network(path)
+    table["DIS"] = (classical(dis_window), None)
+    table["Farneback"] = (classical(farneback_window), None)
+    return table
+
+
+def ratios(flow, d):
+    speed = np.hypot(flow[0], flow[1]) / d
+    inner = speed[32:96, 32:96]
+    ring = np.ones(speed.shape, bool)
+    ring[RING:-RING, RING:-RING] = False
+    return float(np.median(speed)), float(np.median(inner)), float(np.median(speed[ring]))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--weights", action="append", default=[], metavar="LABEL=PATH",
+                   help="more MF-RAFT weights to judge beside the bundled ones (repeatable)")
+    p.add_argument("--output", default=RESULT)
+    args = p.parse_args(argv)
+    _package()
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")  # NetworkFlow's device selection reads it
+    weights = [tuple(w.split("=", 1)) if "=" in w else (f"MF-RAFT ({os.path.basename(w)})", w) for w in args.weights]
+    table = methods(weights)
+    images, size = scenes()
+    rng = np.random.default_rng(1)
+    bed = spectral(rng, size)
+    rows = []
+    began = time.time()
+    for scene, image in images.items():
+        for d in DISPLACEMENTS:
+            for label, (run, n) in table.items():
+                n = n or 6
+                static = None
+                if scene == "spectral + bed":
+                    surface = move(images["spectral"], d, n)
+                    c = (size - TILE) // 2
+                    layer = 0.3 * bed[c:c + TILE, c:c + TILE]
+                    frames = to_grey(0.7 * surface + layer[None])
+                    static = to_grey(layer)
+                else:
+                    frames = to_grey(move(image, d, n))
+                whole, inner, ring = ratios(run(frames, static), d)
+                rows.append((scene, d, label, whole, inner, ring))
+                print(f"{scene:15s} {d:4.1f} px  {label:28s} {whole:.3f} (inner {inner:.3f}, ring {ring:.3f})",
+                      flush=True)
+    write(rows, list(table), args.output, time.time() - began)
+
+
+def write(rows, labels, output, seconds):
+    scenes_ = list(dict.fromkeys(r[0] for r in rows))
+    lines = ["# Known-answer motion: speed read / true displacement",
+             "",
+             f"`python3 benchmarks/bench_exact_motion.py` ({time.strftime('%Y-%m-%d')}, {seconds:.0f} s). "
+             "Uniform motion at 17 deg, one 128 px tile, the plugin's preprocessing per method (see the "
+             "script). 1.000 is right.",
+             "",
+             "| scene | px/stride | " + " | ".join(labels) + " |",
+             "|---|---|" + "---|" * len(labels)]
+    for scene in scenes_:
+        for d in DISPLACEMENTS:
+            cells = {r[2]: r[3] for r in rows if r[0] == scene and r[1] == d}
+            lines.append(f"| {scene} | {d:g} | " + " | ".join(f"{cells[l]:.3f}" for l in labels) + " |")
+    lines += ["", "**Mean |ratio - 1|** over the scenes and displacements, and the tile-edge ring (outer "
+              f"{RING} px) against the tile's inner 64 px (median ratio ring / inner):", "",
+              "| method | mean abs error of the ratio | worst ratio | ring / inner |", "|---|---|---|---|"]
+    for label in labels:
+        mine = [r for r in rows if r[2] == label]
+        err = np.mean([abs(r[3] - 1) for r in mine])
+        worst = max(mine, key=lambda r: abs(r[3] - 1))[3]
+        ring = np.median([r[5] / r[4] for r in mine])
+        lines.append(f"| {label} | {err:.3f} | {worst:.3f} | {ring:.3f} |")
+    os.makedirs(os.path.dirname(output), exist_ok=True)
+    with open(output, "w", encoding="utf-8") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print(f"wrote {output}")
+
+
+if __name__ == "__main__":
+    main()

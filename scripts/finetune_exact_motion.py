@@ -1,0 +1,103 @@
+#!/usr/bin/env python3
+"""Fine-tune MF-RAFT weights on exact-motion instances (``models/exact_motion.py``).
+
+    python3 scripts/finetune_exact_motion.py --steps 1200 --output /tmp/exact.safetensors
+
+Starts from the bundled weights (or ``--init``), trains with the recipe's loss (sequence loss,
+gamma 0.8, 12 iterations, gradient clipping 1.0) on 64 px instances, AdamW with a cosine decay,
+seeded; writes a checkpoint every ``--save-every`` steps (``<output>.step<k>.safetensors``) and the
+final weights, each with the step count and the last losses in the metadata. Whether the result
+replaces the bundled weights is decided by ``benchmarks/bench_heldout.py --weights`` and
+``benchmarks/bench_exact_motion.py``, never by this script's loss.
+"""
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _package():
+    root = tempfile.mkdtemp(prefix="riverflow-finetune-")
+    os.symlink(REPO, os.path.join(root, "riverflow"))
+    sys.path.insert(0, root)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--init", default=None, help="weights to start from (default: the bundled MF-RAFT weights)")
+    p.add_argument("--output", required=True)
+    p.add_argument("--steps", type=int, default=1200)
+    p.add_argument("--batch", type=int, default=4)
+    p.add_argument("--crop", type=int, default=64)
+    p.add_argument("--lr", type=float, default=1e-4)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--save-every", type=int, default=200)
+    args = p.parse_args(argv)
+    _package()
+    import math
+
+    import torch
+
+    from riverflow.models import exact_motion
+    from riverflow.models.dataset import collate
+    from riverflow.models.loss import flow_error_sums, flow_metrics, sequence_loss
+    from riverflow.models.training import GRAD_CLIP
+    from riverflow.models.weights import BUNDLED_WEIGHTS, load_model, read_model_file, save_model
+
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    init = args.init or BUNDLED_WEIGHTS
+    model, metadata = load_model(init, device="cpu")
+    n = int(metadata["sequence_length"])
+    data = exact_motion.ExactMotionDataset(args.steps * args.batch, size=args.crop, sequence_length=n,
+                                           channels=model.config["in_channels"], seed=args.seed)
+    loader = torch.utils.data.DataLoader(data, batch_size=args.batch, shuffle=False, collate_fn=collate,
+                                         num_workers=args.workers)
+    optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
+    model.train()
+    losses, began = [], time.time()
+    _, _, meta = read_model_file(init)
+
+    def save(path, step):
+        model.eval()
+        save_model(path, model, n, training_data=meta.get("training_data"), recipe=meta.get("recipe"),
+                   metrics=meta.get("metrics"),
+                   extra={"finetuned_from": os.path.basename(init), "finetune": "exact motion (models/exact_motion.py)",
+                          "finetune_steps": step, "finetune_lr": args.lr, "finetune_seed": args.seed,
+                          "finetune_loss_last100": sum(losses[-100:]) / max(1, len(losses[-100:]))})
+        model.train()
+
+    sums = {}
+    for step, batch in enumerate(loader, start=1):
+        lr = args.lr * 0.5 * (1 + math.cos(math.pi * (step - 1) / args.steps))
+        for group in optimizer.param_groups:
+            group["lr"] = lr
+        predictions = model(batch["frames"], iterations=12)
+        loss = sequence_loss(predictions, batch["flow"], batch["valid"], 0.8)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), GRAD_CLIP)
+        optimizer.step()
+        losses.append(float(loss))
+        e = flow_error_sums(predictions[-1].detach(), batch["flow"], batch["valid"])
+        for k, v in e.items():
+            sums[k] = sums.get(k, 0.0) + float(v)
+        if step % 25 == 0:
+            m = flow_metrics(sums)
+            sums = {}
+            print(f"step {step} loss {sum(losses[-25:]) / 25:.4f} epe {m['epe']:.3f} lr {lr:.2e} "
+                  f"{(time.time() - began) / step:.2f} s/step", flush=True)
+        if step % args.save_every == 0 and step < args.steps:
+            save(f"{os.path.splitext(args.output)[0]}.step{step}.safetensors", step)
+    save(args.output, args.steps)
+    print(f"wrote {args.output} after {args.steps} steps in {time.time() - began:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
