@@ -17,7 +17,7 @@ from .base import RiverFlowAlgorithm, apply_style_on_load
 
 class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
     group_key = "velocity"
-    #: torch only for the network methods: checked in run() once METHOD is known
+    #: torch only for the network methods: checked in run_step() once METHOD is known
     extra_requirements = ("scipy",)
 
     def name(self):

@@ -5,7 +5,6 @@ Truth: a texture moved by a known displacement per stack frame
 ``v = -dy*R/dT``, ``dT = stride/fps``.
 """
 
-import importlib.util
 import os
 import sys
 import types
@@ -467,8 +466,6 @@ def test_unknown_orientation_averaging_is_refused(tmp_path, stub_inference):
 def test_model_file_of_another_format_is_refused_with_the_fix(tmp_path):
     """Through the real loader (models.weights): a pickled torch file and an ONNX-like blob."""
     pytest.importorskip("torch")
-    if importlib.util.find_spec("riverflow.models.weights") is None:
-        pytest.skip("models.weights (issue 5) not in this checkout")
     import torch
 
     torch.save({"state_dict": {}}, tmp_path / "foreign.pt")
@@ -641,15 +638,8 @@ def test_styles_load_in_qgis_speed_ramp_on_band_3_and_arrows_rotated_by_directio
 SURVEY_BOUNDS = {"farneback": (0.07, 0.85), "dis": (0.07, 0.85), "lspiv": (0.13, 0.82)}
 
 
-def needs_survey_engine():
-    if importlib.util.find_spec("riverflow.engine.synthetic") is None or \
-            importlib.util.find_spec("riverflow.engine.georeference") is None:
-        pytest.skip("engine.synthetic / engine.georeference not in this checkout")
-
-
 @pytest.fixture(scope="module")
 def survey_stack(tmp_path_factory):
-    needs_survey_engine()
     return synthetic_survey_stack(tmp_path_factory.mktemp("survey"), seed=0)
 
 
@@ -719,7 +709,6 @@ def test_synthetic_surveys_bundled_mfraft_beats_farneback_and_lspiv_at_the_netwo
 
     if not os.path.isfile(default_model_path() or ""):
         pytest.skip(f"bundled MF-RAFT weights not in this checkout ({default_model_path()})")
-    needs_survey_engine()
     errors = {"mf-raft": [], "farneback": [], "lspiv": []}
     for seed in SURVEY_SEEDS:
         folder = tmp_path / f"seed{seed}"

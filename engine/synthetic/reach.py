@@ -156,8 +156,3 @@ class Reach:
         t = np.linspace(0, 2 * math.pi, n + 1)
         return np.column_stack([b.x + b.radius * np.cos(t), b.y + b.radius * np.sin(t)])
 
-    def land_strip_contains(self, X, Y):
-        eta, x = self.eta(X, Y)
-        x_l, y_l = self.to_local(X, Y)
-        off = np.abs(y_l - self.centreline(x_l)) - 0.5 * self.width(x_l)
-        return (off > 0) & (off < self.params.bank_width)
