@@ -38,6 +38,9 @@ def main(argv=None):
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--save-every", type=int, default=200)
+    p.add_argument("--relative", action="store_true",
+                   help="weigh each pixel's error by 1 / (|target| + 0.5 px): a scale error costs as much at "
+                        "1 px as at 8 px (the plain L1 is dominated by the large displacements)")
     args = p.parse_args(argv)
     _package()
     import math
@@ -70,6 +73,7 @@ def main(argv=None):
                    metrics=meta.get("metrics"),
                    extra={"finetuned_from": os.path.basename(init), "finetune": "exact motion (models/exact_motion.py)",
                           "finetune_steps": step, "finetune_lr": args.lr, "finetune_seed": args.seed,
+                          "finetune_loss": "relative" if args.relative else "sequence L1",
                           "finetune_loss_last100": sum(losses[-100:]) / max(1, len(losses[-100:]))})
         model.train()
 
@@ -79,7 +83,13 @@ def main(argv=None):
         for group in optimizer.param_groups:
             group["lr"] = lr
         predictions = model(batch["frames"], iterations=12)
-        loss = sequence_loss(predictions, batch["flow"], batch["valid"], 0.8)
+        if args.relative:
+            weight = batch["valid"] / (torch.linalg.norm(batch["flow"], dim=1) + 0.5)
+            count = 2 * batch["valid"].sum().clamp(min=1.0)
+            loss = sum(0.8 ** (len(predictions) - 1 - i) * (weight.unsqueeze(1) * (pred - batch["flow"]).abs()).sum()
+                       / count for i, pred in enumerate(predictions))
+        else:
+            loss = sequence_loss(predictions, batch["flow"], batch["valid"], 0.8)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), GRAD_CLIP)
