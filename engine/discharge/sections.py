@@ -444,19 +444,57 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
     the line. ``alpha`` overrides ``settings.alpha`` for this section; its
     Monte Carlo range scales with it (``alpha * alpha_min / settings.alpha``
     to ``alpha * alpha_max / settings.alpha``).
+
+    Three steps: the wetted geometry of the verticals (:func:`_section_geometry`), the surface
+    velocity sampled there and filled where it is missing (:func:`_integrate`), and what a
+    hydrologist must be told about the result (:func:`_result_warnings`).
     """
     settings.check()
     sid = line.section_id
-    alpha = settings.alpha if alpha is None else float(alpha)
-    if not 0 < alpha <= 1.5 or not math.isfinite(alpha):
-        raise RiverFlowError(f"Section {sid} has alpha {alpha}; the velocity index is a ratio of depth-averaged "
-                             "to surface velocity, about 0.85. Fix the ALPHA_FIELD value.")
-    alpha_range = (alpha * settings.alpha_min / settings.alpha, alpha * settings.alpha_max / settings.alpha)
+    alpha, alpha_range = _section_alpha(sid, settings, alpha)
     if not math.isfinite(water_level):
         raise RiverFlowError(f"Section {sid} has no water level: give WATER_LEVEL (same vertical datum as the bed).")
     warnings = []
     bed = bed.clipped(0.0, line.length)
+    geometry = _section_geometry(line, bed, water_level, settings, warnings)
+    if progress is not None:
+        progress.update(0.3)
+    flow = _integrate(velocity, line, geometry, settings, alpha, warnings)
+    if progress is not None:
+        progress.update(0.7)
+    _result_warnings(sid, geometry, flow, settings, warnings)
 
+    stations, depth, widths, measured, wet = (geometry["stations"], geometry["depth"], geometry["widths"],
+                                               flow["measured"], geometry["depth"] > 0)
+    u, v = flow["u"], flow["v"]
+    speed_meas = np.hypot(u, v)
+    mean_surface = float((speed_meas[measured & wet] * (widths * depth)[measured & wet]).sum()
+                         / max((widths * depth)[measured & wet].sum(), 1e-300))
+    discharge, area = flow["discharge"], flow["area"]
+    return SectionDischarge(
+        section_id=sid, line=line, water_level=float(water_level), alpha=alpha, alpha_range=alpha_range,
+        depth_exponent=settings.depth_exponent, stations=stations, xy=geometry["xy"], bed=geometry["bed_z"],
+        depth=depth, panel_width=widths, u=np.where(measured, u, np.nan), v=np.where(measured, v, np.nan),
+        speed_std=flow["std"], normal=flow["normal"], v_normal=flow["v_normal"], filled=~measured,
+        unit_q=flow["unit_q"], fill_matrix=flow["fill"], discharge=discharge, area=area, width=geometry["width"],
+        mean_velocity=discharge / area if area > 0 else float("nan"), mean_surface_velocity=mean_surface,
+        filled_fraction=flow["filled_fraction"], max_depth=float(depth.max()), drawn_from=flow["drawn_from"],
+        normal_azimuth=flow["normal_azimuth"], flow_azimuth=flow["flow_azimuth"], bed_source=bed.source,
+        bed_profile=bed, warnings=warnings)
+
+
+def _section_alpha(sid, settings, alpha):
+    """The section's velocity index and its Monte Carlo range, checked."""
+    alpha = settings.alpha if alpha is None else float(alpha)
+    if not 0 < alpha <= 1.5 or not math.isfinite(alpha):
+        raise RiverFlowError(f"Section {sid} has alpha {alpha}; the velocity index is a ratio of depth-averaged "
+                             "to surface velocity, about 0.85. Fix the ALPHA_FIELD value.")
+    return alpha, (alpha * settings.alpha_min / settings.alpha, alpha * settings.alpha_max / settings.alpha)
+
+
+def _section_geometry(line, bed, water_level, settings, warnings):
+    """Wetted stretches, verticals, their depths and mid-section widths along the line."""
+    sid = line.section_id
     stretches = wetted_stretches(bed, water_level)
     if not stretches:
         raise RiverFlowError(
@@ -479,11 +517,17 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
     for i0, d0, i1, d1 in depth_edges:  # the edges take the bed of their wet side
         bed_z[i0], bed_z[i1] = water_level - d0, water_level - d1
     depth = np.maximum(water_level - bed_z, 0.0)
-    widths = _mid_section_widths(stations, spans)
-    xy = line.point_at(stations)
-    if progress is not None:
-        progress.update(0.3)
+    return {"stretches": stretches, "stations": stations, "bed_z": bed_z, "depth": depth,
+            "widths": _mid_section_widths(stations, spans), "xy": line.point_at(stations),
+            "width": float(sum(b - a for a, b, _, _ in stretches))}
 
+
+def _integrate(velocity, line, geometry, settings, alpha, warnings):
+    """Surface velocity at the verticals, filled by the velocity index where missing, and the discharge.
+
+    The section's normal is turned so that the discharge is positive (downstream)."""
+    sid = line.section_id
+    stations, depth, widths, xy = geometry["stations"], geometry["depth"], geometry["widths"], geometry["xy"]
     u, v, std = sample_velocity(velocity, xy)
     measured = np.isfinite(u) & np.isfinite(v)
     wet = depth > 0
@@ -497,7 +541,6 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
             "the river where the raster has velocity, or check the layers' CRS.")
 
     normal = line.normal_at(stations)  # turned below so that Q > 0
-    dpow = np.power(depth, settings.depth_exponent)
     seed_depth = settings.index_min_relative_depth * depth.max()
     seeds = measured & wet & (depth >= seed_depth)
     if not np.any(seeds):
@@ -515,24 +558,27 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
     v_normal = fill @ vn_meas
     unit_q = alpha * v_normal * depth
     panel_q = unit_q * widths
-    discharge = float(panel_q.sum())
-    area = float((depth * widths).sum())
-    width = float(sum(b - a for a, b, _, _ in stretches))
     total_abs = float(np.abs(panel_q).sum())
     filled = ~measured
     filled_fraction = float(np.abs(panel_q[filled]).sum() / total_abs) if total_abs > 0 else 0.0
-    if progress is not None:
-        progress.update(0.7)
 
     # Mean directions: discharge-weighted over the measured verticals.
     wq = (widths * depth)[measured]
     mean_n = (normal[measured] * wq[:, None]).sum(axis=0)
     mean_flow = np.array([(u[measured] * wq).sum(), (v[measured] * wq).sum()])
-    normal_azimuth = azimuth(*mean_n)
-    flow_azimuth = azimuth(*mean_flow)
-    drawn_from = bank_drawn_from(sign)
+    return {"u": u, "v": v, "std": std, "measured": measured, "normal": normal, "fill": fill,
+            "v_normal": v_normal, "unit_q": unit_q, "discharge": float(panel_q.sum()),
+            "area": float((depth * widths).sum()), "filled_fraction": filled_fraction,
+            "normal_azimuth": azimuth(*mean_n), "flow_azimuth": azimuth(*mean_flow),
+            "drawn_from": bank_drawn_from(sign)}
 
-    missing_wet = filled & wet
+
+def _result_warnings(sid, geometry, flow, settings, warnings):
+    """Filled stations, the MAX_FILLED_FRACTION refusal, upstream flow, an oblique section."""
+    stations, xy, depth = geometry["stations"], geometry["xy"], geometry["depth"]
+    wet = depth > 0
+    filled_fraction = flow["filled_fraction"]
+    missing_wet = ~flow["measured"] & wet
     if np.any(missing_wet):
         warnings.append(f"No velocity at {int(missing_wet.sum())} of {int(wet.sum())} wetted stations, filled with "
                         f"the velocity index v/d^{settings.depth_exponent:.3g}: "
@@ -544,27 +590,14 @@ def section_discharge(velocity, line, bed, water_level, settings, alpha=None, pr
             f"over MAX_FILLED_FRACTION = {settings.max_filled_fraction:g}. Velocity is missing at "
             + "; ".join(_station_ranges(stations, xy, missing_wet))
             + ". Move the section to where the velocity raster covers the water, or raise MAX_FILLED_FRACTION.")
-    reverse = wet & (unit_q < 0)
+    reverse = wet & (flow["unit_q"] < 0)
     if np.any(reverse):
         warnings.append(f"Upstream (negative) flow at {int(reverse.sum())} stations: "
                         + "; ".join(_station_ranges(stations, xy, reverse)) + " (eddy or wrong vectors).")
-    angle = abs((flow_azimuth - normal_azimuth + 180.0) % 360.0 - 180.0)
+    angle = abs((flow["flow_azimuth"] - flow["normal_azimuth"] + 180.0) % 360.0 - 180.0)
     if angle > 45.0:
         warnings.append(f"The mean flow crosses the section at {angle:.0f} deg from its normal; only the normal "
                         "component counts. Draw the section perpendicular to the flow (ISO 748).")
-
-    speed_meas = np.hypot(u, v)
-    mean_surface = float((speed_meas[measured & wet] * (widths * depth)[measured & wet]).sum()
-                         / max((widths * depth)[measured & wet].sum(), 1e-300))
-    return SectionDischarge(
-        section_id=sid, line=line, water_level=float(water_level), alpha=alpha, alpha_range=alpha_range,
-        depth_exponent=settings.depth_exponent, stations=stations, xy=xy, bed=bed_z, depth=depth,
-        panel_width=widths, u=np.where(measured, u, np.nan), v=np.where(measured, v, np.nan), speed_std=std,
-        normal=normal, v_normal=v_normal, filled=filled, unit_q=unit_q, fill_matrix=fill, discharge=discharge,
-        area=area, width=width, mean_velocity=discharge / area if area > 0 else float("nan"),
-        mean_surface_velocity=mean_surface, filled_fraction=filled_fraction, max_depth=float(depth.max()),
-        drawn_from=drawn_from, normal_azimuth=normal_azimuth, flow_azimuth=flow_azimuth, bed_source=bed.source,
-        bed_profile=bed, warnings=warnings)
 
 
 def read_velocity_near(path, xmin, ymin, xmax, ymax, margin=2.0):
