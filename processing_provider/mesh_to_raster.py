@@ -16,10 +16,6 @@ from qgis.core import (
     QgsCoordinateReferenceSystem,
     QgsCoordinateTransform,
     QgsGeometry,
-    QgsMesh,
-    QgsMeshDatasetGroupMetadata,
-    QgsMeshDatasetIndex,
-    QgsMeshLayer,
     QgsProcessing,
     QgsProcessingParameterCrs,
     QgsProcessingParameterDefinition,
@@ -37,6 +33,7 @@ from qgis.core import (
 )
 
 from ..engine.errors import RiverFlowError
+from . import mesh_reader
 from .base import RiverFlowAlgorithm, apply_style_on_load
 
 GRID_HELP = """
@@ -305,91 +302,16 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         if layer is None or not layer.isValid():
             raise RiverFlowError("INPUT is not a valid mesh layer. Open the mesh (2DM, Selafin, UGRID ...) in QGIS "
                                  "first, or give the path of a file MDAL reads.")
-        # Work on a private copy: attaching DATASET_FILE must not change the user's layer.
-        mesh_layer = QgsMeshLayer(layer.source(), layer.name(), layer.providerType())
-        provider = mesh_layer.dataProvider()
-        if not mesh_layer.isValid() or provider is None:
-            raise RiverFlowError(f"QGIS cannot reopen the mesh {layer.source()}.")
-        for extra in layer.dataProvider().extraDatasets():
-            provider.addDataset(extra)
         dataset_file = self.parameterAsFile(parameters, "DATASET_FILE", context)
-        if dataset_file:
-            if not os.path.exists(dataset_file):
-                raise RiverFlowError(f"DATASET_FILE not found: {dataset_file}")
-            before = provider.datasetGroupCount()
-            if not provider.addDataset(dataset_file) or provider.datasetGroupCount() == before:
-                raise RiverFlowError(
-                    f"The dataset file {os.path.basename(dataset_file)} cannot be attached to this mesh: its node "
-                    "or element count does not match the mesh, or the format is not one MDAL reads (ASCII/binary "
-                    "DAT, XMDF, ...). Write the dataset for this very mesh.")
+        mesh_layer, provider = mesh_reader.private_copy(layer, dataset_file)
         group, name = self._dataset_group(provider, self.parameterAsString(parameters, "DATASET_GROUP", context))
         meta = provider.datasetGroupMetadata(group)
-        count = provider.datasetCount(group)
-        t = self.parameterAsInt(parameters, "TIME_INDEX", context)
-        if count == 0:
-            raise RiverFlowError(f"The dataset group '{name}' holds no time step.")
-        if t < 0:
-            t = count + t
-        if not 0 <= t < count:
-            raise RiverFlowError(f"TIME_INDEX {self.parameterAsInt(parameters, 'TIME_INDEX', context)} is outside "
-                                 f"the {count} time step(s) of '{name}' (0..{count - 1}, or -1 for the last).")
-        index = QgsMeshDatasetIndex(group, t)
-        time_hours = provider.datasetMetadata(index).time()
+        index, t, count, time_hours = mesh_reader.time_step(provider, group, name,
+                                                            self.parameterAsInt(parameters, "TIME_INDEX", context))
         progress.info(f"Dataset group '{name}', time step {t} of {count} (t = {time_hours:g} h).")
-
-        mesh = QgsMesh()
-        provider.populateMesh(mesh)
-        n_nodes, n_faces = mesh.vertexCount(), mesh.faceCount()
-        if n_faces == 0:
-            raise RiverFlowError("The mesh has no 2D faces (only edges?): a velocity field needs triangles or quads.")
-        # QgsMesh has no bulk accessor in QGIS 3.22: read in chunks, reporting and honouring cancel.
-        xs = np.empty(n_nodes)
-        ys = np.empty(n_nodes)
-        chunk = 65536
-        for start in range(0, n_nodes, chunk):
-            progress.update(0.1 * start / max(n_nodes + n_faces, 1), "reading the mesh")
-            points = [mesh.vertex(i) for i in range(start, min(n_nodes, start + chunk))]
-            xs[start:start + len(points)] = [p.x() for p in points]
-            ys[start:start + len(points)] = [p.y() for p in points]
-        faces = np.full((n_faces, 4), -1, dtype=np.int64)
-        larger = 0
-        for start in range(0, n_faces, chunk):
-            progress.update(0.1 * (n_nodes + start) / max(n_nodes + n_faces, 1), "reading the mesh")
-            for i in range(start, min(n_faces, start + chunk)):
-                face = mesh.face(i)
-                if len(face) > 4:
-                    larger += 1
-                    continue
-                faces[i, :len(face)] = face
-        if larger:
-            raise RiverFlowError(f"{larger} face(s) of the mesh have more than 4 nodes; only triangles and quads are "
-                                 "supported. Triangulate the mesh first.")
-        progress.update(0.1)
-
-        location = meta.dataType()
-        n_values = n_nodes if location == QgsMeshDatasetGroupMetadata.DataOnVertices else n_faces
-        if location not in (QgsMeshDatasetGroupMetadata.DataOnVertices, QgsMeshDatasetGroupMetadata.DataOnFaces):
-            raise RiverFlowError(f"The dataset group '{name}' is defined on edges or volumes (3D layers); choose a "
-                                 "2D group on vertices or faces.")
-        block = provider.datasetValues(index, 0, n_values)
-        if not block.isValid() or block.count() != n_values:
-            raise RiverFlowError(f"QGIS could not read the values of '{name}' at time step {t}.")
-        values = np.asarray(block.values(), dtype=np.float64).reshape(n_values, 2)
-        u, v = values[:, 0].copy(), values[:, 1].copy()
-        active = provider.areFacesActive(index, 0, n_faces)
-        if active.isValid():
-            inactive = np.zeros(n_faces, dtype=bool)
-            for start in range(0, n_faces, chunk):
-                progress.update(0.1 + 0.05 * start / n_faces, "reading active faces")
-                inactive[start:start + chunk] = [not active.active(i) for i in range(start, min(n_faces, start + chunk))]
-            if inactive.any():
-                progress.info(f"{int(inactive.sum())} inactive (dry) face(s) give nodata.")
-                faces = faces[~inactive]
-                if location == QgsMeshDatasetGroupMetadata.DataOnFaces:
-                    u, v = u[~inactive], v[~inactive]
-                if not len(faces):
-                    raise RiverFlowError(f"Every face is inactive (dry) at time step {t} of '{name}'.")
-        progress.update(0.15)
+        xs, ys, faces = mesh_reader.geometry(provider, progress)
+        u, v, faces, on_vertices = mesh_reader.vector_values(provider, index, name, t, meta, len(xs), faces,
+                                                             progress)
 
         mesh_crs = self._mesh_crs(mesh_layer, parameters, context, progress)
 
@@ -398,7 +320,7 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
             return QgsRectangle(float(gx.min()), float(gy.min()), float(gx.max()), float(gy.max()))
 
         grid, grid_crs = output_grid(self, parameters, context, mesh_crs, mesh_extent)
-        if location == QgsMeshDatasetGroupMetadata.DataOnVertices:
+        if on_vertices:
             gx, gy, u, v = to_grid_crs(xs, ys, u, v, mesh_crs, grid_crs, context)
         else:
             gx, gy, _, _ = to_grid_crs(xs, ys, None, None, mesh_crs, grid_crs, context)
@@ -410,7 +332,7 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         output = self.parameterAsOutputLayer(parameters, "OUTPUT", context)
         stats = write_mesh_velocity_raster(
             output, grid, np.column_stack([gx, gy]), faces, u, v,
-            location="vertices" if location == QgsMeshDatasetGroupMetadata.DataOnVertices else "faces",
+            location="vertices" if on_vertices else "faces",
             mask_polygons=mask, progress=progress.sub(0.2, 1.0),
             metadata={"RIVERFLOW_SOURCE": os.path.basename(layer.source().split("|")[0]),
                       "RIVERFLOW_DATASET_GROUP": name, "RIVERFLOW_TIME_HOURS": repr(time_hours)})
