@@ -24,6 +24,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QVariant
 
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .run_files import layer_file
 
 RESULTS = ("DISCHARGE", "DISCHARGE_LOW", "DISCHARGE_HIGH", "AREA", "WIDTH", "MEAN_VELOCITY", "FILLED_FRACTION")
 
@@ -128,7 +129,7 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
         if velocity is None or not velocity.isValid():
             raise QgsProcessingException("VELOCITY is not a readable raster: give a velocity GeoTIFF "
                                          "(riverflow:estimatevelocity or riverflow:meshtoraster output).")
-        velocity_path = velocity.source().split("|")[0]
+        velocity_path = layer_file(velocity)
         target_crs = velocity.crs()
         sections_src = self.parameterAsSource(parameters, "SECTIONS", context)
         if sections_src is None:
@@ -247,7 +248,7 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
                 f"station,elevation) or BED_DEM (raster); got {', '.join(given) if given else 'none'}.")
         wkt = target_crs.toWkt(QgsCoordinateReferenceSystem.WKT_PREFERRED) if target_crs.isValid() else ""
         if dem is not None:
-            return BedSource(dem=dem.source().split("|")[0], crs_wkt=wkt)
+            return BedSource(dem=layer_file(dem), crs_wkt=wkt)
         if table:
             return BedSource(table=table)
         field = self.parameterAsString(parameters, "ELEVATION_FIELD", context)

@@ -13,6 +13,7 @@ from qgis.PyQt.QtCore import QVariant
 from ..engine.velocity.options import (BACKGROUND_CHOICES, DEVICES, METHOD_LABELS, ORIENTATION_LABELS,
                                        ORIENTATION_PASSES)
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .run_files import layer_file
 
 
 class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
@@ -230,7 +231,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         if lacking:
             raise QgsProcessingException(install_hint(lacking) + " Or choose METHOD LSPIV, Farneback or DIS."
                                          if "torch" in lacking else install_hint(lacking))
-        frames_path = layer.source().split("|")[0]
+        frames_path = layer_file(layer)
         grid = read_grid(frames_path)
         stack_crs = layer.crs()
 

@@ -31,6 +31,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QVariant
 
 from .base import RiverFlowAlgorithm
+from .run_files import layer_file
 
 HELP = """<p>Cuts the training dataset of MF-RAFT out of a georeferenced frame stack and its reference velocity raster, as in section 2.5 of the paper: K random target points inside the water zone, a square patch around each point at every ground resolution and every temporal stride (Eq. 8: K x |S| x |D| instances), each patch rotated by a random angle in [0, 90] deg plus one to three multiples of 90 deg. The imagery is sampled once from the rotated patch grid and the velocity vectors are rotated with it (Eq. 5), so image motion and target flow stay physically consistent.</p>
 <p><b>Frame stack</b> (FRAMES): the orthorectified 8-bit stack of riverflow:georeferencevideo (its RIVERFLOW_FPS gives dt).<br>
@@ -163,4 +164,4 @@ class ExtractPatchesAlgorithm(RiverFlowAlgorithm):
 
 def _file_of(layer):
     """The file behind a raster layer (GDAL source strings may carry '|' options)."""
-    return layer.source().split("|")[0]
+    return layer_file(layer)

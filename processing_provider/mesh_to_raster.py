@@ -35,6 +35,7 @@ from qgis.core import (
 from ..engine.errors import RiverFlowError
 from . import mesh_reader
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .run_files import layer_file
 
 GRID_HELP = """
 <h3>Output grid</h3>
@@ -77,7 +78,7 @@ def output_grid(alg, parameters, context, data_crs, data_extent_in_grid_crs):
 
     reference = alg.parameterAsRasterLayer(parameters, "REFERENCE", context)
     if reference is not None:
-        path = reference.source().split("|")[0]
+        path = layer_file(reference)
         grid = read_grid(path)
         crs = reference.crs()
         if not grid.crs_wkt and crs.isValid():
@@ -217,7 +218,7 @@ class CheckedMeshLayerParameter(QgsProcessingParameterMeshLayer):
     def checkValueIsAcceptable(self, value, context=None):  # noqa: N802 (QGIS API)
         if isinstance(value, str) and value.strip():
             try:
-                check_mesh_file_once(value.split("|")[0].strip().strip('"'))
+                check_mesh_file_once(layer_file(value))
             except RiverFlowError:
                 return True
         return super().checkValueIsAcceptable(value, context)
@@ -281,7 +282,7 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         for name in ("INPUT", "DATASET_FILE"):
             value = parameters.get(name)
             if isinstance(value, str) and value.strip():
-                path = value.split("|")[0].strip().strip('"')
+                path = layer_file(value)
                 try:
                     check_mesh_file_once(path)
                 except RiverFlowError as err:
@@ -334,7 +335,7 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
             output, grid, np.column_stack([gx, gy]), faces, u, v,
             location="vertices" if on_vertices else "faces",
             mask_polygons=mask, progress=progress.sub(0.2, 1.0),
-            metadata={"RIVERFLOW_SOURCE": os.path.basename(layer.source().split("|")[0]),
+            metadata={"RIVERFLOW_SOURCE": os.path.basename(layer_file(layer)),
                       "RIVERFLOW_DATASET_GROUP": name, "RIVERFLOW_TIME_HOURS": repr(time_hours)})
         progress.info(f"{stats['valid_cells']} of {stats['cells']} cells inside the mesh"
                       + (" and the mask." if mask else "."))
@@ -374,7 +375,7 @@ class MeshToRasterAlgorithm(RiverFlowAlgorithm):
         crs = self.parameterAsCrs(parameters, "MESH_CRS", context)
         if crs.isValid():
             return crs
-        prj = os.path.splitext(mesh_layer.source().split("|")[0].strip('"'))[0] + ".prj"
+        prj = os.path.splitext(layer_file(mesh_layer))[0] + ".prj"
         if os.path.exists(prj):
             with open(prj, encoding="utf-8", errors="replace") as inp:
                 crs = QgsCoordinateReferenceSystem.fromWkt(inp.read())

@@ -24,6 +24,7 @@ from qgis.core import (
 
 from ..engine.errors import RiverFlowError
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .run_files import layer_file
 from .mesh_to_raster import GRID_HELP, add_grid_parameters, mask_polygons, output_grid, to_grid_crs
 
 TEXT_SUFFIXES = (".txt", ".csv", ".dat", ".tsv")
@@ -201,7 +202,7 @@ def _text_file(value):
     """The path when INPUT names a text file (COMSOL export, CSV), else None."""
     if not isinstance(value, str):
         return None
-    path = value.split("|")[0].strip()
+    path = layer_file(value)
     return path if os.path.splitext(path)[1].lower() in TEXT_SUFFIXES else None
 
 

@@ -25,9 +25,16 @@ _INPUT_TYPES = {"file", "raster", "vector", "source", "mesh", "layer", "multilay
 _NO_FILE = {"", "TEMPORARY_OUTPUT", "memory:"}
 
 
-def _file_part(text):
-    """``/a/b.gpkg|layername=x`` or ``ogr:dbname='/a/b.gpkg' table=...`` -> ``/a/b.gpkg``."""
-    return _file_and_layer(text)[0]
+def layer_file(source):
+    """The file behind a layer or a layer source string: ``/a/b.gpkg|layername=x``,
+    ``"/a/b.tif"``, ``file:///a/b.tif`` or ``ogr:dbname='/a/b.gpkg' table=...`` -> ``/a/b.gpkg``.
+
+    The one parser of layer paths in the provider (a QGIS layer's ``source()`` may carry
+    ``|layername=``, ``|option:`` parts or quotes)."""
+    if hasattr(source, "source"):
+        source = source.source()
+    return _file_and_layer(source)[0]
+
 
 
 def _file_and_layer(text):
@@ -136,7 +143,7 @@ class RunFiles:
             return _file_and_layer(value.source())
         if not isinstance(value, str) or not value.strip():
             return None, None
-        if os.path.exists(_file_part(value)):
+        if os.path.exists(layer_file(value)):
             return _file_and_layer(value)
         # a layer id or name in the project: its source, without loading anything new
         layer = QgsProcessingUtils.mapLayerFromString(value, context, allowLoadingNewLayers=False)

@@ -21,6 +21,7 @@ from qgis.core import (
 from qgis.PyQt.QtCore import QVariant
 
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .run_files import layer_file
 
 HELP = """Samples a surface-velocity raster along lines (a cross-section, a transect, the thalweg) and gives the velocity profile: points every SPACING metres with u, v, speed, the component normal to the line and speed_std, as a layer, a CSV and an HTML report with the profile plot.
 
@@ -77,7 +78,7 @@ class VelocityProfileAlgorithm(RiverFlowAlgorithm):
         if velocity is None or not velocity.isValid():
             raise QgsProcessingException("VELOCITY is not a readable raster: give a velocity GeoTIFF "
                                          "(riverflow:estimatevelocity or riverflow:meshtoraster output).")
-        velocity_path = velocity.source().split("|")[0]
+        velocity_path = layer_file(velocity)
         source = self.parameterAsSource(parameters, "LINES", context)
         if source is None:
             raise QgsProcessingException("LINES is not a readable line layer.")
