@@ -33,6 +33,7 @@ from qgis.core import (
 )
 
 from ..engine.errors import RiverFlowError
+from ..engine.vector_rotation import vectors_along_axes
 from . import mesh_reader
 from .base import RiverFlowAlgorithm, apply_style_on_load
 from .run_files import layer_file
@@ -173,13 +174,12 @@ def to_grid_crs(x, y, u, v, source_crs, grid_crs, context):
     gx, gy = transform_coordinates(x, y, transform)
     ex, ey = transform_coordinates(x + step, y, transform)
     nx, ny = transform_coordinates(x, y + step, transform)
-    east = np.column_stack([ex - gx, ey - gy])
-    north = np.column_stack([nx - gx, ny - gy])
-    east /= np.linalg.norm(east, axis=1, keepdims=True)
-    north /= np.linalg.norm(north, axis=1, keepdims=True)
     if u is None:
         return gx, gy, None, None
-    return gx, gy, u * east[:, 0] + v * north[:, 0], u * east[:, 1] + v * north[:, 1]
+    east = np.column_stack([ex - gx, ey - gy])
+    north = np.column_stack([nx - gx, ny - gy])
+    u, v = vectors_along_axes(u, v, east, north)
+    return gx, gy, u, v
 
 
 _CHECKED = {}

@@ -12,6 +12,7 @@ from qgis.core import (QgsCoordinateTransform, QgsFeature, QgsFeatureSink, QgsFi
 from qgis.PyQt.QtCore import QVariant
 
 from ..engine.errors import RiverFlowError
+from ..engine.vector_rotation import vectors_along_axes
 from .base import RiverFlowAlgorithm, apply_style_on_load
 from .validation_results import add_metric_outputs, metric_results
 
@@ -300,13 +301,8 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         p0 = transform.transform(QgsPointXY(point))
         pe = transform.transform(QgsPointXY(point.x() + step, point.y()))
         pn = transform.transform(QgsPointXY(point.x(), point.y() + step))
-        ex, ey = pe.x() - p0.x(), pe.y() - p0.y()
-        nx, ny = pn.x() - p0.x(), pn.y() - p0.y()
-        le, ln = math.hypot(ex, ey), math.hypot(nx, ny)
-        rx = u * ex / le + v * nx / ln
-        ry = u * ey / le + v * ny / ln
-        norm = math.hypot(rx, ry)
-        return speed * rx / norm, speed * ry / norm
+        rx, ry = vectors_along_axes(u, v, (pe.x() - p0.x(), pe.y() - p0.y()), (pn.x() - p0.x(), pn.y() - p0.y()))
+        return float(rx), float(ry)
 
     def _rotate(self, measurements, transform, layer_crs, features, mode):
         """Rotate speed/azimuth-derived vectors (computed in the layer CRS) into the raster CRS."""

@@ -244,3 +244,21 @@ def test_non_convex_quad_is_split_along_its_inner_diagonal():
     assert np.all(np.isfinite(out[0][inside & ~edge]))
     assert np.all(np.isnan(out[0][~inside & ~edge]))
     assert np.nanmax(np.abs(out[0] - 0.1 * x)) < 1e-6
+
+
+def test_vectors_between_crs_axes_turn_with_grid_north_and_keep_the_speed():
+    import math
+
+    from riverflow.engine.vector_rotation import vectors_along_axes
+
+    # a grid rotated 30 deg anticlockwise: the source's east and north as seen on it
+    a = math.radians(30.0)
+    east, north = [[math.cos(a), math.sin(a)]], [[-math.sin(a), math.cos(a)]]
+    u, v = vectors_along_axes([2.0], [0.0], east, north)
+    assert (u[0], v[0]) == pytest.approx((2 * math.cos(a), 2 * math.sin(a)))
+    u, v = vectors_along_axes([0.0], [1.5], [[3.0, 0.0]], [[0.0, 0.2]])  # lengths do not matter
+    assert (u[0], v[0]) == pytest.approx((0.0, 1.5))
+    # axes not at right angles (a non-conformal projection): the direction follows, the speed stays
+    u, v = vectors_along_axes([1.0, 0.0], [1.0, 0.0], [[1.0, 0.0]] * 2, [[0.2, 1.0]] * 2)
+    assert math.hypot(u[0], v[0]) == pytest.approx(math.sqrt(2.0))
+    assert (u[1], v[1]) == (0.0, 0.0)
