@@ -27,6 +27,8 @@ it by 17-98 %: with ensemble correlation over the pairs, the error here is set b
 the texture a window holds, not by in-window loss of pairs.
 """
 
+import math
+import os
 import warnings
 
 import numpy as np
@@ -43,11 +45,13 @@ def _window_starts(length, window, search, step):
 
 
 def correlate_window(frames, window=32, overlap=50, search=16, peak_ratio=1.2, median_threshold=2.0,
-                     median_eps=0.1):
+                     median_eps=0.1, threads=None):
     """Displacement (2, h, w) in px per frame step of a window of frames (N, h, w).
 
     Frames ``k`` and ``k+1`` of the window form the pairs. NaN where no vector
     survived the filters or where interrogation windows do not reach.
+    ``threads``: rows of interrogation windows are shared among this many threads
+    (default: the CPU count); the result does not depend on it.
     """
     frames = np.asarray(frames, dtype=np.float32)
     n, h, w = frames.shape
@@ -67,22 +71,7 @@ def correlate_window(frames, window=32, overlap=50, search=16, peak_ratio=1.2, m
             f"An area of {w} x {h} px is too small for PIV_WINDOW={window} px with a search margin of "
             f"{search} px (needs {size} x {size} px). Use a smaller PIV_WINDOW or a larger TILE_SIZE.")
     lags = 2 * search + 1
-    plane = np.zeros((rows.size, cols.size, lags, lags), dtype=np.float64)
-    energy_a = np.zeros((rows.size, cols.size))
-    energy_b = np.zeros((rows.size, cols.size))
-    from numpy.lib.stride_tricks import sliding_window_view
-
-    for k in range(n - 1):
-        a = sliding_window_view(frames[k], (window, window))[rows][:, cols]
-        b = sliding_window_view(frames[k + 1], (size, size))[rows - search][:, cols - search]
-        a = a - a.mean(axis=(-1, -2), keepdims=True)
-        b = b - b.mean(axis=(-1, -2), keepdims=True)
-        fa = np.fft.rfft2(a, s=(size, size))
-        fb = np.fft.rfft2(b)
-        corr = np.fft.irfft2(np.conj(fa) * fb, s=(size, size))
-        plane += corr[..., :lags, :lags]
-        energy_a += (a * a).sum(axis=(-1, -2))
-        energy_b += (b * b).sum(axis=(-1, -2)) * (window * window) / float(size * size)
+    plane, energy_a, energy_b = ensemble_correlation(frames, rows, cols, window, search, threads)
     # normalised (a correlation coefficient, roughly): peak ratios compare like with like
     norm = np.sqrt(energy_a * energy_b)
     textured = norm > 1e-6 * max(1.0, float(norm.max()))
@@ -111,6 +100,123 @@ def correlate_window(frames, window=32, overlap=50, search=16, peak_ratio=1.2, m
     centre_r = rows + (window - 1) / 2.0
     centre_c = cols + (window - 1) / 2.0
     return vectors_to_raster(dx, dy, centre_r, centre_c, (h, w))
+
+
+#: blocks per FFT batch (pairs are batched up to this): a 48 px block area takes 9 KiB of complex64
+#: spectrum, so a batch stays within some tens of MiB whatever the tile size
+BATCH_BLOCKS = 4096
+
+#: precision of the correlation FFTs
+FFT_DTYPE = np.float32
+
+
+def default_threads():
+    """Threads the correlation uses when not told: one per CPU core."""
+    return max(1, os.cpu_count() or 1)
+
+
+def ensemble_correlation(frames, rows, cols, window, search, threads=None):
+    """Correlation planes summed over the frame pairs, and the windows' energies.
+
+    ``frames`` (N, h, w); interrogation windows of ``window`` px start at ``rows`` x ``cols`` (a
+    regular grid). Returns ``plane`` (R, C, 2*search+1, 2*search+1), index ``(search, search)``
+    being zero displacement, of ``sum over pairs, sum over x in the window of
+    (a(x) - mean a) (b(x + lag) - mean b)``, and the energies ``sum (a - mean a)^2`` of the
+    templates and ``sum (b - mean b)^2`` of the search areas scaled to a template's area.
+
+    Overlapping windows share their work: a window is cut into square blocks of
+    ``g = gcd(window, step)`` px, each block of the frame is correlated once with its own search
+    area (``g + 2*search`` px, an FFT 1.7 times smaller than a window's at the default 32 px,
+    50 %), and a window's plane is the sum of its blocks' planes. Linear in the frames, so the
+    means come out exactly: since ``a - mean a`` sums to zero, ``mean b`` drops out, and
+    ``sum (a - mean a) b(x + lag) = sum a b(x + lag) - mean a * (box sum of b at the lag)``, box
+    sums read from summed-area tables. All blocks of a frame pair, and several pairs, go through
+    one batched single-precision FFT (``scipy.fft``, ``threads`` workers, default the CPU count);
+    the pairs' spectra are summed before the one inverse transform (ensemble correlation), and
+    only the lags the peak search reads are transformed back.
+    """
+    import scipy.fft as sfft
+
+    threads = default_threads() if threads is None else max(1, int(threads))
+    frames = np.asarray(frames, dtype=np.float32)
+    # a frame's own mean taken out first keeps the products small next to float32's precision; the
+    # correlation of mean-free windows does not change (see above)
+    frames = (frames - frames.mean(axis=(1, 2), keepdims=True, dtype=np.float64)).astype(FFT_DTYPE)
+    pairs = len(frames) - 1
+    step = int(rows[1] - rows[0]) if rows.size > 1 else (int(cols[1] - cols[0]) if cols.size > 1 else window)
+    g = math.gcd(window, step)
+    per_window, stride = window // g, step // g  # blocks along a window's side, block stride between windows
+    brows = rows[0] + g * np.arange((rows.size - 1) * stride + per_window)
+    bcols = cols[0] + g * np.arange((cols.size - 1) * stride + per_window)
+    area = g + 2 * search
+    lags = 2 * search + 1
+    n_fft = sfft.next_fast_len(area, real=True)
+    blocks_a = np.lib.stride_tricks.sliding_window_view(frames, (g, g), axis=(1, 2))
+    blocks_b = np.lib.stride_tricks.sliding_window_view(frames, (area, area), axis=(1, 2))
+    r, c = brows[:, None], bcols[None, :]
+    rs, cs = (brows - search)[:, None], (bcols - search)[None, :]
+    batch = max(1, BATCH_BLOCKS // (brows.size * bcols.size))
+    spectrum = None
+    for k0 in range(0, pairs, batch):
+        k1 = min(pairs, k0 + batch)
+        fa = sfft.rfft2(blocks_a[k0:k1, r, c], s=(n_fft, n_fft), workers=threads)
+        fb = sfft.rfft2(blocks_b[k0 + 1:k1 + 1, rs, cs], s=(n_fft, n_fft), workers=threads)
+        np.conj(fa, out=fa)
+        fa *= fb
+        part = fa.sum(axis=0)
+        spectrum = part if spectrum is None else spectrum.__iadd__(part)
+    block_planes = sfft.irfft(sfft.ifft(spectrum, n_fft, axis=-2, workers=threads)[..., :lags, :], n_fft,
+                              axis=-1, workers=threads)[..., :lags].astype(np.float64)
+    ny, nx = rows.size, cols.size
+    raw = np.zeros((ny, nx, lags, lags))
+    for i in range(per_window):
+        for j in range(per_window):
+            raw += block_planes[i:i + (ny - 1) * stride + 1:stride, j:j + (nx - 1) * stride + 1:stride]
+
+    # mean-free templates: sums from the blocks the FFTs read; search areas and lag boxes: summed-area tables
+    a_blocks = blocks_a[:pairs, r, c].astype(np.float64)
+    sum_a = _window_sums(a_blocks.sum(axis=(-1, -2)), per_window, stride, ny, nx)  # (pairs, R, C)
+    sum_a2 = _window_sums(np.square(a_blocks).sum(axis=(-1, -2)), per_window, stride, ny, nx)
+    del a_blocks
+    energy_a = (sum_a2 - sum_a * sum_a / float(window * window)).sum(axis=0)
+    mean_a = sum_a / float(window * window)
+    size = window + 2 * search
+    area_rows, area_cols = rows - search, cols - search
+    lag_rows = (area_rows[:, None] + np.arange(lags)[None, :])[:, None, :, None]
+    lag_cols = (area_cols[:, None] + np.arange(lags)[None, :])[None, :, None, :]
+    energy_b = np.zeros((ny, nx))
+    correction = np.zeros_like(raw)
+    for k in range(pairs):
+        b = frames[k + 1]
+        table = _summed_area(b)
+        table2 = _summed_area(np.square(b, dtype=np.float64))
+        sum_b = _boxes(table, size)[area_rows[:, None], area_cols[None, :]]
+        sum_b2 = _boxes(table2, size)[area_rows[:, None], area_cols[None, :]]
+        energy_b += (sum_b2 - sum_b * sum_b / float(size * size)) * (window * window) / float(size * size)
+        # the mean of the template times the box sum of b under it, at every lag
+        correction += mean_a[k][..., None, None] * _boxes(table, window)[lag_rows, lag_cols]
+    return raw - correction, np.maximum(energy_a, 0.0), np.maximum(energy_b, 0.0)
+
+
+def _summed_area(image):
+    """Summed-area table (h + 1, w + 1) of ``image``, float64."""
+    table = np.zeros((image.shape[0] + 1, image.shape[1] + 1))
+    np.cumsum(np.cumsum(image, axis=0, dtype=np.float64), axis=1, out=table[1:, 1:])
+    return table
+
+
+def _boxes(table, size):
+    """Sums over every ``size`` x ``size`` box, indexed by the box's top-left pixel, from a summed-area table."""
+    return table[size:, size:] - table[:-size, size:] - table[size:, :-size] + table[:-size, :-size]
+
+
+def _window_sums(block_sums, per_window, stride, ny, nx):
+    """(..., R, C) sums over each window's ``per_window`` x ``per_window`` blocks from per-block sums."""
+    out = 0.0
+    for i in range(per_window):
+        for j in range(per_window):
+            out = out + block_sums[..., i:i + (ny - 1) * stride + 1:stride, j:j + (nx - 1) * stride + 1:stride]
+    return out
 
 
 def _gaussian_subpixel(plane, pr, pc, axis):
@@ -158,19 +264,44 @@ def vectors_to_raster(dx, dy, centre_rows, centre_cols, shape):
     (within half a window); a pixel whose surrounding vectors are mostly
     rejected stays NaN.
     """
-    from scipy import ndimage
-
     h, w = shape
     step_r = centre_rows[1] - centre_rows[0] if centre_rows.size > 1 else 1.0
     step_c = centre_cols[1] - centre_cols[0] if centre_cols.size > 1 else 1.0
     gi = np.clip((np.arange(h) - centre_rows[0]) / step_r, 0, centre_rows.size - 1)
     gj = np.clip((np.arange(w) - centre_cols[0]) / step_c, 0, centre_cols.size - 1)
-    coords = np.meshgrid(gi, gj, indexing="ij")
     valid = np.isfinite(dx) & np.isfinite(dy)
-    weight = ndimage.map_coordinates(valid.astype(np.float64), coords, order=1, mode="nearest")
+    bilinear = _TensorBilinear(gi, gj, valid.shape)
+    weight = bilinear(valid.astype(np.float64))
     out = []
     for comp in (dx, dy):
-        num = ndimage.map_coordinates(np.where(valid, comp, 0.0), coords, order=1, mode="nearest")
+        num = bilinear(np.where(valid, comp, 0.0))
         with np.errstate(invalid="ignore", divide="ignore"):
             out.append(np.where(weight >= 0.5, num / np.maximum(weight, 1e-12), np.nan))
     return np.stack(out).astype(np.float32)
+
+
+class _TensorBilinear:
+    """Bilinear interpolation of a grid at the points ``gi x gj`` (fractional grid indices, inside the grid).
+
+    The same arithmetic as ``scipy.ndimage.map_coordinates(order=1, mode="nearest")`` on that tensor grid
+    (weights ``1 - t, t`` per axis, terms summed row-major as ``value * w_row * w_col``), so the result is
+    bit for bit scipy's, at a fraction of the cost: the indices and weights are shared by every call.
+    """
+
+    def __init__(self, gi, gj, shape):
+        i0, j0 = np.floor(gi).astype(np.intp), np.floor(gj).astype(np.intp)
+        ti, tj = gi - i0, gj - j0
+        i1, j1 = np.minimum(i0 + 1, shape[0] - 1), np.minimum(j0 + 1, shape[1] - 1)
+        self.index = [(i[:, None], j[None, :]) for i in (i0, i1) for j in (j0, j1)]
+        self.weights = [(wi[:, None], wj[None, :]) for wi in (1.0 - ti, ti) for wj in (1.0 - tj, tj)]
+
+    def __call__(self, grid):
+        out = None
+        for (i, j), (wi, wj) in zip(self.index, self.weights):
+            # rows first (a small gather), then whole columns: the same values as grid[i, j]
+            term = np.take(grid[i[:, 0]], j[0], axis=1)
+            term *= wi
+            term *= wj
+            # scipy starts its sum at 0.0: 0.0 + -0.0 is +0.0, and the sign of a zero is in the bytes
+            out = term.__iadd__(0.0) if out is None else out.__iadd__(term)
+        return out

@@ -11,6 +11,8 @@
 All methods then see frames in the 0..255 range ``models.inference`` expects.
 """
 
+import functools
+
 import numpy as np
 
 BACKGROUNDS = ("none", "mean", "median")
@@ -51,13 +53,23 @@ def normalise_contrast(image, invalid=None, sigma=CONTRAST_SIGMA):
     weight = np.ones_like(image) if invalid is None else (~invalid).astype(np.float32)
     img = image * weight
     ksize = (0, 0)
-    wsum = cv2.GaussianBlur(weight, ksize, sigma) + 1e-6
+    # without invalid pixels the weight is all ones: its blur is the same for every frame of the shape
+    wsum = _ones_blur(image.shape, float(sigma)) if invalid is None else cv2.GaussianBlur(weight, ksize, sigma) + 1e-6
     mean = cv2.GaussianBlur(img, ksize, sigma) / wsum
     sq = cv2.GaussianBlur(img * img, ksize, sigma) / wsum
     std = np.sqrt(np.maximum(sq - mean * mean, 0.0))
     # a floor on the std keeps texture-less water from being blown up into noise
     floor = max(1.0, 0.1 * float(np.median(std[weight > 0]))) if (weight > 0).any() else 1.0
     return (image - mean) / np.maximum(std, floor)
+
+
+@functools.lru_cache(maxsize=4)
+def _ones_blur(shape, sigma):
+    import cv2
+
+    out = cv2.GaussianBlur(np.ones(shape, dtype=np.float32), (0, 0), sigma) + 1e-6
+    out.flags.writeable = False
+    return out
 
 
 def prepare_window(frames, background=None, contrast=True, invalid=None):
