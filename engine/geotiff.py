@@ -316,7 +316,7 @@ class FrameStackWriter:
 
     def __init__(self, path, grid, frame_count, fps, channels=1, source="", dtype=np.uint8,
                  frame_times=None, size_limit=DEFAULT_SIZE_LIMIT, extra_metadata=None, compress_level=1,
-                 predictor=False, nodata=None):
+                 predictor=False, nodata=None, threads=None):
         if channels not in (1, 3):
             raise ValueError("channels must be 1 (gray) or 3 (RGB)")
         if frame_count < 1:
@@ -337,6 +337,8 @@ class FrameStackWriter:
         self.predictor = predictor
         #: band nodata value (the georeferenced stack uses 0: cells the camera does not see)
         self.nodata = nodata
+        #: GDAL's compression threads (NUM_THREADS); default one per CPU core
+        self.threads = max(1, int(threads)) if threads else max(1, os.cpu_count() or 1)
         n_bytes = grid.width * grid.height * channels * self.frame_count * self.dtype.itemsize
         check_output_size(n_bytes, path, size_limit, what="frame stack")
         self._bigtiff = n_bytes > 3.5 * 1024**3
@@ -366,7 +368,7 @@ class FrameStackWriter:
         # (measured: 64 KiB per band at 256 px tiles). 128 px tiles cap that at
         # 16 KiB per band (48 MB per 1000 RGB frames) at the same compression.
         opts = [o for o in creation_options(bigtiff=self._bigtiff) if not o.startswith("BLOCK")]
-        opts += ["BLOCKXSIZE=128", "BLOCKYSIZE=128", "INTERLEAVE=BAND", "NUM_THREADS=ALL_CPUS"]
+        opts += ["BLOCKXSIZE=128", "BLOCKYSIZE=128", "INTERLEAVE=BAND", f"NUM_THREADS={self.threads}"]
         if not self.predictor:
             opts = [o for o in opts if not o.startswith("PREDICTOR")]
         if self.compress_level is not None:
@@ -375,13 +377,19 @@ class FrameStackWriter:
         return opts
 
     def write(self, frame, time_s=None):
-        """Append one frame: (h, w) gray or (h, w, 3) RGB, in the stack's dtype."""
+        """Append one frame: (h, w) gray or (h, w, 3) RGB, in the stack's dtype; or an RGB frame as a list of
+        its three (h, w) planes (R, G, B), which saves a strided copy per band."""
         if self._written >= self.frame_count:
             raise ValueError("more frames than announced")
-        frame = np.asarray(frame)
-        if self.channels == 1 and frame.ndim == 3:
-            raise ValueError("gray stack got a colour frame")
-        planes = [frame] if self.channels == 1 else [frame[..., c] for c in range(3)]
+        if isinstance(frame, (list, tuple)):
+            planes = [np.asarray(plane) for plane in frame]
+            if len(planes) != self.channels:
+                raise ValueError(f"{len(planes)} planes for a stack of {self.channels} channel(s)")
+        else:
+            frame = np.asarray(frame)
+            if self.channels == 1 and frame.ndim == 3:
+                raise ValueError("gray stack got a colour frame")
+            planes = [frame] if self.channels == 1 else [frame[..., c] for c in range(3)]
         k = self._written
         t = time_s if time_s is not None else (
             self.frame_times[k] if self.frame_times is not None else k / self.fps)

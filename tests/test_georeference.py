@@ -351,6 +351,27 @@ def test_registration_composed_on_nodes_matches_exact_composition_within_0_01_px
     assert np.all(approx[~v] < -1000)
 
 
+def test_rgb_rectified_plane_by_plane_is_the_interleaved_remap_byte_for_byte(nadir):
+    """Issue 22: the RGB path remaps the three planes of the source frame into the stack's band order; OpenCV's
+    8-bit bilinear remap is integer arithmetic per channel, so the bands are those of the interleaved remap."""
+    from riverflow.engine.georeference.homography import fit_homography
+    from riverflow.engine.georeference.orthorectify import build_ortho_map
+
+    geometry = fit_homography(nadir.gcps, nadir.camera, nadir.width, nadir.height)
+    ortho = build_ortho_map(geometry, ortho_grid(nadir, shrink=0.0))
+    frame = nadir.render(0.0)
+    frame[:40, :60] = 0  # black picture pixels: lifted to 1 in both paths
+    jitter = np.array([[1.002, 0.004, 2.7], [-0.003, 0.998, -1.9], [2e-6, -1e-6, 1.0]])
+    for registration in (None, jitter):
+        interleaved = ortho.rectify(frame, registration)[..., ::-1]
+        planes = ortho.rectify_planes(frame, registration)
+        assert [p.flags.c_contiguous for p in planes] == [True] * 3
+        for band in range(3):
+            assert planes[band].tobytes() == np.ascontiguousarray(interleaved[..., band]).tobytes()
+        if registration is None:  # 0 only where the camera does not see
+            assert np.array_equal(planes[0] == 0, ~ortho.valid)
+
+
 def test_image_sequence_from_a_folder_or_from_a_middle_file(nadir_files):
     folder = os.path.dirname(nadir_files["first"])
     with open_video(folder, fps=12.5) as v:

@@ -58,6 +58,23 @@ class OrthoMap:
         frame = np.maximum(frame, 1)
         return cv2.remap(frame, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
+    def rectify_planes(self, frame, registration=None):
+        """Ortho image of a BGR ``frame`` as three contiguous planes in RGB order (the stack's band order).
+
+        The same pixels as ``rectify(frame)[..., ::-1]``: OpenCV's bilinear remap of 8-bit images is
+        integer arithmetic, channel by channel. Splitting the (smaller) source frame instead of the
+        rectified one spares the writer a strided copy of every output plane.
+        """
+        import cv2
+
+        m1, m2 = self._fixed if registration is None else self.registered_maps(registration)
+        planes = []
+        for plane in reversed(cv2.split(frame)):
+            cv2.max(plane, 1, dst=plane)  # 0 stays the nodata of cells outside the view (see rectify)
+            planes.append(cv2.remap(plane, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                                    borderValue=0))
+        return planes
+
     def registered_maps(self, registration):
         """Fixed-point maps for a frame whose pixels are ``registration`` (3x3) of frame 0's.
 

@@ -61,7 +61,7 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
                        resolution=None, extent=None, start_frame=0, end_frame=-1, frame_step=1, stabilize=True,
                        grayscale=False, fps=None, water_polygons=None, size_limit=DEFAULT_SIZE_LIMIT,
                        progress=NO_PROGRESS, homography_path=None, aoi_polygons=None,
-                       max_rmse_px=DEFAULT_MAX_RMSE_PX):
+                       max_rmse_px=DEFAULT_MAX_RMSE_PX, threads=None):
     """Orthorectify ``input_path`` onto a north-up grid of ``resolution`` m/px, write the frame stack.
 
     The view comes from ``gcps_path`` (GCP file), from ``homography_path``
@@ -73,7 +73,9 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
     ``aoi_polygons``: WKT polygons; the stack covers their bounding box and cells outside are nodata.
     ``water_polygons``: rings (n, 2) of map coordinates excluded from stabilisation features.
     ``fps``: frame rate of the original recording (overrides the container's; required for image
-    sequences). ``max_rmse_px``: refuse a GCP RMSE above it (None: no limit).
+    sequences). ``max_rmse_px``: refuse a GCP RMSE above it (None: no limit). ``threads``: GDAL's
+    compression threads (default one per CPU core); decoding, rectification and writing also overlap
+    in three threads of their own.
     Nothing is written at ``output_path`` unless every frame was processed.
     """
     progress.update(0.0, "reading inputs")
@@ -151,7 +153,7 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
                 metadata["RIVERFLOW_MISSING_NUMBERS"] = ",".join(map(str, info.missing_numbers[:1000]))
         writer = FrameStackWriter(
             output_path, grid, len(indices), stack_fps, channels=channels, source=info.name,
-            size_limit=size_limit, nodata=0, extra_metadata=metadata)
+            size_limit=size_limit, nodata=0, extra_metadata=metadata, threads=threads)
         if grid.width * grid.height > MAX_ORTHO_CELLS:
             raise RiverFlowError(
                 f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
@@ -312,8 +314,8 @@ def _rectify_loop(frames, indices, info, ortho, geometry, writes, stabilize, gra
                 registration = reg.matrix
         if grayscale:
             writes.put(ortho.rectify(gray, registration), info.frame_time(index))
-        else:  # rectify in OpenCV's BGR order; the stack holds RGB
-            writes.put(ortho.rectify(frame, registration)[..., ::-1], info.frame_time(index))
+        else:  # OpenCV decodes BGR; the stack holds RGB, written plane by plane
+            writes.put(ortho.rectify_planes(frame, registration), info.frame_time(index))
         written.append(index)
         loop.update((k + 1) / len(indices), f"frame {k + 1}/{len(indices)}")
     return written
