@@ -67,6 +67,22 @@ def test_blocks_and_batches_do_not_change_the_result():
     assert np.nanmax(np.abs(stacked - one)) == 0.0
 
 
+def test_blocks_scanned_in_parallel_give_the_same_raster_as_one_thread():
+    """Issue 22: row blocks scanned by several threads are handed on in order, each the block scanned alone."""
+    nodes, faces = reach_mesh(quads=True)
+    grid = reach_grid()
+    one = interpolate_on_grid(grid, nodes, faces, _values(nodes), block_cells=1000, threads=1)
+    starts = []
+    four = interpolate_on_grid(grid, nodes, faces, _values(nodes), block_cells=1000, threads=4,
+                               block_sink=lambda r0, b: starts.append((r0, b.copy())))
+    assert four is None and [r0 for r0, _ in starts] == sorted(r0 for r0, _ in starts)
+    assert np.concatenate([b for _, b in starts], axis=1).tobytes() == one.tobytes()
+    x, y = grid.cell_centres()
+    u, _ = linear_velocity(x, y)
+    inside = inside_reach(x, y)
+    assert np.max(np.abs(one[0][inside] - u[inside])) < 1e-6
+
+
 def test_face_centred_values_are_constant_per_face():
     nodes, faces = reach_mesh(quads=True)
     face_u = np.arange(len(faces), dtype=float) * 0.01

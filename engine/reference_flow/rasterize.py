@@ -15,6 +15,7 @@ spans of the triangles in the block, not by the size of the grid.
 """
 
 import dataclasses
+import os
 
 import numpy as np
 
@@ -76,10 +77,15 @@ def triangulate_faces(nodes_xy, faces):
     p0, p1, p2 = xy[tris[:, 0]], xy[tris[:, 1]], xy[tris[:, 2]]
     area2 = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p2[:, 0] - p0[:, 0]) * (p1[:, 1] - p0[:, 1])
     # relative to the squared edge length: a sliver with a 1e-12 aspect ratio is degenerate too
-    scale = np.maximum.reduce([np.sum((p1 - p0) ** 2, 1), np.sum((p2 - p1) ** 2, 1), np.sum((p0 - p2) ** 2, 1)])
+    scale = np.maximum.reduce([_squared_length(p1 - p0), _squared_length(p2 - p1), _squared_length(p0 - p2)])
     good = np.abs(area2) > 1e-12 * scale
     good &= np.isfinite(area2)
     return Triangulation(tris[good], src[good], int((~good).sum()))
+
+
+def _squared_length(d):
+    # the two columns added as np.sum(d ** 2, 1) adds them, without a reduction along a length-2 axis
+    return d[:, 0] ** 2 + d[:, 1] ** 2
 
 
 def check_overlap(grid, nodes_xy, what="The mesh"):
@@ -102,13 +108,15 @@ class _TriangleTable:
         xs = xy[:, 0][triangles]
         ys = xy[:, 1][triangles]
         # Cell rows whose centre line can cross the triangle (centre row r at y0 - (r + .5) res).
-        r0 = np.maximum(np.ceil((grid.y0 - ys.max(1)) / grid.res - 0.5 - INSIDE_TOLERANCE), 0)
-        r1 = np.minimum(np.floor((grid.y0 - ys.min(1)) / grid.res - 0.5 + INSIDE_TOLERANCE), grid.height - 1)
-        c0 = np.ceil((xs.min(1) - grid.x0) / grid.res - 0.5 - INSIDE_TOLERANCE)
-        c1 = np.floor((xs.max(1) - grid.x0) / grid.res - 0.5 + INSIDE_TOLERANCE)
+        # the extremes of three columns element-wise: a reduction along a length-3 axis is several times slower
+        r0 = np.maximum(np.ceil((grid.y0 - _max3(ys)) / grid.res - 0.5 - INSIDE_TOLERANCE), 0)
+        r1 = np.minimum(np.floor((grid.y0 - _min3(ys)) / grid.res - 0.5 + INSIDE_TOLERANCE), grid.height - 1)
+        c0 = np.ceil((_min3(xs) - grid.x0) / grid.res - 0.5 - INSIDE_TOLERANCE)
+        c1 = np.floor((_max3(xs) - grid.x0) / grid.res - 0.5 + INSIDE_TOLERANCE)
         keep = (r1 >= r0) & (c1 >= np.maximum(c0, 0)) & (np.minimum(c1, grid.width - 1) >= c0)
         keep_index = np.flatnonzero(keep)
-        keep_index = keep_index[np.argsort(r0[keep_index], kind="stable")]
+        # whole rows as integers: the stable sort is then the same order, faster on a mesh stored row-wise
+        keep_index = keep_index[np.argsort(r0[keep_index].astype(np.int32), kind="stable")]
         del c0, c1, keep
         self.xy = xy
         self.keep_index = keep_index
@@ -121,9 +129,7 @@ class _TriangleTable:
         xs, ys = xs[keep_index], ys[keep_index]
         # Vertices ordered top (largest y; tie: smallest x), mid, bottom: every edge
         # then runs from its upper end, the same way in both faces that share it.
-        order = _top_mid_bottom(xs, ys)
-        rows = np.arange(len(xs))[:, None]
-        sx, sy = xs[rows, order], ys[rows, order]
+        sx, sy = _top_mid_bottom(xs, ys)
         self.top = np.stack([sx[:, 0], sy[:, 0]], 1)
         self.mid = np.stack([sx[:, 1], sy[:, 1]], 1)
         self.slope_long = _slope(sx[:, 0], sy[:, 0], sx[:, 2], sy[:, 2])
@@ -159,12 +165,35 @@ class _TriangleTable:
         return idx[self.r1[idx] >= row0]
 
 
+def _max3(a):
+    return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
+
+
+def _min3(a):
+    return np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
+
+
 def _top_mid_bottom(xs, ys):
-    """Per row of (M, 3) vertex coordinates: indices sorted by y descending, then x ascending."""
-    key = np.argsort(xs, axis=1, kind="stable")
-    ys_by_x = np.take_along_axis(ys, key, 1)
-    order = np.argsort(-ys_by_x, axis=1, kind="stable")
-    return np.take_along_axis(key, order, 1)
+    """Per row of (M, 3) vertex coordinates: the vertices sorted by y descending, then x ascending, then
+    index, as (M, 3) x and y arrays.
+
+    Three compare-exchanges (a sorting network for three) on whole columns; with the index as the last
+    key the order is total, so it is exactly that of stable sorts by x and then by -y (finite coordinates:
+    triangles with a NaN vertex are left out as degenerate).
+    """
+    cols = [(xs[:, j], ys[:, j], np.full(len(xs), j, dtype=np.int8)) for j in range(3)]
+
+    def exchange(p, q):
+        (xa, ya, ia), (xb, yb, ib) = cols[p], cols[q]
+        after = (ya < yb) | ((ya == yb) & ((xa > xb) | ((xa == xb) & (ia > ib))))
+        first, second = cols[p], cols[q]
+        cols[p] = tuple(np.where(after, b, a) for a, b in zip(first, second))
+        cols[q] = tuple(np.where(after, a, b) for a, b in zip(first, second))
+
+    exchange(0, 1)
+    exchange(1, 2)
+    exchange(0, 1)
+    return np.stack([c[0] for c in cols], 1), np.stack([c[1] for c in cols], 1)
 
 
 def _slope(xa, ya, xb, yb):
@@ -226,7 +255,9 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
         origin, v0, gx, gy = table.planes(idx, values)
     # A face with a NaN node (dry, no data) covers nothing: its cells stay nodata, and its
     # NaN never enters the running sums of its row.
-    finite = np.all(np.isfinite(v0) & np.isfinite(gx) & np.isfinite(gy), axis=1)
+    finite = np.ones(len(idx), dtype=bool)
+    for band in range(k):
+        finite &= np.isfinite(v0[:, band]) & np.isfinite(gx[:, band]) & np.isfinite(gy[:, band])
     if not finite.all():
         idx, origin, v0, gx, gy = idx[finite], origin[finite], v0[finite], gx[finite], gy[finite]
     r0 = np.maximum(table.r0[idx], row0)
@@ -253,20 +284,20 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     dy = grid.y0 - (rows + 0.5) * grid.res - origin[local, 1]
     span = (c1 - c0).astype(np.float64)
     where = np.concatenate([first, first + 1, after, after + 1])
-    ones = np.ones(len(first))
-    zeros = np.zeros(len(first))
-    layers = [np.concatenate([ones, zeros - ones, zeros - ones, ones])]
+    # the count layer in integers (exact either way): +1 at a span's first cell and two past its last,
+    # -1 at the cells one past each; a band's layer on its own, the entries of a cell in the same order
+    sums = np.empty((1 + k, height, stride))
+    count = np.bincount(np.concatenate([first, after + 1]), minlength=size)
+    count -= np.bincount(np.concatenate([first + 1, after]), minlength=size)
+    sums[0] = count.reshape(height, stride)
+    del count, first, after
     for band in range(k):
         slope = gx[local, band] * grid.res
         alpha = v0[local, band] + gx[local, band] * dx + gy[local, band] * dy
         end = alpha + slope * span
-        layers.append(np.concatenate([alpha, slope - alpha, -end - slope, end]))
-    del dx, dy, span, ones, zeros
-    n_layers = 1 + k
-    offsets = np.arange(n_layers)[:, None] * size
-    diff = np.bincount((where[None, :] + offsets).ravel(), np.concatenate(layers), minlength=n_layers * size)
-    del where, layers
-    sums = diff.reshape(n_layers, height, stride)
+        sums[1 + band] = np.bincount(where, np.concatenate([alpha, slope - alpha, -end - slope, end]),
+                                     minlength=size).reshape(height, stride)
+    del dx, dy, span, where
     np.cumsum(sums, axis=2, out=sums)
     np.cumsum(sums, axis=2, out=sums)
     count = sums[0, :, :grid.width]
@@ -284,13 +315,15 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
 
 def interpolate_on_grid(grid, nodes_xy, faces, values, location="vertices", block_sink=None,
                         progress=NO_PROGRESS, block_cells=DEFAULT_BLOCK_CELLS,
-                        dtype=np.float32):
+                        dtype=np.float32, threads=None):
     """Linear interpolation of mesh data onto ``grid``, block of rows by block.
 
     ``values``: (N, k) node values (``location="vertices"``) or (M, k) face
     values (``location="faces"``, constant inside each face). NaN values stay
     NaN. ``block_sink(row0, block)`` receives each (k, rows, width) block in
-    order; without it the full (k, height, width) array is returned.
+    order; without it the full (k, height, width) array is returned. ``threads``: blocks scanned at
+    once (default one per CPU core; numpy releases the GIL in the scan's array work), each result the
+    same as a block scanned alone, handed on in row order.
     Raises :class:`RiverFlowError` on a grid that misses the mesh.
     """
     xy = np.asarray(nodes_xy, dtype=np.float64)[:, :2]
@@ -314,22 +347,49 @@ def interpolate_on_grid(grid, nodes_xy, faces, values, location="vertices", bloc
                              "(collinear or repeated nodes). Check the mesh file.")
     if tri.dropped_degenerate:
         progress.info(f"{tri.dropped_degenerate} degenerate (zero-area) face(s) left out of the interpolation.")
-    check_overlap(grid, xy[np.unique(tri.triangles)])
+    used = np.zeros(len(xy), dtype=bool)
+    used[tri.triangles.ravel()] = True  # the nodes of some face (a mask, not np.unique's sort)
+    check_overlap(grid, xy[used])
     table = _TriangleTable(grid, xy, tri.triangles)
     per_triangle = location == "faces"
     tri_values = values[tri.source_face[table.keep_index]] if per_triangle else values
     k = values.shape[1]
     block_rows = int(max(1, min(grid.height, block_cells // max(grid.width, 1))))
     full = None if block_sink is not None else np.full((k,) + grid.shape, np.nan, dtype=dtype)
-    for row0 in range(0, grid.height, block_rows):
-        progress.update(row0 / grid.height, "interpolating")
+    threads = max(1, int(threads)) if threads else max(1, os.cpu_count() or 1)
+
+    def scan(row0):
         row1 = min(grid.height, row0 + block_rows)
         block = np.full((k, row1 - row0, grid.width), np.nan, dtype=dtype)
-        idx = table.in_rows(row0, row1)
-        scan_block(grid, table, idx, row0, row1, tri_values, block, per_triangle)
+        scan_block(grid, table, table.in_rows(row0, row1), row0, row1, tri_values, block, per_triangle)
+        return block
+
+    def deliver(row0, block):
+        progress.update(row0 / grid.height, "interpolating")
         if block_sink is not None:
             block_sink(row0, block)
         else:
-            full[:, row0:row1] = block
+            full[:, row0:row0 + block.shape[1]] = block
+
+    starts = range(0, grid.height, block_rows)
+    if threads == 1 or len(starts) == 1:
+        for row0 in starts:
+            progress.update(row0 / grid.height, "interpolating")
+            deliver(row0, scan(row0))
+    else:
+        from collections import deque
+        from concurrent.futures import ThreadPoolExecutor
+
+        # at most ``threads`` blocks in flight: memory stays that of ``threads`` blocks
+        with ThreadPoolExecutor(threads) as pool:
+            pending = deque()
+            for row0 in starts:
+                if len(pending) >= threads:
+                    done_row0, future = pending.popleft()
+                    deliver(done_row0, future.result())
+                pending.append((row0, pool.submit(scan, row0)))
+            while pending:
+                done_row0, future = pending.popleft()
+                deliver(done_row0, future.result())
     progress.update(1.0)
     return full
