@@ -280,8 +280,9 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     first = (rows - row0) * stride + c0
     after = first + (c1 - c0 + 1)
     # value on the span: alpha at its first cell, + slope per column, to end at its last cell
-    dx = grid.x0 + (c0 + 0.5) * grid.res - origin[local, 0]
-    dy = grid.y0 - (rows + 0.5) * grid.res - origin[local, 1]
+    # gathers from contiguous per-triangle columns (a 1-D take is cheaper than a [local, band] gather)
+    dx = grid.x0 + (c0 + 0.5) * grid.res - np.ascontiguousarray(origin[:, 0])[local]
+    dy = grid.y0 - (rows + 0.5) * grid.res - np.ascontiguousarray(origin[:, 1])[local]
     span = (c1 - c0).astype(np.float64)
     where = np.concatenate([first, first + 1, after, after + 1])
     # the count layer in integers (exact either way): +1 at a span's first cell and two past its last,
@@ -292,8 +293,10 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     sums[0] = count.reshape(height, stride)
     del count, first, after
     for band in range(k):
-        slope = gx[local, band] * grid.res
-        alpha = v0[local, band] + gx[local, band] * dx + gy[local, band] * dy
+        gx_span = np.ascontiguousarray(gx[:, band])[local]
+        slope = gx_span * grid.res
+        alpha = np.ascontiguousarray(v0[:, band])[local] + gx_span * dx + np.ascontiguousarray(gy[:, band])[local] * dy
+        del gx_span
         end = alpha + slope * span
         sums[1 + band] = np.bincount(where, np.concatenate([alpha, slope - alpha, -end - slope, end]),
                                      minlength=size).reshape(height, stride)
