@@ -130,8 +130,9 @@ class _TriangleTable:
         # Vertices ordered top (largest y; tie: smallest x), mid, bottom: every edge
         # then runs from its upper end, the same way in both faces that share it.
         sx, sy = _top_mid_bottom(xs, ys)
-        self.top = np.stack([sx[:, 0], sy[:, 0]], 1)
-        self.mid = np.stack([sx[:, 1], sy[:, 1]], 1)
+        # one contiguous array per coordinate: the scan gathers them span by span
+        self.top_x, self.top_y = sx[:, 0].copy(), sy[:, 0].copy()
+        self.mid_x, self.mid_y = sx[:, 1].copy(), sy[:, 1].copy()
         self.slope_long = _slope(sx[:, 0], sy[:, 0], sx[:, 2], sy[:, 2])
         self.slope_top_mid = _slope(sx[:, 0], sy[:, 0], sx[:, 1], sy[:, 1])
         self.slope_mid_bottom = _slope(sx[:, 1], sy[:, 1], sx[:, 2], sy[:, 2])
@@ -158,9 +159,10 @@ class _TriangleTable:
     def in_rows(self, row0, row1):
         """Indices of triangles whose cell rows meet [row0, row1)."""
         # r0 is sorted: triangles starting below the block are a suffix cut off.
-        end = np.searchsorted(self.r0, row1, side="left")
+        # (the row as the arrays' int32: a Python int would have numpy convert the whole array at each call)
+        end = np.searchsorted(self.r0, np.int32(row1), side="left")
         # r1_running_max is sorted too: the prefix that ended above the block is skipped.
-        start = np.searchsorted(self.r1_running_max[:end], row0, side="left") if end else 0
+        start = np.searchsorted(self.r1_running_max[:end], np.int32(row0), side="left") if end else 0
         idx = np.arange(start, end)
         return idx[self.r1[idx] >= row0]
 
@@ -212,8 +214,8 @@ def _row_spans(grid, table, tri, rows):
     edge compute the same crossing to the bit and no cell between them is lost.
     """
     y = grid.y0 - (rows + 0.5) * grid.res
-    xt, yt = table.top[tri, 0], table.top[tri, 1]
-    xm, ym = table.mid[tri, 0], table.mid[tri, 1]
+    xt, yt = table.top_x[tri], table.top_y[tri]
+    xm, ym = table.mid_x[tri], table.mid_y[tri]
     x_long = xt + (y - yt) * table.slope_long[tri]
     x_short = np.where(y > ym, xt + (y - yt) * table.slope_top_mid[tri], xm + (y - ym) * table.slope_mid_bottom[tri])
     xl = np.minimum(x_long, x_short)
@@ -274,7 +276,7 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     if not len(c0):
         return
     # Second differences along each row, two spare columns so that "after the last" (+1) never
-    # spills into the next row. Layer 0 counts the covering spans, layer 1 + band holds the band.
+    # spills into the next row; one layer a band, and the count of covering spans beside them.
     stride = grid.width + 2
     size = height * stride
     first = (rows - row0) * stride + c0
@@ -285,30 +287,30 @@ def scan_block(grid, table, idx, row0, row1, values, out, per_triangle=False):
     dy = grid.y0 - (rows + 0.5) * grid.res - np.ascontiguousarray(origin[:, 1])[local]
     span = (c1 - c0).astype(np.float64)
     where = np.concatenate([first, first + 1, after, after + 1])
-    # the count layer in integers (exact either way): +1 at a span's first cell and two past its last,
-    # -1 at the cells one past each; a band's layer on its own, the entries of a cell in the same order
-    sums = np.empty((1 + k, height, stride))
-    count = np.bincount(np.concatenate([first, after + 1]), minlength=size)
-    count -= np.bincount(np.concatenate([first + 1, after]), minlength=size)
-    sums[0] = count.reshape(height, stride)
-    del count, first, after
+    # The count of covering spans: a span is a run of ones, so its first differences (+1 at its first
+    # cell, -1 one past its last) and one cumulative sum give it, in integers, the same numbers as the
+    # second differences would. Each band's layer on its own, the entries of a cell in the same order.
+    count = np.bincount(first, minlength=size)
+    count -= np.bincount(after, minlength=size)
+    count = np.cumsum(count.reshape(height, stride), axis=1)[:, :grid.width]
+    del first, after
+    sums = np.empty((k, height, stride))
     for band in range(k):
         gx_span = np.ascontiguousarray(gx[:, band])[local]
         slope = gx_span * grid.res
         alpha = np.ascontiguousarray(v0[:, band])[local] + gx_span * dx + np.ascontiguousarray(gy[:, band])[local] * dy
         del gx_span
         end = alpha + slope * span
-        sums[1 + band] = np.bincount(where, np.concatenate([alpha, slope - alpha, -end - slope, end]),
-                                     minlength=size).reshape(height, stride)
+        sums[band] = np.bincount(where, np.concatenate([alpha, slope - alpha, -end - slope, end]),
+                                 minlength=size).reshape(height, stride)
     del dx, dy, span, where
     np.cumsum(sums, axis=2, out=sums)
     np.cumsum(sums, axis=2, out=sums)
-    count = sums[0, :, :grid.width]
-    uncovered = count < 0.5
+    uncovered = count == 0
     # only centres exactly on a shared edge are covered twice: there, take the mean
-    shared = bool(count.max() > 1.5)
+    shared = bool(count.max() > 1)
     for band in range(k):
-        plane = sums[1 + band, :, :grid.width]
+        plane = sums[band, :, :grid.width]
         if shared:
             with np.errstate(invalid="ignore", divide="ignore"):
                 plane /= count
