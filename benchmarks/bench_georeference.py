@@ -30,11 +30,11 @@ RESULTS = os.path.join(HERE, "results", "georeference.md")
 
 
 def _package_root():
-    root = os.path.join(tempfile.gettempdir(), f"riverflow-bench-pkgroot-{os.getuid()}")
-    os.makedirs(root, exist_ok=True)
-    link = os.path.join(root, "riverflow")
-    if not os.path.lexists(link):
-        os.symlink(REPO, link)
+    """``riverflow`` importable: this checkout, or the baseline commit a child run was given."""
+    sys.path.insert(0, HERE)
+    from package_roots import package_root
+
+    root = os.environ.get("RIVERFLOW_BENCH_ROOT") or package_root()
     for p in (root, os.path.join(REPO, "tests")):
         if p not in sys.path:
             sys.path.insert(0, p)
@@ -116,9 +116,14 @@ def _peak_rss_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def georeference_in_subprocess(inp, frames, stabilize, gray, out):
+def georeference_in_subprocess(inp, frames, stabilize, gray, out, root=None):
     case = dict(inp, frames=frames, stabilize=stabilize, gray=gray, out=out)
-    proc = subprocess.run([sys.executable, __file__, "--case", json.dumps(case)], capture_output=True, text=True)
+    env = dict(os.environ)
+    env.pop("RIVERFLOW_BENCH_ROOT", None)
+    if root:
+        env["RIVERFLOW_BENCH_ROOT"] = root
+    proc = subprocess.run([sys.executable, __file__, "--case", json.dumps(case)], capture_output=True, text=True,
+                          env=env)
     if proc.returncode:
         raise RuntimeError(proc.stderr)
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -250,9 +255,17 @@ def main():
     ap.add_argument("--frames", default="100,1000", help="frame counts of the end-to-end runs")
     ap.add_argument("--keep", action="store_true", help="keep the temporary folder")
     ap.add_argument("--case", help=argparse.SUPPRESS)
+    ap.add_argument("--baseline", metavar="REV",
+                    help="also run the first frame count (RGB and gray, no stabilisation) with commit REV "
+                         "(git archive), each just before this checkout's, and compare the two stacks' bytes")
     args = ap.parse_args()
     if args.case:
         return run_case(args)
+    before = None
+    if args.baseline:
+        from package_roots import baseline_root
+
+        before = baseline_root(args.baseline)
     counts = [int(c) for c in args.frames.split(",")]
     folder = tempfile.mkdtemp(prefix="riverflow-bench-geo-")
     try:
@@ -261,26 +274,43 @@ def main():
         print(f"inputs ready in {time.perf_counter() - t:.0f} s", file=sys.stderr)
         rows = []
         out_tif = os.path.join(folder, "stack.tif")
+        same = {}
         for frames in counts:
             for stabilize in (False, True):
                 if stabilize and frames != counts[0]:
                     continue
+                if before and frames == counts[0] and not stabilize:
+                    before_tif = os.path.join(folder, "stack_before.tif")
+                    r = georeference_in_subprocess(inp, frames, False, False, before_tif, before[0])
+                    rows.append((frames, False, f"RGB (before: {before[1]})", r))
                 r = georeference_in_subprocess(inp, frames, stabilize, False, out_tif)
+                if before and frames == counts[0] and not stabilize:
+                    same["RGB"] = _same_bytes(before_tif, out_tif)
+                    os.remove(before_tif)
                 rows.append((frames, stabilize, "RGB", r))
                 print(rows[-1], file=sys.stderr)
                 if frames == counts[0] and not stabilize:
                     keep = os.path.join(folder, "stack_first.tif")
                     shutil.copy(out_tif, keep)
                 os.remove(out_tif)
+        if before:
+            before_tif = os.path.join(folder, "stack_before.tif")
+            r = georeference_in_subprocess(inp, counts[0], False, True, before_tif, before[0])
+            rows.append((counts[0], False, f"gray (before: {before[1]})", r))
         r = georeference_in_subprocess(inp, counts[0], False, True, out_tif)
         rows.append((counts[0], False, "gray", r))
+        if before:
+            same["gray"] = _same_bytes(before_tif, out_tif)
+            os.remove(before_tif)
         os.remove(out_tif)
+        if same:
+            print("identical to the baseline:", same, file=sys.stderr)
         geo = geometry_only(inp)
         print(geo, file=sys.stderr)
         gdal_s, gdal_tif = gdalwarp_per_frame(inp, folder)
         acc = accuracy(inp, os.path.join(folder, "stack_first.tif"), gdal_tif)
         comp = compression(os.path.join(folder, "stack_first.tif"), folder)
-        write_table(rows, geo, gdal_s, acc, comp)
+        write_table(rows, geo, gdal_s, acc, comp, same, args)
     finally:
         if not args.keep:
             shutil.rmtree(folder, ignore_errors=True)
@@ -288,7 +318,27 @@ def main():
             print(folder, file=sys.stderr)
 
 
-def write_table(rows, geo, gdal_s, acc, comp):
+def _same_bytes(a, b):
+    """The two GeoTIFFs hold the same pixels, band descriptions and metadata (all but the source path)."""
+    import hashlib
+
+    from osgeo import gdal
+
+    def digest(path):
+        ds = gdal.Open(path)
+        h = hashlib.sha256()
+        for i in range(ds.RasterCount):
+            band = ds.GetRasterBand(i + 1)
+            h.update(band.ReadAsArray().tobytes())
+            h.update(repr((band.GetDescription(), band.GetNoDataValue())).encode())
+        h.update(repr(sorted(ds.GetMetadata().items())).encode())
+        h.update(repr(ds.GetGeoTransform()).encode() + ds.GetProjection().encode())
+        return h.hexdigest()
+
+    return digest(a) == digest(b)
+
+
+def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None):
     import platform
 
     import cv2
@@ -299,7 +349,9 @@ def write_table(rows, geo, gdal_s, acc, comp):
     lines = [
         "# Georeferencing benchmark",
         "",
-        f"Command: `/usr/bin/python3 benchmarks/bench_georeference.py` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})",
+        f"Command: `/usr/bin/python3 benchmarks/bench_georeference.py"
+        f"{' --baseline ' + args.baseline if args is not None and args.baseline else ''}` "
+        f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})",
         "",
         f"Machine: {os.cpu_count()} CPU cores ({platform.processor() or platform.machine()}), load average "
         f"{load[0]:.1f} at the end (the cores are shared with other jobs: read the numbers as lower bounds); "
@@ -359,11 +411,16 @@ def write_table(rows, geo, gdal_s, acc, comp):
             "bounded read/write queues do not grow; GDAL keeps one tile buffer per written band until the file is "
             "closed (measured with plain GDAL: 64 KiB per band at 256 px tiles, 16 KiB at 128 px), so the frame "
             "stack uses 128 px tiles: 3 x 16 KiB = 48 KiB per RGB frame.",
-            f"- Aim 20 frames/s: gray stacks reach {gray_fps:.1f}, RGB {rgb_fps:.1f} frames/s here, limited by "
-            "decoding, the 3-band remap and ZSTD on two cores shared with other jobs (see the load average). "
+            f"- Aim 30 frames/s (issue 22): gray stacks reach {gray_fps:.1f}, RGB {rgb_fps:.1f} frames/s here. "
+            "Decoding, rectification and compression/writing run overlapped in three threads (bounded queues), "
+            "GDAL compresses with NUM_THREADS = the core count, and an RGB frame is rectified plane by plane "
+            "straight into the stack's band order; the rate is then set by the CPU time of a frame (decode + "
+            "3-band remap + ZSTD) over the two cores, which other jobs share (see the load average). "
             "The precomputed remap itself is "
             "faster than per-frame cv2.undistort + cv2.warpPerspective and does both corrections in one "
             "interpolation.",
+            *([f"- Before and after (--baseline): the stacks are identical (pixels, band descriptions, metadata): "
+               + ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in same.items()) + "."] if same else []),
             "- gdalwarp has no lens model: a 2nd-order polynomial through the GCPs cannot follow lens distortion "
             "plus perspective: the ortho is shifted by pixels and decorrelated (shift and correlation above).",
         ]

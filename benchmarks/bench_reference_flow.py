@@ -33,14 +33,11 @@ REPO = os.path.dirname(HERE)
 
 
 def _package():
-    import tempfile
+    """``riverflow`` importable: this checkout, or the baseline commit a ``riverflow-before`` worker was given."""
+    sys.path.insert(0, HERE)
+    from package_roots import package_root
 
-    root = os.path.join(tempfile.gettempdir(), f"riverflow-bench-{os.getuid()}")
-    os.makedirs(root, exist_ok=True)
-    link = os.path.join(root, "riverflow")
-    if not os.path.lexists(link):
-        os.symlink(REPO, link)
-    sys.path.insert(0, root)
+    sys.path.insert(0, os.environ.get("RIVERFLOW_BENCH_ROOT") or package_root())
 
 
 def lattice_mesh(n_nodes, seed=0):
@@ -71,7 +68,7 @@ def worker(method, n_nodes, width):
     base_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     out = {"method": method, "nodes": len(nodes), "cells": grid.width * grid.height,
            "grid": f"{grid.width} x {grid.height}"}
-    if method == "riverflow":
+    if method in ("riverflow", "riverflow-before"):
         from riverflow.engine.reference_flow import interpolate_on_grid
 
         valid = [0]
@@ -154,6 +151,8 @@ def main():
     parser.add_argument("--qgis-grid", type=int, default=500, help="grid side for the QGIS method")
     parser.add_argument("--methods", default="riverflow,scipy,qgis")
     parser.add_argument("--worker", nargs=3, metavar=("METHOD", "NODES", "WIDTH"))
+    parser.add_argument("--baseline", metavar="REV",
+                        help="also time the engine of commit REV (git archive) just before this checkout's")
     args = parser.parse_args()
     if args.worker:
         worker(args.worker[0], int(args.worker[1]), int(args.worker[2]))
@@ -161,10 +160,21 @@ def main():
     width = int(round(4000 * args.scale))
     load_before = os.getloadavg()[0]
     rows = []
+    methods = args.methods.split(",")
+    env_before = {}
+    if args.baseline:
+        sys.path.insert(0, HERE)
+        from package_roots import baseline_root
+
+        before_root, before_label = baseline_root(args.baseline)
+        env_before = {"RIVERFLOW_BENCH_ROOT": before_root}
+        if "riverflow" in methods:
+            methods.insert(methods.index("riverflow"), "riverflow-before")
     for n in (int(s) for s in args.nodes.split(",")):
-        for method in args.methods.split(","):
+        for method in methods:
             w = args.qgis_grid if method == "qgis" else width
-            env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+            env = dict(os.environ, QT_QPA_PLATFORM="offscreen", **(env_before if method == "riverflow-before" else {}))
+            env.pop("RIVERFLOW_BENCH_ROOT", None) if method != "riverflow-before" else None
             proc = subprocess.run([sys.executable, __file__, "--worker", method, str(n), str(w)],
                                   capture_output=True, text=True, env=env)
             line = [ln for ln in proc.stdout.splitlines() if ln.startswith("{")]
@@ -175,13 +185,16 @@ def main():
             print(res, flush=True)
             rows.append(res)
     names = {"riverflow": "RiverFlow meshtoraster engine", "scipy": "scipy LinearNDInterpolator",
-             "qgis": "native:exportmeshongrid + gdal.Rasterize (u only)"}
+             "qgis": "native:exportmeshongrid + gdal.Rasterize (u only)",
+             "riverflow-before": f"RiverFlow meshtoraster engine (before: {before_label})" if args.baseline else ""}
     out = os.path.join(HERE, "results", "reference_flow.md")
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(out, "w") as md:
         md.write("# Reference flow: mesh -> velocity raster\n\n")
         md.write(f"Command: `/usr/bin/python3 benchmarks/bench_reference_flow.py --scale {args.scale} "
-                 f"--nodes {args.nodes} --qgis-grid {args.qgis_grid}`  \n")
+                 f"--nodes {args.nodes} --qgis-grid {args.qgis_grid}"
+                 f"{' --baseline ' + args.baseline if args.baseline else ''}` "
+                 f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})  \n")
         md.write(f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores (shared), "
                  f"Python {platform.python_version()}, numpy {np.__version__}.  \n")
         md.write("Mesh: jittered lattice split into triangles over 1 km x 1 km; both components interpolated "
@@ -189,19 +202,23 @@ def main():
                  "what the method added on top.\n\n")
         md.write(f"Load average {load_before:.1f} before and {os.getloadavg()[0]:.1f} after the run on "
                  f"{os.cpu_count()} cores: rates and the speed-up use process CPU time, which contention still "
-                 "inflates (wall time is listed too). The scipy row includes its Delaunay build (LinearNDInterpolator "
+                 "inflates (wall time is listed too; the engine scans blocks of rows in one thread per core, "
+                 "which lowers its wall time, not its CPU time). The scipy row includes its Delaunay build (LinearNDInterpolator "
                  "cannot use the mesh's own triangles, so it also fills islands and concave banks).\n\n")
         md.write("| method | nodes | grid | M cells per CPU s | CPU s | wall s | of which build (wall) | "
-                 "peak RSS MiB | extra MiB | RiverFlow faster by |\n|---|---|---|---|---|---|---|---|---|---|\n")
+                 "peak RSS MiB | extra MiB | RiverFlow faster by (CPU) | (wall) |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|\n")
         ours = {(r["nodes"]): r for r in rows if r["method"] == "riverflow"}
         for r in rows:
             rate = r["cells"] / r["cpu"] / 1e6
             ref = ours.get(r["nodes"])
             speedup = (ref["cells"] / ref["cpu"]) / (r["cells"] / r["cpu"]) if ref else float("nan")
+            speedup_wall = (ref["cells"] / ref["seconds"]) / (r["cells"] / r["seconds"]) if ref else float("nan")
             md.write(f"| {names[r['method']]} | {r['nodes']:,} | {r['grid']} | {rate:.2f} | {r['cpu']:.2f} | "
                      f"{r['seconds']:.2f} | "
                      f"{r['build']:.2f} | {r['peak_mib']:.0f} | {r['extra_mib']:.0f} | "
-                     f"{'-' if r['method'] == 'riverflow' else f'{speedup:.1f}x'} |\n")
+                     f"{'-' if r['method'] == 'riverflow' else f'{speedup:.1f}x'} | "
+                     f"{'-' if r['method'] == 'riverflow' else f'{speedup_wall:.1f}x'} |\n")
         md.write("\nNotes: the QGIS row interpolates the scalar group `u` only: for a *vector* group, QGIS 3.22's "
                  "exportmeshongrid writes the value of vertex number <group position> at every point "
                  "(`datasetValues.value(i)` in qgsalgorithmexportmesh.cpp), so its vector components cannot be "

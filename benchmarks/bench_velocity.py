@@ -1,6 +1,6 @@
 """Speed, memory and accuracy of every riverflow:estimatevelocity method, with peers.
 
-    /usr/bin/python3 benchmarks/bench_velocity.py [--peers-python /tmp/vel-peers/bin/python]
+    /usr/bin/python3 benchmarks/bench_velocity.py [--peers-python /tmp/vel-peers/bin/python] [--baseline REV]
 
 One synthetic frame stack with exact truth (a texture advected by a smooth
 channel profile, ``tests/velocity_fixtures.py``) is processed by each method
@@ -22,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 import textwrap
+import time
 
 import numpy as np
 
@@ -36,12 +37,9 @@ PEAK, BASE, ANGLE = 2.0, 0.3, 20.0  # px per stack frame; x STRIDE = up to 4 px 
 
 
 def _pkgroot():
-    root = os.path.join(tempfile.gettempdir(), f"riverflow-bench-{os.getuid()}")
-    os.makedirs(root, exist_ok=True)
-    link = os.path.join(root, "riverflow")
-    if not os.path.lexists(link):
-        os.symlink(REPO, link)
-    return root
+    from package_roots import package_root
+
+    return package_root()
 
 
 OURS = textwrap.dedent("""
@@ -60,6 +58,26 @@ OURS = textwrap.dedent("""
     vel = read_velocity_raster({out!r})
     np.save({npy!r}, np.stack([vel.u, vel.v]))
     print(json.dumps(dict(seconds=sec, peak_mib=peak / 1024, increment_mib=(peak - base) / 1024, windows=r.windows)))
+""")
+
+CORE = textwrap.dedent("""
+    import json, resource, sys, time, warnings
+    sys.path[:0] = [{root!r}]
+    import numpy as np
+    from riverflow.engine.velocity import lspiv
+    import scipy.fft, scipy.ndimage  # noqa: F401 (imports are not timed, as for the peers)
+    frames = np.load({frames!r}).astype(np.float32)
+    pairs = [(k, k + {stride}) for k in range(0, len(frames) - {stride}, {stride})]
+    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t = time.perf_counter()
+    fields = np.stack([lspiv.correlate_window(frames[[a, b]]) for a, b in pairs])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        dx, dy = np.nanmedian(fields[:, 0], axis=0), np.nanmedian(fields[:, 1], axis=0)
+    sec = time.perf_counter() - t
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    np.save({npy!r}, np.stack([dx, dy]))
+    print(json.dumps(dict(seconds=sec, peak_mib=peak / 1024, increment_mib=(peak - base) / 1024, windows=len(pairs))))
 """)
 
 PEERS = textwrap.dedent("""
@@ -173,12 +191,22 @@ def main():
     ap.add_argument("--model", help="MF-RAFT weights (default: the bundled ones; if absent, an untrained "
                                     "'small' network, which times the network but says nothing of accuracy)")
     ap.add_argument("--output", default=os.path.join(HERE, "results", "velocity.md"))
+    ap.add_argument("--baseline", metavar="REV",
+                    help="also run the --baseline-methods of commit REV (git archive), each just before this "
+                         "checkout's row, and the LSPIV correlation core of both: old and new in one run")
+    ap.add_argument("--baseline-methods", default="lspiv")
     args = ap.parse_args()
     root = _pkgroot()
+    baseline = None
+    if args.baseline:
+        from package_roots import baseline_root
+
+        baseline = baseline_root(args.baseline)
     tests = os.path.join(REPO, "tests")
     sys.path[:0] = [root, tests]
     from velocity_fixtures import moving_frames, shear_field, write_stack
 
+    load_before = os.getloadavg()[0]
     work = tempfile.mkdtemp(prefix="bench-velocity-")
     dx, dy = shear_field(SHAPE, PEAK, BASE, ANGLE)
     frames = moving_frames(SHAPE, FRAMES, dx, dy)
@@ -188,15 +216,24 @@ def main():
     mpx = SHAPE[0] * SHAPE[1] / 1e6
     model, model_note = _model(args.model, work)
     rows = []
+    runs = []
     for spec in args.methods.split(","):
+        if baseline and spec in args.baseline_methods.split(","):
+            runs.append((spec, baseline))
+        runs.append((spec, None))
+    for spec, before in runs:
         method, _, passes = spec.partition("/")
         label = method if method not in ("mf-raft", "raft") else \
             f"{method} ({passes or 4} pass{'es' if (passes or '4') != '1' else ''})"
-        out, npy = os.path.join(work, f"{method}{passes}.tif"), os.path.join(work, f"{method}{passes}.npy")
+        if before:
+            label += f" (before: {before[1]})"
+        tag = f"{method}{passes}{'-before' if before else ''}"
+        out, npy = os.path.join(work, f"{tag}.tif"), os.path.join(work, f"{tag}.npy")
         # RAFT (2 frames) with the bundled weights: the engine's own default, the two-frame baseline
         # (models/raft2_baseline.safetensors), not the MF-RAFT file fed pairwise
         weights = model if method == "mf-raft" or (method == "raft" and model_note != "bundled weights") else None
-        code = OURS.format(root=root, tests=tests, stack=stack, method=method, out=out, npy=npy, stride=STRIDE,
+        code = OURS.format(root=before[0] if before else root, tests=tests, stack=stack, method=method, out=out,
+                           npy=npy, stride=STRIDE,
                            model=weights,
                            passes=int(passes) if passes else None)
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
@@ -211,6 +248,21 @@ def main():
         rows.append((f"RiverFlow {label}", stats, score(pdx, pdy, None, None, dx, dy),
                      (model_note if method == "mf-raft" else "bundled two-frame baseline"
                       if model_note == "bundled weights" else model_note) if method in ("mf-raft", "raft") else ""))
+    if "lspiv" in args.methods.split(","):
+        # the correlation alone, as the peers are timed: in-memory frame pairs, no pre-processing, no files
+        for before in ([baseline] if baseline else []) + [None]:
+            npy = os.path.join(work, f"core{'-before' if before else ''}.npy")
+            code = CORE.format(root=before[0] if before else root, frames=os.path.join(work, "frames.npy"),
+                               stride=STRIDE, npy=npy)
+            proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+            name = "RiverFlow lspiv core" + (f" (before: {before[1]})" if before else "")
+            note = "lspiv.correlate_window per pair + median over pairs, in memory, as the peers"
+            if proc.returncode != 0:
+                rows.append((name, None, None, (proc.stderr.strip().splitlines() or ["failed"])[-1][:120]))
+                continue
+            core = np.load(npy)
+            rows.append((name, json.loads(proc.stdout.strip().splitlines()[-1]),
+                         score(core[0], core[1], None, None, dx, dy), note))
     if args.peers_python:
         for name in ("OpenPIV", "FF-PIV", "pyorc (ffpiv ensemble)"):
             out = os.path.join(work, f"peer-{len(rows)}.npz")
@@ -234,8 +286,12 @@ def main():
     lines = [
         "# Velocity methods: speed, memory, accuracy (CPU)",
         "",
-        f"Command: `/usr/bin/python3 benchmarks/bench_velocity.py"
-        f"{' --peers-python ' + args.peers_python if args.peers_python else ''}`  ",
+        f"Command: `OMP_NUM_THREADS=2 /usr/bin/python3 benchmarks/bench_velocity.py"
+        f"{' --peers-python ' + args.peers_python if args.peers_python else ''}"
+        f"{' --baseline ' + args.baseline if args.baseline else ''}"
+        f"{' --methods ' + args.methods if args.methods != ap.get_default('methods') else ''}`  ",
+        f"Load average {load_before:.1f} before, {os.getloadavg()[0]:.1f} after the run "
+        f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}).  ",
         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPU cores (shared), no GPU; "
         f"Python {platform.python_version()}.  ",
         f"Stack: {SHAPE[1]} x {SHAPE[0]} px ({mpx:.3f} Mpx), {FRAMES} frames, stride {STRIDE}, {FPS:g} fps, "
