@@ -132,6 +132,40 @@ def test_the_consensus_ratio_of_dis_run_as_a_network_against_dis_is_one(tmp_path
     from osgeo import gdal
 
     assert gdal.Open(str(tmp_path / "v.tif")).GetMetadataItem("RIVERFLOW_CONSENSUS_RATIO") == "1.0000"
+    # the known-answer check ran on the stack's own texture at the run's displacement (DIS reads it right)
+    check = [m for m in logs if m.startswith("Known-answer check")]
+    assert len(check) == 1 and "(DIS: " in check[0]
+    ratio = float(gdal.Open(str(tmp_path / "v.tif")).GetMetadataItem("RIVERFLOW_TRANSLATION_CHECK"))
+    assert ratio == pytest.approx(1.0, abs=0.05)
+
+
+def test_the_known_answer_check_reads_the_scale_error_of_a_mis_scaled_method(tmp_path):
+    """DIS, and DIS scaled by 1.2 (a method that reads 20 % fast), on an exact translation of a stack's
+    own texture by 1.5 px per stride: ratios 1.0 and 1.2 (measured 0.994, 1.193), and the warning says how
+    far off the method reads."""
+    from riverflow.engine.geotiff import FrameStack
+    from riverflow.engine.velocity import classical, translation_check
+    from riverflow.engine.velocity.run import _read_frames
+
+    write_stack(tmp_path / "s.tif", moving_frames((128, 128), 3, 0.0, 0.0, seed=4), res=0.02, fps=20.0)
+    stack = FrameStack(str(tmp_path / "s.tif"))
+    try:
+        def dis(frames, window=0, windows=1):
+            return classical.dis_window(frames)
+
+        def fast(frames, window=0, windows=1):
+            return 1.2 * classical.dis_window(frames)
+
+        ratio, reference = translation_check.check(fast, dis, stack, None, None, _read_frames, 128, 6, True,
+                                                   1.2, -0.9)
+    finally:
+        stack.close()
+    assert reference == pytest.approx(1.0, abs=0.03)
+    assert ratio == pytest.approx(1.2, abs=0.04)
+    line, warning = translation_check.messages(ratio, reference, "MF-RAFT", 1.5)
+    assert "1.50 px per stride" in line and f"{abs(ratio - 1) * 100:.0f} % too fast" in warning
+    assert "discharge" in warning and "(DIS: 0.99" in line
+    assert translation_check.messages(float("nan"), None, "MF-RAFT", 0.1) == []
 
 
 # ---------------------------------------------------------------- stub network

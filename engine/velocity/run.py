@@ -287,12 +287,14 @@ def _estimate(stack, output_path, options, mask, progress):
     for message in displacement_advice(dx[inside], dy[inside], stride, estimator.trained_displacement, piv_search,
                                        where):
         progress.info(message)
-    consensus = math.nan
+    consensus = translation = math.nan
     if referee is not None:
         consensus = consensus_ratio(dx[inside], dy[inside], referee_blender.result("dx")[inside],
                                     referee_blender.result("dy")[inside])
         for message in consensus_messages(consensus, method.label):
             progress.info(message)
+        translation = _translation_check(stack, estimator, referee, mask, nodata, tile_size, n, options, dx, dy,
+                                         inside, method.label, progress)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
     speed_std = blender.result("std") * grid.res / dt
     valid_fraction = blender.result("valid")
@@ -311,6 +313,8 @@ def _estimate(stack, output_path, options, mask, progress):
     metadata.update(estimator.metadata)
     if referee is not None:
         metadata["RIVERFLOW_CONSENSUS_RATIO"] = f"{consensus:.4f}"
+        if np.isfinite(translation):
+            metadata["RIVERFLOW_TRANSLATION_CHECK"] = f"{translation:.4f}"
     progress.update(1.0, "writing")
     write_velocity_raster(output_path, grid, u, v,
                           extra_bands={"speed_std": speed_std, "valid_fraction": valid_fraction},
@@ -320,6 +324,20 @@ def _estimate(stack, output_path, options, mask, progress):
     return VelocityResult(output_path, method.name, len(windows), n, stride, float(fps), dt, grid.res, len(tiles),
                           int(water.sum()), float(np.nanmedian(speed)) if water.any() else math.nan, vectors,
                           grid.crs_wkt, adaptation, consensus)
+
+
+def _translation_check(stack, estimator, referee, mask, nodata, tile_size, n, options, dx, dy, inside, label,
+                       progress):
+    """The known-answer check (``translation_check``) at the run's median displacement; its ratio."""
+    from . import translation_check
+
+    with np.errstate(all="ignore"):
+        mdx, mdy = float(np.nanmedian(dx[inside])), float(np.nanmedian(dy[inside]))
+    ratio, reference = translation_check.check(estimator, referee, stack, mask, nodata, _read_frames, tile_size, n,
+                                               options.contrast, mdx, mdy)
+    for message in translation_check.messages(ratio, reference, label, math.hypot(mdx, mdy)):
+        progress.info(message)
+    return ratio
 
 
 def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
