@@ -127,31 +127,14 @@ class PatchDataset:
         colour = frames.shape[-1] == 3
         frames = self._to_channels(frames)
         if self.augment:
-            frames, flow, valid = _randomise(frames, flow, valid, rng, colour)
+            frames, flow, valid = randomise(frames, flow, valid, rng, colour)
         frames = np.clip(frames, 0.0, 255.0)
         return {"frames": torch.from_numpy(np.ascontiguousarray(np.moveaxis(frames, -1, 1))),
                 "flow": torch.from_numpy(np.ascontiguousarray(flow)),
                 "valid": torch.from_numpy(np.ascontiguousarray(valid))}
 
     def _crop(self, frames, flow, valid, rng):
-        size = self.crop_size
-        p = frames.shape[1]
-        if size is None or size == p:
-            return frames, flow, valid
-        if not self.augment:
-            top = left = (p - size) // 2
-        else:
-            best = None
-            for _ in range(8):
-                top, left = (int(v) for v in rng.integers(0, p - size + 1, size=2))
-                share = valid[top:top + size, left:left + size].mean()
-                if best is None or share > best[0]:
-                    best = (share, top, left)
-                if share >= MIN_CROP_VALID:
-                    break
-            _, top, left = best
-        sl = (slice(top, top + size), slice(left, left + size))
-        return frames[:, sl[0], sl[1]], flow[:, sl[0], sl[1]], valid[sl]
+        return crop_instance(frames, flow, valid, self.crop_size, rng, self.augment)
 
     def _to_channels(self, frames):
         if frames.shape[-1] == self.channels:
@@ -159,6 +142,30 @@ class PatchDataset:
         if self.channels == 3:
             return np.repeat(frames, 3, axis=-1)
         return (frames * _LUMA).sum(axis=-1, keepdims=True)
+
+
+def crop_instance(frames, flow, valid, size, rng, random=True):
+    """A square crop of ``size`` px: random (preferring >= MIN_CROP_VALID water, up to 8 tries) or centred.
+
+    frames (N, P, P, C), flow (2, P, P), valid (P, P); ``size`` None or P: unchanged.
+    """
+    p = frames.shape[1]
+    if size is None or size == p:
+        return frames, flow, valid
+    if not random:
+        top = left = (p - size) // 2
+    else:
+        best = None
+        for _ in range(8):
+            top, left = (int(v) for v in rng.integers(0, p - size + 1, size=2))
+            share = valid[top:top + size, left:left + size].mean()
+            if best is None or share > best[0]:
+                best = (share, top, left)
+            if share >= MIN_CROP_VALID:
+                break
+        _, top, left = best
+    sl = (slice(top, top + size), slice(left, left + size))
+    return frames[:, sl[0], sl[1]], flow[:, sl[0], sl[1]], valid[sl]
 
 
 def apply_symmetry(frames, flow, valid, quarter_turns=0, transpose=False, reverse_time=False):
@@ -184,7 +191,7 @@ def apply_symmetry(frames, flow, valid, quarter_turns=0, transpose=False, revers
     return frames, flow, valid
 
 
-def _randomise(frames, flow, valid, rng, colour=True):
+def randomise(frames, flow, valid, rng, colour=True):
     """Domain randomisation of one item (see the module text); frames (N, P, P, C) float 0..255."""
     a = AUGMENTATION
     frames, flow, valid = apply_symmetry(frames, flow, valid, quarter_turns=int(rng.integers(0, 4)),

@@ -142,8 +142,10 @@ class _Distributed:
 
 def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr=1e-4, iterations=12, gamma=0.8,
           sequence_length=10, config="small", device="auto", init_model=None, seed=0, progress=None,
-          crop_size=None, augment=True, steps_per_epoch=None, resume=True, workers=0, lr_schedule="constant"):
-    """Train MF-RAFT on patch datasets; returns dict(log rows, final metrics, output paths, digest).
+          crop_size=None, augment=True, steps_per_epoch=None, resume=True, workers=0, lr_schedule="constant",
+          stream=None, precision="fp32", time_limit=None, checkpoint_format="exact"):
+    """Train MF-RAFT on patch datasets or on the synthetic stream; returns dict(log rows, final metrics,
+    output paths, digest, ``stopped``).
 
     ``train_dirs`` / ``val_dirs``: folders (comma separated string or list);
     ``val_dirs`` may be empty (the validation columns are then NaN).
@@ -154,6 +156,23 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
     subset), to fit a time budget. ``lr_schedule``: one of LR_SCHEDULES
     (:func:`learning_rate_at`; with ``init_model`` the schedule starts again
     at ``lr``).
+
+    ``stream``: train on instances generated on the fly by the synthetic
+    engine (models/stream.py) instead of ``train_dirs`` (then ignored): a dict
+    of ``InstanceSampling`` options (``patch_size``, ``points``, ``presets``,
+    ...) plus ``validation_instances`` (stream validation worlds, used when
+    ``val_dirs`` is empty; 0 = none) and ``worlds`` (0: endless; K: the same K
+    worlds over and over, ``stream.WorldChunks``), or True for the defaults;
+    ``steps_per_epoch`` is then required. ``workers`` DataLoader processes
+    generate the worlds. ``precision`` "bf16": forward pass under bf16
+    autocast (CUDA; the loss and the weights stay float32). ``time_limit``
+    (seconds): stop after the epoch after which another one would end past
+    the limit; the checkpoint is written, the final outputs are not, and
+    ``stopped`` is True: the same call resumes. ``checkpoint_format``
+    "compact": 24-bit weights and 8-bit AdamW moments (models/compact_state.py;
+    the state is rounded so at every epoch end, so resuming stays exact), for
+    checkpoints that must travel (the full configuration: about 42 MiB
+    instead of 100); the output model then also holds 24-bit weights.
     """
     import torch
 
@@ -173,6 +192,14 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
         raise RiverFlowError(f"LR_SCHEDULE '{lr_schedule}' is unknown; choose {' or '.join(LR_SCHEDULES)}.")
     if not 0 < gamma <= 1:
         raise RiverFlowError(f"GAMMA must lie in (0, 1], got {gamma} (the paper uses 0.8).")
+    if precision not in PRECISIONS:
+        raise RiverFlowError(f"PRECISION '{precision}' is unknown; choose {' or '.join(PRECISIONS)}.")
+    if checkpoint_format not in CHECKPOINT_FORMATS:
+        raise RiverFlowError(f"CHECKPOINT_FORMAT '{checkpoint_format}' is unknown; choose "
+                             f"{' or '.join(CHECKPOINT_FORMATS)}.")
+    if stream and not steps_per_epoch:
+        raise RiverFlowError("Training on the synthetic stream needs STEPS_PER_EPOCH (the stream has no end).")
+    started = time.time()
 
     dist = _Distributed(device)
     try:
@@ -190,12 +217,18 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
         channels = model.config["in_channels"]
 
         # --- the data
-        train_set = PatchDataset(train_dirs, sequence_length, channels, crop_size, augment=augment, seed=seed)
         has_val = bool(val_dirs.strip(" ,")) if isinstance(val_dirs, str) else bool(val_dirs)
         val_set = PatchDataset(val_dirs, sequence_length, channels, crop_size, augment=False, seed=seed) \
             if has_val else None
-        sequence_length = sequence_length or train_set.descriptions[0]["sequence_length"]
-        loaders = _Loaders(train_set, val_set, batch_size, seed, dist, steps_per_epoch, workers)
+        if stream:
+            loaders = _StreamLoaders(stream, sequence_length, crop_size, augment, seed, dist, steps_per_epoch,
+                                     workers, batch_size, channels, val_set)
+            train_set = loaders
+            sequence_length = loaders.sequence_length
+        else:
+            train_set = PatchDataset(train_dirs, sequence_length, channels, crop_size, augment=augment, seed=seed)
+            sequence_length = sequence_length or train_set.descriptions[0]["sequence_length"]
+            loaders = _Loaders(train_set, val_set, batch_size, seed, dist, steps_per_epoch, workers)
 
         optimizer = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=WEIGHT_DECAY)
         recipe = {"epochs": epochs, "batch_size": batch_size, "world_size": dist.world_size, "lr": lr,
@@ -204,8 +237,11 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
                   "iterations": iterations, "gamma": gamma, "sequence_length": int(sequence_length),
                   "crop_size": crop_size, "augment": bool(augment), "steps_per_epoch": steps_per_epoch,
                   "seed": seed, "init_model": os.path.basename(init_model) if init_model else None,
-                  "device": dist.device.type, "torch": torch.__version__}
-        training_data = {"train": train_set.descriptions, "validation": val_set.descriptions if val_set else []}
+                  "device": dist.device.type, "torch": torch.__version__, "precision": precision, "checkpoint_format": checkpoint_format,
+                  "data": "stream" if stream else "patch datasets"}
+        training_data = {"train": train_set.descriptions,
+                         "validation": val_set.descriptions if val_set else
+                         (loaders.validation_descriptions if stream else [])}
 
         # --- resume
         rows, start_epoch = [], 0
@@ -224,9 +260,14 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
         else:
             net = model
         if dist.is_main:
+            what = (f"the synthetic stream ({loaders.per_world} instances per world, {workers} worker(s))"
+                    if stream else f"{len(train_set)} training instances")
             progress.info(f"MF-RAFT {parameter_count(model):,} parameters, "
-                          f"{len(train_set)} training instances, {len(val_set) if val_set else 0} validation, "
-                          f"{dist.world_size} process(es) on {dist.device}.")
+                          f"{what}, {loaders.validation_count() if stream else (len(val_set) if val_set else 0)} "
+                          f"validation, {dist.world_size} process(es) on {dist.device}"
+                          f"{', bf16 autocast' if precision == 'bf16' else ''}.")
+        autocast = _autocast(precision, dist.device)
+        stopped = False
 
         todo = max(epochs - start_epoch, 1)
         for epoch in range(start_epoch, epochs):
@@ -241,7 +282,10 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
                 for group in optimizer.param_groups:
                     group["lr"] = step_lr
                 frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
-                predictions = net(frames, iterations=iterations)
+                with autocast():
+                    predictions = net(frames, iterations=iterations)
+                # the loss in float32 whatever the forward pass ran in
+                predictions = [p.float() for p in predictions]
                 loss = sequence_loss(predictions, flow, valid, gamma)
                 if not math.isfinite(float(loss)):
                     raise RiverFlowError(f"The training loss became {float(loss)} in epoch {epoch + 1}. Lower "
@@ -262,13 +306,14 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
             train_loss = train_loss / max(train_count, 1)
             # validate
             val_loss, val_metrics = math.nan, {"epe": math.nan, "aae": math.nan, "fl": math.nan}
-            if val_set is not None:
+            if val_set is not None or (stream and loaders.validation_count()):
                 net.eval()
                 vloss, vbatches, vsums = 0.0, 0, {}
                 with torch.no_grad():
                     for batch in loaders.validation():
                         frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
-                        final = model(frames, iterations=iterations, all_iterations=False)[-1]
+                        with autocast():
+                            final = model(frames, iterations=iterations, all_iterations=False)[-1].float()
                         vloss += float(masked_l1(final, flow, valid))
                         vbatches += 1
                         add_sums(vsums, flow_error_sums(final, flow, valid))
@@ -283,31 +328,55 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
                    "train_fl": train_metrics["fl"], "val_fl": val_metrics["fl"],
                    "seconds": round(time.time() - began, 3)}
             rows.append(row)
+            compact = checkpoint_format == "compact"
+            if compact:
+                from .compact_state import round_training_state
+
+                round_training_state(model, optimizer)  # on every rank: the replicas stay identical
             if dist.is_main:
-                _save_checkpoint(ckpt, model, optimizer, sequence_length, rows, save_model, recipe, training_data)
+                _save_checkpoint(ckpt, model, optimizer, sequence_length, rows, save_model, recipe, training_data,
+                                 compact)
                 progress.info(f"epoch {epoch + 1}/{epochs}: train loss {train_loss:.4f} "
                               f"EPE {train_metrics['epe']:.3f} px | validation loss {val_loss:.4f} EPE {val_metrics['epe']:.3f} px "
                               f"AAE {val_metrics['aae']:.2f} deg FL {val_metrics['fl']:.2f} % "
                               f"({row['seconds']:.0f} s)")
             dist.barrier()
             epoch_progress.update(1.0)
+            if time_limit and epoch + 1 < epochs:
+                # every rank decides on rank 0's clock, so that all stop after the same epoch
+                elapsed, last = dist.sum([time.time() - started if dist.is_main else 0.0,
+                                          row["seconds"] if dist.is_main else 0.0])
+                if elapsed + last > float(time_limit):
+                    stopped = True
+                    if dist.is_main:
+                        progress.info(f"Time limit {float(time_limit):.0f} s: stopped after epoch {epoch + 1} of "
+                                      f"{epochs} ({elapsed:.0f} s); the same command resumes from {ckpt}.")
+                    break
 
         digest = state_digest(model)
         final = rows[-1] if rows else {}
         metrics = {k: final[k] for k in LOG_COLUMNS if k in final}
-        if dist.is_main:
+        if dist.is_main and not stopped:
             write_log(output_log, rows)
             try:
                 plot_curves(curves_path(output_log), rows)
             except ImportError:
                 progress.info("matplotlib is not installed: no PNG of the training curves (the CSV has them).")
+            compact_model = None
+            if checkpoint_format == "compact":
+                from .compact_state import encode_state
+
+                # the weights were rounded to 24 bits at the last epoch end: stored so, they are exact
+                compact_model = {k: v for k, v in encode_state(model, optimizer).items()
+                                 if k.startswith(("model24", "model."))}
             save_model(output_model, model, sequence_length, training_data=training_data, recipe=recipe,
-                       metrics=metrics)
+                       metrics=metrics, compact_tensors=compact_model)
         dist.barrier()
         progress.update(1.0)
         return {"rows": rows, "metrics": metrics, "output_model": os.path.abspath(output_model),
                 "output_log": os.path.abspath(output_log), "curves": curves_path(output_log),
-                "checkpoint": ckpt, "digest": digest, "rank": dist.rank, "world_size": dist.world_size}
+                "checkpoint": ckpt, "digest": digest, "rank": dist.rank, "world_size": dist.world_size,
+                "stopped": stopped}
     finally:
         dist.close()
 
@@ -362,6 +431,74 @@ class _Loaders:
                                            collate_fn=collate, num_workers=self.workers)
 
 
+class _StreamLoaders:
+    """The ``_Loaders`` interface over the synthetic stream (models/stream.py).
+
+    Epoch ``e`` is steps ``e * steps_per_epoch ..`` of the stream, so a resumed run
+    regenerates the batches it would have seen. Validation: ``val_set`` (patch
+    datasets) when given, else the stream's validation worlds, generated once.
+    """
+
+    def __init__(self, options, sequence_length, crop_size, augment, seed, dist, steps_per_epoch, workers,
+                 batch_size, channels, val_set):
+        from .stream import DEFAULT_VALIDATION_INSTANCES, StreamBatches, WorldChunks, stream_options
+
+        options = dict(options) if isinstance(options, dict) else {}
+        self.val_instances = int(options.pop("validation_instances", DEFAULT_VALIDATION_INSTANCES))
+        worlds = int(options.pop("worlds", 0))
+        if sequence_length:
+            options["sequence_length"] = int(sequence_length)
+        sampling = stream_options(**options)
+        self.sequence_length = sampling.sequence_length
+        self.steps_per_epoch = int(steps_per_epoch)
+        self.val_set, self.batch_size, self.dist, self.workers = val_set, batch_size, dist, workers
+        chunks = WorldChunks(sampling, seed, "train", crop_size, augment, worlds)
+        self.per_world = chunks.per_world
+        self.batches = StreamBatches(chunks, batch_size, channels, dist.rank, dist.world_size, workers)
+        self.descriptions = [chunks.description()]
+        self._val = None
+        self.validation_descriptions = []
+        if val_set is None and self.val_instances > 0:
+            val_chunks = WorldChunks(sampling, seed, "validation", crop_size, augment=False)
+            self.val_batches = StreamBatches(val_chunks, batch_size, channels, dist.rank, dist.world_size, workers)
+            self.validation_descriptions = [dict(val_chunks.description(), instances=self.validation_count())]
+
+    def validation_count(self):
+        if self.val_set is not None:
+            return len(self.val_set)
+        return -(-self.val_instances // self.per_world) * self.per_world if self.val_instances > 0 else 0
+
+    def train_batches(self, epoch):
+        return self.steps_per_epoch
+
+    def train(self, epoch):
+        return self.batches.steps(epoch * self.steps_per_epoch, self.steps_per_epoch)
+
+    def validation(self):
+        if self.val_set is not None:
+            return _Loaders(None, self.val_set, self.batch_size, 0, self.dist, None, self.workers).validation()
+        if self._val is None:
+            self._val = self.val_batches.validation(self.val_instances)
+        return self._val
+
+
+#: checkpoint formats: float32 throughout, or compact (models/compact_state.py)
+CHECKPOINT_FORMATS = ("exact", "compact")
+#: numeric precision of the forward pass
+PRECISIONS = ("fp32", "bf16")
+
+
+def _autocast(precision, device):
+    """A context manager factory: bf16 autocast on the device, or nothing."""
+    import contextlib
+
+    if precision != "bf16":
+        return contextlib.nullcontext
+    import torch
+
+    return lambda: torch.autocast(device_type=device.type, dtype=torch.bfloat16)
+
+
 def _seed_everything(seed):
     import torch
 
@@ -381,7 +518,8 @@ def state_digest(model):
 
 # --- checkpoints -----------------------------------------------------------
 
-def _save_checkpoint(path, model, optimizer, sequence_length, rows, save_model, recipe, training_data):
+def _save_checkpoint(path, model, optimizer, sequence_length, rows, save_model, recipe, training_data,
+                     compact=False):
     tensors, scalars = {}, {}
     for index, state in optimizer.state_dict()["state"].items():
         for key, value in state.items():
@@ -390,9 +528,14 @@ def _save_checkpoint(path, model, optimizer, sequence_length, rows, save_model, 
                 tensors[name] = value.detach().cpu()
             else:
                 scalars[name] = value
+    compact_tensors = None
+    if compact:
+        from .compact_state import encode_state
+
+        compact_tensors = encode_state(model, optimizer)
     save_model(path, model, sequence_length, training_data=training_data, recipe=recipe,
                extra={"checkpoint_rows": rows, "optimizer_scalars": scalars, "epoch": len(rows)},
-               extra_tensors=tensors)
+               extra_tensors=tensors, compact_tensors=compact_tensors)
 
 
 def _resume(path, model, optimizer, sequence_length, check_state_matches, read_model_file, device):

@@ -143,11 +143,13 @@ def _not_safetensors(path, why):
 # --- MF-RAFT models --------------------------------------------------------
 
 def save_model(path, model, sequence_length, training_data=None, recipe=None, metrics=None, extra=None,
-               extra_tensors=None):
+               extra_tensors=None, compact_tensors=None):
     """Weights + metadata of ``model`` (an :class:`~.mfraft.MFRAFT`) to ``path``, atomically.
 
     ``extra_tensors`` (name -> tensor) are stored beside the weights under
     their own names (training checkpoints keep the optimizer state there).
+    ``compact_tensors``: the tensors of ``compact_state.encode_state`` in place
+    of the float32 weights and of ``extra_tensors`` (a compact checkpoint).
     """
     from .mfraft import parameter_count
 
@@ -165,9 +167,12 @@ def save_model(path, model, sequence_length, training_data=None, recipe=None, me
     }
     for key, value in (extra or {}).items():
         metadata[key] = value if isinstance(value, str) else json.dumps(value, sort_keys=True)
-    tensors = {f"model.{k}": v for k, v in model.state_dict().items()}
-    for key, value in (extra_tensors or {}).items():
-        tensors[key] = value
+    if compact_tensors is not None:
+        tensors = dict(compact_tensors)
+    else:
+        tensors = {f"model.{k}": v for k, v in model.state_dict().items()}
+        for key, value in (extra_tensors or {}).items():
+            tensors[key] = value
     write_safetensors(path, tensors, metadata)
 
 
@@ -193,6 +198,14 @@ def read_model_file(path):
             parsed[key] = int(parsed[key])
     state = {k[len("model."):]: v for k, v in tensors.items() if k.startswith("model.")}
     others = {k: v for k, v in tensors.items() if not k.startswith("model.")}
+    if any(k.startswith("model24.") for k in tensors):
+        # a compact file (models/compact_state.py): 24-bit weights, 8-bit AdamW moments
+        from .compact_state import decode_state
+
+        weights, moments = decode_state(tensors)
+        state.update(weights)
+        others = {k: v for k, v in others.items() if not k.startswith(("model24", "optimizer8."))}
+        others.update(moments)
     return state, others, parsed
 
 

@@ -14,14 +14,20 @@ from qgis.core import (
     QgsProcessingParameterNumber,
 )
 
+from ..engine.errors import RiverFlowError
 from ..models.training import LR_SCHEDULES  # torch-free at import: safe without PyTorch
 from .base import RiverFlowAlgorithm
 
 DEVICES = ["auto", "cpu", "cuda"]
+PRECISIONS = ["fp32", "bf16"]
 CONFIG_NAMES = ["small", "full"]
 
 HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the per-frame features of N frames before the correlation volume, paper section 2.3) on patch datasets written by riverflow:extractpatches, with the paper's recipe (section 3.1): masked RAFT sequence loss over the refinement iterations with weights GAMMA^(n-1-i), AdamW with a fixed learning rate, gradient clipping at a global norm of 1.0. Only valid pixels (water inside the reference and the footprint) count.</p>
-<p><b>Training data</b> (TRAIN_DATA): one or more patch dataset folders (OUTPUT_DIR of riverflow:extractpatches), separated by commas.<br>
+<p><b>Training data</b> (TRAIN_DATA): one or more patch dataset folders (OUTPUT_DIR of riverflow:extractpatches), separated by commas; not needed with STREAM.<br>
+<b>Synthetic stream</b> (STREAM): train on instances generated on the fly by the synthetic survey engine instead (every preset, the bundled weights' domain randomisation, FEM supervision with its model error, rotated multi-resolution multi-stride patches; no files, no GDAL), new worlds for every batch, seeded so that a run is reproducible and resumes exactly. STEPS_PER_EPOCH is then required. Without VALIDATION_DATA the stream's own validation worlds (48 instances) are used.<br>
+<b>Stream patch size</b> (STREAM_PATCH_SIZE): px of the stream's instances (96, the bundled weights'); CROP_SIZE crops them.<br>
+<b>Data workers</b> (WORKERS): processes that read or generate the data beside the training (0 = in the training process).<br>
+<b>Precision</b> (PRECISION): 0 fp32, 1 bf16 (the forward pass under bf16 autocast on a CUDA GPU; loss and weights stay float32).<br>
 <b>Validation data</b> (VALIDATION_DATA, optional): folders of other surveys (split by survey, never by instance, to avoid leakage); empty = no validation (NaN in the log).<br>
 <b>Epochs</b> (EPOCHS): passes over the training data (paper: 100).<br>
 <b>Batch size</b> (BATCH_SIZE): instances per optimisation step.<br>
@@ -59,7 +65,7 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
     def initAlgorithm(self, config=None):
         self.addParameter(QgsProcessingParameterFile(
             "TRAIN_DATA", "Training patch datasets (folders, comma separated)",
-            behavior=QgsProcessingParameterFile.Folder))
+            behavior=QgsProcessingParameterFile.Folder, optional=True))
         self.addParameter(QgsProcessingParameterFile(
             "VALIDATION_DATA", "Validation patch datasets (folders, comma separated)",
             behavior=QgsProcessingParameterFile.Folder, optional=True))
@@ -90,6 +96,14 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
             "LR_SCHEDULE", "Learning-rate schedule", list(LR_SCHEDULES), defaultValue=0, optional=True))
         self.addParameter(QgsProcessingParameterBoolean(
             "RESUME", "Resume from the checkpoint of the output model", True, optional=True))
+        self.addParameter(QgsProcessingParameterBoolean(
+            "STREAM", "Train on the synthetic stream (no training data files)", False, optional=True))
+        self.addParameter(QgsProcessingParameterNumber(
+            "STREAM_PATCH_SIZE", "Stream patch size (px)", integer, 96, minValue=32, optional=True))
+        self.addParameter(QgsProcessingParameterNumber(
+            "WORKERS", "Data worker processes", integer, 0, minValue=0, optional=True))
+        self.addParameter(QgsProcessingParameterEnum(
+            "PRECISION", "Precision", PRECISIONS, defaultValue=0, optional=True))
         self.addParameter(QgsProcessingParameterFileDestination(
             "OUTPUT_MODEL", "Trained model", "MF-RAFT weights (*.safetensors)"))
         self.addParameter(QgsProcessingParameterFileDestination(
@@ -109,8 +123,13 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
         config_index = self.parameterAsEnum(parameters, "CONFIGURATION", context)
         output_model = self.parameterAsFileOutput(parameters, "OUTPUT_MODEL", context)
         output_log = self.parameterAsFileOutput(parameters, "OUTPUT_LOG", context)
+        stream = self.parameterAsBool(parameters, "STREAM", context)
+        train_data = self.parameterAsFile(parameters, "TRAIN_DATA", context) or ""
+        if not stream and not train_data.strip(" ,"):
+            raise RiverFlowError("No TRAIN_DATA given. Give patch dataset folders (riverflow:extractpatches), or "
+                                 "set STREAM to train on the synthetic stream.")
         result = train(
-            self.parameterAsFile(parameters, "TRAIN_DATA", context),
+            train_data,
             self.parameterAsFile(parameters, "VALIDATION_DATA", context) or "",
             output_model, output_log,
             epochs=self.parameterAsInt(parameters, "EPOCHS", context),
@@ -128,6 +147,10 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
             steps_per_epoch=self.parameterAsInt(parameters, "STEPS_PER_EPOCH", context) or None,
             resume=self.parameterAsBool(parameters, "RESUME", context),
             lr_schedule=LR_SCHEDULES[self.parameterAsEnum(parameters, "LR_SCHEDULE", context)],
+            stream={"patch_size": self.parameterAsInt(parameters, "STREAM_PATCH_SIZE", context) or 96}
+            if stream else None,
+            workers=self.parameterAsInt(parameters, "WORKERS", context),
+            precision=PRECISIONS[self.parameterAsEnum(parameters, "PRECISION", context)],
             progress=self.progress(feedback))
         m = result["metrics"]
         return {"OUTPUT_MODEL": result["output_model"], "OUTPUT_LOG": result["output_log"],

@@ -67,7 +67,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 WORK = os.path.join(REPO, "models", "training_runs", "bundled")
 
-PRESETS = ("calm", "moderate", "fast", "low_texture", "small")
+PRESETS = ("calm", "moderate", "fast", "low_texture", "small")  # engine.synthetic.presets.TRAINING_PRESETS
 TRAIN_SEEDS = (101, 102, 103, 104, 105, 106)
 VAL_SEEDS = (201,)
 SEQUENCE_LENGTH = 6
@@ -117,41 +117,14 @@ def import_package():
 
 
 def randomisation(preset, seed):
-    """Domain-randomisation overrides of ``create_survey`` for one training / validation survey."""
-    import numpy as np
+    """Domain-randomisation overrides of ``create_survey`` for one training / validation survey.
 
-    from riverflow.engine.synthetic.presets import PRESETS as TABLE, TEXTURE_STYLES
+    The draws live in the engine (``engine.synthetic.presets.training_randomisation``), shared with
+    the on-the-fly stream (models/stream.py); they are the ones the bundled weights were trained on.
+    """
+    from riverflow.engine.synthetic.presets import training_randomisation
 
-    base = TABLE[preset]
-    rng = np.random.default_rng([seed, PRESETS.index(preset), 7])
-    density = float(base.tracer_density * rng.uniform(0.6, 1.6))
-    c0, c1 = base.tracer_contrast
-    k = float(rng.uniform(0.7, 1.5))
-    s0, s1 = base.tracer_size
-    ks = float(rng.uniform(0.8, 1.3))
-    ov = {
-        "texture_style": str(rng.choice(TEXTURE_STYLES)),
-        "tracer_density": round(density, 4),
-        "tracer_contrast": (round(min(c0 * k, 0.9), 4), round(min(c1 * k, 0.95), 4)),
-        "tracer_size": (round(s0 * ks, 4), round(s1 * ks, 4)),
-        "axis_azimuth": round(float(rng.uniform(0.0, 360.0)), 2),
-        "illumination_change": round(float(rng.uniform(0.0, 0.12)), 4),
-        "cloud_shadow": round(float(rng.uniform(0.0, 0.2)), 4),
-        "glint_rate": round(float(rng.choice([0.0, 0.0, rng.uniform(0.1, 0.8)])), 4),
-        "vignetting": round(float(rng.uniform(0.0, 0.3)), 4),
-        "bed_visibility": round(float(rng.uniform(0.1, 0.7)), 4),
-        "noise_sigma": round(float(rng.uniform(0.5, 5.0)), 3),
-        "blur_sigma": round(float(rng.choice([0.0, rng.uniform(0.3, 1.2)])), 3),
-        "jpeg_quality": int(rng.choice([0, 0, int(rng.integers(60, 95))])),
-        "water_colour": tuple(int(x) for x in np.clip(np.array(base.water_colour) + rng.integers(-25, 26, 3), 20, 235)),
-    }
-    if preset == "small":
-        ov.update(SMALL_CLIP)
-        ov["gsd"] = round(float(base.gsd * rng.uniform(0.9, 1.1)), 4)
-    else:
-        ov.update(CLIP)
-        ov["gsd"] = round(float(rng.uniform(*GSD_RANGE)), 4)
-    return ov
+    return training_randomisation(preset, seed)
 
 
 def survey_list():

@@ -84,22 +84,16 @@ class StackWindow:
     row0: int
 
 
-class FrameStackSampler:
-    """Reads frame windows from a stack and samples them on rotated patch grids."""
+class GridSampler:
+    """Samples frame windows of a north-up ``grid`` on rotated patch grids (no file, no GDAL).
 
-    def __init__(self, stack):
-        from osgeo import gdal
+    The on-the-fly training stream (``engine.patches.synthetic``) cuts its
+    instances with this, from frames orthorectified in memory onto a window
+    of the grid, exactly as :class:`FrameStackSampler` does from a stack.
+    """
 
-        self.stack = stack
-        self.grid = stack.grid
-        ds = gdal.Open(stack.path)
-        band = ds.GetRasterBand(1)
-        self.nodata = band.GetNoDataValue()
-        dtype = band.DataType
-        ds = None
-        if dtype != gdal.GDT_Byte:
-            raise RiverFlowError(f"{stack.path} holds {gdal.GetDataTypeName(dtype)} frames; training patches are "
-                                 "8-bit. Write the frame stack as Byte (riverflow:georeferencevideo does).")
+    def __init__(self, grid):
+        self.grid = grid
 
     def window_for(self, xc, yc, radius):
         """(col0, row0, width, height) of the stack window covering a disc, clipped to the stack."""
@@ -113,14 +107,6 @@ class FrameStackSampler:
         if c1 <= c0 or r1 <= r0:
             return None
         return c0, r0, c1 - c0, r1 - r0
-
-    def read(self, k, window):
-        pixels = self.stack.read_frame(k, window)
-        data = pixels if pixels.ndim == 2 else pixels.max(axis=2)
-        footprint = data != 0
-        if self.nodata is not None:
-            footprint &= (pixels if pixels.ndim == 2 else pixels[..., 0]) != self.nodata
-        return StackWindow(np.ascontiguousarray(pixels), footprint.astype(np.float32), window[0], window[1])
 
     def patch_maps(self, win, x, y, blur_sigma=0.0):
         """cv2.remap maps from map points into a window (the same for every frame window of one read).
@@ -163,6 +149,32 @@ class FrameStackSampler:
         return out, foot
 
 
+class FrameStackSampler(GridSampler):
+    """Reads frame windows from a stack and samples them on rotated patch grids."""
+
+    def __init__(self, stack):
+        from osgeo import gdal
+
+        super().__init__(stack.grid)
+        self.stack = stack
+        ds = gdal.Open(stack.path)
+        band = ds.GetRasterBand(1)
+        self.nodata = band.GetNoDataValue()
+        dtype = band.DataType
+        ds = None
+        if dtype != gdal.GDT_Byte:
+            raise RiverFlowError(f"{stack.path} holds {gdal.GetDataTypeName(dtype)} frames; training patches are "
+                                 "8-bit. Write the frame stack as Byte (riverflow:georeferencevideo does).")
+
+    def read(self, k, window):
+        pixels = self.stack.read_frame(k, window)
+        data = pixels if pixels.ndim == 2 else pixels.max(axis=2)
+        footprint = data != 0
+        if self.nodata is not None:
+            footprint &= (pixels if pixels.ndim == 2 else pixels[..., 0]) != self.nodata
+        return StackWindow(np.ascontiguousarray(pixels), footprint.astype(np.float32), window[0], window[1])
+
+
 def anti_alias_sigma(patch_resolution, stack_resolution):
     """Gaussian sigma (stack px) for sampling at ``patch_resolution``: 0.5 * sqrt(s^2 - 1), s = ratio."""
     s = patch_resolution / stack_resolution
@@ -175,16 +187,26 @@ class ReferenceSampler:
     def __init__(self, path, stack_grid):
         self.path = path
         ref = read_velocity_raster(path)
-        self.grid = ref.grid
         _check_same_crs(stack_grid, ref.grid, path)
         _check_overlap(stack_grid, ref.grid, path)
-        valid = ref.valid
-        if not valid.any():
+        if not ref.valid.any():
             raise RiverFlowError(f"The reference velocity raster {path} holds only nodata. Rasterise the FEM "
                                  "result again (riverflow:meshtoraster) over the water.")
+        self._set(ref.grid, ref.u, ref.v, ref.valid)
+
+    @classmethod
+    def from_arrays(cls, grid, u, v):
+        """The reference from in-memory (u, v) on ``grid`` (NaN = no data), as the stream builds it."""
+        self = cls.__new__(cls)
+        self.path = "<memory>"
+        self._set(grid, u, v, np.isfinite(u) & np.isfinite(v))
+        return self
+
+    def _set(self, grid, u, v, valid):
+        self.grid = grid
         self.valid = valid.astype(np.float32)
-        self.u = np.where(valid, ref.u, 0.0).astype(np.float32)
-        self.v = np.where(valid, ref.v, 0.0).astype(np.float32)
+        self.u = np.where(valid, u, 0.0).astype(np.float32)
+        self.v = np.where(valid, v, 0.0).astype(np.float32)
 
     def valid_on(self, grid, rows_per_block=512):
         """Boolean mask of ``grid`` cells whose centre has reference data (bilinear-valid)."""

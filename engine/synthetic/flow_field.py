@@ -166,6 +166,17 @@ class SurfaceFlow:
                                   "the survey has fewer boulders than the preset asks for.")
         return reach.boulders
 
+    def local(self, X, Y, tolerance=1e-9):
+        """The same field for points near (X, Y) only: boulders whose perturbation weighs less than
+        ``tolerance`` at every one of those points are left out (fewer terms to evaluate per step;
+        the training stream renders small windows of a reach)."""
+        import copy
+
+        near = copy.copy(self)
+        near._perturbations = [e for e in self._perturbations
+                               if self._influence(np.ravel(X), np.ravel(Y), e[0], e[2], e[3]) >= tolerance]
+        return near
+
     # --- statistics -----------------------------------------------------------
     def divergence(self, X, Y, h):
         """Central-difference divergence of the velocity at step ``h`` (m), 1/s."""

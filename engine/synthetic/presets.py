@@ -204,3 +204,58 @@ def randomised_appearance(seed, preset="moderate"):
         "tilt": float(rng.uniform(0.0, 25.0)),
         "jitter": float(rng.uniform(0.0, 1.0)),
     }
+
+
+#: presets of the MF-RAFT training surveys (file-based recipe and on-the-fly stream), in this order: the
+#: order enters the randomisation seed of :func:`training_randomisation`
+TRAINING_PRESETS = ("calm", "moderate", "fast", "low_texture", "small")
+#: clip of the big presets in training (the ``small`` preset keeps its 256 x 160 px at 10 fps)
+TRAINING_CLIP = {"image_width": 640, "image_height": 480, "duration": 1.2}
+TRAINING_SMALL_CLIP = {"duration": 2.4}
+#: GSD range of the big presets at 640 px (their 1920 px default is 0.015-0.018 m/px)
+TRAINING_GSD_RANGE = (0.028, 0.038)
+
+
+def training_randomisation(preset, seed):
+    """Domain randomisation of one MF-RAFT training or validation survey (models/README.md, "Data").
+
+    ``create_survey`` / ``build_world`` overrides drawn from ``(seed, preset)``:
+    texture style, tracer density x0.6-1.6, contrast x0.7-1.5, size x0.8-1.3,
+    flow direction (reach azimuth 0-360 deg), illumination change, cloud
+    shadow, glints (1 in 3), vignetting, bed visibility, water colour +-25,
+    sensor noise, optical blur (1 in 2), JPEG round trip (1 in 3), the clip
+    size and the ground sampling distance (scale).
+    """
+    import numpy as np
+
+    base = PRESETS[preset]
+    rng = np.random.default_rng([seed, TRAINING_PRESETS.index(preset), 7])
+    density = float(base.tracer_density * rng.uniform(0.6, 1.6))
+    c0, c1 = base.tracer_contrast
+    k = float(rng.uniform(0.7, 1.5))
+    s0, s1 = base.tracer_size
+    ks = float(rng.uniform(0.8, 1.3))
+    ov = {
+        "texture_style": str(rng.choice(TEXTURE_STYLES)),
+        "tracer_density": round(density, 4),
+        "tracer_contrast": (round(min(c0 * k, 0.9), 4), round(min(c1 * k, 0.95), 4)),
+        "tracer_size": (round(s0 * ks, 4), round(s1 * ks, 4)),
+        "axis_azimuth": round(float(rng.uniform(0.0, 360.0)), 2),
+        "illumination_change": round(float(rng.uniform(0.0, 0.12)), 4),
+        "cloud_shadow": round(float(rng.uniform(0.0, 0.2)), 4),
+        "glint_rate": round(float(rng.choice([0.0, 0.0, rng.uniform(0.1, 0.8)])), 4),
+        "vignetting": round(float(rng.uniform(0.0, 0.3)), 4),
+        "bed_visibility": round(float(rng.uniform(0.1, 0.7)), 4),
+        "noise_sigma": round(float(rng.uniform(0.5, 5.0)), 3),
+        "blur_sigma": round(float(rng.choice([0.0, rng.uniform(0.3, 1.2)])), 3),
+        "jpeg_quality": int(rng.choice([0, 0, int(rng.integers(60, 95))])),
+        "water_colour": tuple(int(x) for x in np.clip(np.array(base.water_colour) + rng.integers(-25, 26, 3),
+                                                      20, 235)),
+    }
+    if preset == "small":
+        ov.update(TRAINING_SMALL_CLIP)
+        ov["gsd"] = round(float(base.gsd * rng.uniform(0.9, 1.1)), 4)
+    else:
+        ov.update(TRAINING_CLIP)
+        ov["gsd"] = round(float(rng.uniform(*TRAINING_GSD_RANGE)), 4)
+    return ov

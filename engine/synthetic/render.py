@@ -104,10 +104,19 @@ class Particles:
 
 
 class SurveyRenderer:
-    def __init__(self, reach, flow, camera, params, rng, progress=None):
+    """Renders the frames of one camera.
+
+    ``full_image`` (col0, row0, width, height): ``camera`` is a window of a
+    larger picture (its principal point shifted by the window's offset, the
+    lens model unchanged), as the training-instance stream renders only the
+    pixels around a target point; the vignetting is then the full picture's.
+    """
+
+    def __init__(self, reach, flow, camera, params, rng, progress=None, full_image=None):
         from ..progress import Progress
 
         progress = progress or Progress()
+        self.full_image = full_image
         self.reach = reach
         self.flow = flow
         self.camera = camera
@@ -368,8 +377,11 @@ class SurveyRenderer:
 
     def _vignetting(self):
         w, h = self.camera.width, self.camera.height
+        c0, r0, fw, fh = self.full_image or (0, 0, w, h)
         yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
-        r2 = ((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / ((w / 2) ** 2 + (h / 2) ** 2)
+        xx += c0
+        yy += r0
+        r2 = ((xx - fw / 2) ** 2 + (yy - fh / 2) ** 2) / ((fw / 2) ** 2 + (fh / 2) ** 2)
         return (1.0 - self.p.vignetting * r2).astype(np.float32)
 
     # ------------------------------------------------------------------ per frame
@@ -503,12 +515,20 @@ class SurveyRenderer:
         up = np.hypot(*self._upstream) / g.res
         return (c > -up - 2) & (c < g.width + 2) & (r > -up - 2) & (r < g.height + up + 2)
 
-    def frames(self, progress=None):
-        """Yield ``(k, t, rgb uint8 (h, w, 3), camera of that frame)`` for every frame."""
+    def frames(self, progress=None, frame_ids=None):
+        """Yield ``(k, t, rgb uint8 (h, w, 3), camera of that frame)`` for every frame.
+
+        ``frame_ids``: only these frames are composed and yielded (the particles
+        still move through every frame, and every frame draws its noise seed,
+        so a yielded frame is the one a full rendering gives).
+        """
         import cv2
 
         p = self.p
         n = p.frame_count
+        wanted = None if frame_ids is None else set(int(k) for k in frame_ids)
+        if wanted is not None:
+            n = min(n, max(wanted) + 1) if wanted else 0
         dt = 1.0 / p.fps
         static_maps = None if p.jitter > 0 else self._maps(self.camera)
         illum_phase = self.rng.uniform(0, 2 * math.pi)
@@ -520,6 +540,10 @@ class SurveyRenderer:
             t = k * dt
             if k:
                 self._step_particles(t - dt, dt)
+            if wanted is not None and k not in wanted:
+                if p.noise_sigma > 0:
+                    noise_rng.integers(0, 2**31 - 1)
+                continue
             cam = self.camera_at(t)
             (bc, br), (wc, wr), (dc, dr) = static_maps if static_maps else self._maps(cam)
             layer = self._surface_layer(t)

@@ -95,7 +95,11 @@ class SyntheticWorld:
 
 
 def crs_wkt():
-    from osgeo import osr
+    """WKT of the survey CRS; "" where GDAL is missing (the training stream needs no CRS)."""
+    try:
+        from osgeo import osr
+    except ImportError:
+        return ""
 
     srs = osr.SpatialReference()
     srs.ImportFromEPSG(CRS_EPSG)
