@@ -237,8 +237,8 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
                   "iterations": iterations, "gamma": gamma, "sequence_length": int(sequence_length),
                   "crop_size": crop_size, "augment": bool(augment), "steps_per_epoch": steps_per_epoch,
                   "seed": seed, "init_model": os.path.basename(init_model) if init_model else None,
-                  "device": dist.device.type, "torch": torch.__version__, "precision": precision, "checkpoint_format": checkpoint_format,
-                  "data": "stream" if stream else "patch datasets"}
+                  "device": dist.device.type, "torch": torch.__version__, "precision": precision,
+                  "checkpoint_format": checkpoint_format, "data": "stream" if stream else "patch datasets"}
         training_data = {"train": train_set.descriptions,
                          "validation": val_set.descriptions if val_set else
                          (loaders.validation_descriptions if stream else [])}
@@ -337,7 +337,8 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
                 _save_checkpoint(ckpt, model, optimizer, sequence_length, rows, save_model, recipe, training_data,
                                  compact)
                 progress.info(f"epoch {epoch + 1}/{epochs}: train loss {train_loss:.4f} "
-                              f"EPE {train_metrics['epe']:.3f} px | validation loss {val_loss:.4f} EPE {val_metrics['epe']:.3f} px "
+                              f"EPE {train_metrics['epe']:.3f} px | validation loss {val_loss:.4f} "
+                              f"EPE {val_metrics['epe']:.3f} px "
                               f"AAE {val_metrics['aae']:.2f} deg FL {val_metrics['fl']:.2f} % "
                               f"({row['seconds']:.0f} s)")
             dist.barrier()

@@ -106,11 +106,13 @@ def gate(args):
 
     _, _, meta = read_model_file(weights)
     rows = meta.get("checkpoint_rows") or []
+    shown = {k: meta["recipe"].get(k) for k in ("lr", "lr_schedule", "epochs", "steps_per_epoch", "batch_size",
+                                                 "crop_size", "init_model", "data")}
+    last = rows[-1] if rows else meta.get("metrics")
     lines = ["# Held-out gate of the stream-trained weights (scripts/train_stream_cpu.py gate)", "",
              f"Date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}. Candidate: "
-             f"`{os.path.relpath(weights, REPO)}` (recipe: {json.dumps({k: meta['recipe'].get(k) for k in ('lr', 'lr_schedule', 'epochs', 'steps_per_epoch', 'batch_size', 'crop_size', 'init_model', 'data')})}; "
-             f"final metrics {json.dumps(meta.get('metrics'))}). Bundled: `models/mfraft_bundled.safetensors` "
-             "as committed.", "",
+             f"`{os.path.relpath(weights, REPO)}` (recipe: {json.dumps(shown)}; {len(rows) or 'all'} epochs done; "
+             f"last epoch {json.dumps(last)}). Bundled: `models/mfraft_bundled.safetensors` as committed.", "",
              "MF-RAFT at the plugin's defaults (4 orientation passes, 128 px tiles), seed-301 held-out surveys of "
              "every preset (benchmarks/bench_heldout.py), EPE_phys (m/s) against the TRUE field, mean over the "
              "water cells the camera sees; along-flow speed ratio in brackets.", "",

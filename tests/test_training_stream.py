@@ -216,3 +216,15 @@ def test_bf16_autocast_forward_stays_within_a_few_hundredths_of_a_pixel_of_float
         with _autocast("bf16", torch.device("cpu"))():
             low = model(frames, iterations=3)[-1]
     assert float((exact - low.float()).abs().max()) < 0.05
+
+
+def test_trainmodel_needs_training_folders_or_the_stream(run_alg, tmp_path):
+    from qgis.core import QgsProcessingException
+
+    with pytest.raises(QgsProcessingException, match="No TRAIN_DATA given.*set STREAM"):
+        run_alg("riverflow:trainmodel", {"EPOCHS": 1, "OUTPUT_MODEL": str(tmp_path / "m.safetensors"),
+                                         "OUTPUT_LOG": str(tmp_path / "log.csv")})
+    with pytest.raises(QgsProcessingException, match="needs STEPS_PER_EPOCH"):
+        run_alg("riverflow:trainmodel", {"STREAM": True, "EPOCHS": 1, "OUTPUT_MODEL": str(tmp_path / "m.safetensors"),
+                                         "OUTPUT_LOG": str(tmp_path / "log.csv")})
+    assert not (tmp_path / "m.safetensors").exists()
