@@ -26,7 +26,7 @@ HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the 
 <p><b>Training data</b> (TRAIN_DATA): one or more patch dataset folders (OUTPUT_DIR of riverflow:extractpatches), separated by commas; not needed with STREAM.<br>
 <b>Synthetic stream</b> (STREAM): train on instances generated on the fly by the synthetic survey engine instead (every preset, the bundled weights' domain randomisation, FEM supervision with its model error, rotated multi-resolution multi-stride patches; no files, no GDAL), new worlds for every batch, seeded so that a run is reproducible and resumes exactly. STEPS_PER_EPOCH is then required. Without VALIDATION_DATA the stream's own validation worlds (48 instances) are used.<br>
 <b>Stream patch size</b> (STREAM_PATCH_SIZE): px of the stream's instances (96, the bundled weights'); CROP_SIZE crops them.<br>
-<b>Data workers</b> (WORKERS): processes that read or generate the data beside the training (0 = in the training process).<br>
+<b>Data workers</b> (WORKERS): processes that read or generate the data beside the training (0 = in the training process). Each stream worker makes whole worlds on one core; on a machine with free cores 2-4 workers keep the network fed (on a shared CPU, 1).<br>
 <b>Precision</b> (PRECISION): 0 fp32, 1 bf16 (the forward pass under bf16 autocast on a CUDA GPU; loss and weights stay float32).<br>
 <b>Validation data</b> (VALIDATION_DATA, optional): folders of other surveys (split by survey, never by instance, to avoid leakage); empty = no validation (NaN in the log).<br>
 <b>Epochs</b> (EPOCHS): passes over the training data (paper: 100).<br>
