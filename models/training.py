@@ -242,6 +242,8 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
         training_data = {"train": train_set.descriptions,
                          "validation": val_set.descriptions if val_set else
                          (loaders.validation_descriptions if stream else [])}
+        if stream:  # the velocity step sizes its tiles from the patch size (flow_methods.preferred_tile_size)
+            training_data["patches"] = loaders.patches
 
         # --- resume
         rows, start_epoch = [], 0
@@ -451,6 +453,10 @@ class _StreamLoaders:
             options["sequence_length"] = int(sequence_length)
         sampling = stream_options(**options)
         self.sequence_length = sampling.sequence_length
+        self.patches = {"patch_size": sampling.patch_size, "sequence_length": sampling.sequence_length,
+                        "resolution_factors": list(sampling.resolution_factors), "strides": list(sampling.strides),
+                        "strides_small_preset": list(sampling.small_strides), "points_per_world": sampling.points,
+                        "reference": "FEM mesh of each world interpolated on its stack grid"}
         self.steps_per_epoch = int(steps_per_epoch)
         self.val_set, self.batch_size, self.dist, self.workers = val_set, batch_size, dist, workers
         chunks = WorldChunks(sampling, seed, "train", crop_size, augment, worlds)

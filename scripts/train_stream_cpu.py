@@ -105,7 +105,7 @@ def gate(args):
     from riverflow.models.weights import read_model_file
 
     _, _, meta = read_model_file(weights)
-    rows = meta.get("checkpoint_rows") or []
+    rows = json.loads(meta.get("checkpoint_rows") or "[]")
     shown = {k: meta["recipe"].get(k) for k in ("lr", "lr_schedule", "epochs", "steps_per_epoch", "batch_size",
                                                  "crop_size", "init_model", "data")}
     last = rows[-1] if rows else meta.get("metrics")
@@ -133,11 +133,17 @@ def gate(args):
         from riverflow.models.weights import load_model, save_model
 
         model, meta = load_model(weights)
+        _, before = load_model(snapshot)
         recipe_meta = dict(meta["recipe"], gate={"table": os.path.relpath(GATE_TABLE, REPO), "better": better,
                                                  "cases": len(keys), "mean_bundled": mean_b,
-                                                 "mean_candidate": mean_c})
-        save_model(BUNDLED, model, meta["sequence_length"], training_data=meta["training_data"],
-                   recipe=recipe_meta, metrics=meta["metrics"])
+                                                 "mean_candidate": mean_c},
+                           fine_tuned_from={"recipe": before["recipe"], "metrics": before["metrics"]})
+        # the weights they were fine-tuned from keep their data description (surveys, patch size: the
+        # velocity step sizes its tiles from it), the stream run is added to it
+        data = dict(before["training_data"], stream_fine_tuning=meta["training_data"])
+        metrics = meta["metrics"] or {k: v for k, v in (rows[-1] if rows else {}).items()}
+        save_model(BUNDLED, model, meta["sequence_length"], training_data=data, recipe=recipe_meta,
+                   metrics=metrics)
         log(f"{BUNDLED} replaced")
     return 0
 
