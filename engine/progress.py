@@ -41,6 +41,17 @@ class Progress:
         if self._info is not None:
             self._info(message)
 
+    def tapped(self, listener):
+        """This progress, with every log line also handed to ``listener`` (and its children's lines)."""
+        own = self._info
+
+        def info(message):
+            listener(message)
+            if own is not None:
+                own(message)
+
+        return Progress(self._callback, self._is_cancelled, info, self._start, self._end)
+
     def sub(self, start, end):
         """A child progress covering ``start..end`` (fractions) of this one."""
         span = self._end - self._start

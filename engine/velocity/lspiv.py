@@ -92,11 +92,7 @@ def correlate_window(frames, window=32, overlap=50, search=16, peak_ratio=1.2, m
     peak = flat.argmax(axis=-1)
     pr, pc = np.unravel_index(peak, (lags, lags))
     p1 = np.take_along_axis(flat, peak[..., None], axis=-1)[..., 0]
-    # second peak: the highest value outside the 5x5 neighbourhood of the first
-    rr = np.arange(lags)[:, None]
-    cc = np.arange(lags)[None, :]
-    near = (np.abs(rr[None, None] - pr[..., None, None]) <= 2) & (np.abs(cc[None, None] - pc[..., None, None]) <= 2)
-    p2 = np.where(near, -np.inf, plane).reshape(rows.size, cols.size, -1).max(axis=-1)
+    p2 = second_peak(plane, pr, pc)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(p2 > 0, p1 / p2, np.inf)
     on_border = (pr == 0) | (pr == lags - 1) | (pc == 0) | (pc == lags - 1)
@@ -111,6 +107,29 @@ def correlate_window(frames, window=32, overlap=50, search=16, peak_ratio=1.2, m
     centre_r = rows + (window - 1) / 2.0
     centre_c = cols + (window - 1) / 2.0
     return vectors_to_raster(dx, dy, centre_r, centre_c, (h, w))
+
+
+def second_peak(plane, pr, pc):
+    """Height of the highest local maximum of each correlation plane other than the first peak.
+
+    A local maximum is a lag at least as high as its 8 neighbours (lags on the plane's edge compare
+    with the neighbours they have). The first peak's own lobe is no competitor however broad it is:
+    weakly seeded calm water correlates over ripples and blobs many pixels wide, and a fixed
+    exclusion box round the peak (5 x 5 lags) then finds its shoulder as the "second peak", the
+    peak ratio falls to about 1.05 and all but a few percent of the vectors were rejected; the few
+    left were the ones locked onto what does not move (issue 23: 0.13 px per stride where the
+    water moved 2.2 px).
+    """
+    from scipy import ndimage
+
+    neighbours = np.ones((1, 1, 3, 3), dtype=bool)
+    neighbours[..., 1, 1] = False
+    around = ndimage.maximum_filter(plane, footprint=neighbours, mode="constant", cval=-np.inf)
+    local_max = plane >= around
+    i, j = np.indices(pr.shape)
+    local_max[i, j, pr, pc] = False
+    flat = np.where(local_max, plane, -np.inf).reshape(plane.shape[0], plane.shape[1], -1)
+    return flat.max(axis=-1)
 
 
 def _gaussian_subpixel(plane, pr, pc, axis):

@@ -36,6 +36,7 @@ class WindowFlow:
     * ``trained_displacement``: ``(low, high, target)`` px per stride the method is
       known to read well (advice in the log), or None;
     * ``target_displacement``: px per stride FRAME_STRIDE 0 (auto) aims at;
+    * ``largest_displacement``: px per stride beyond which the method stops reading well;
     * ``metadata``: extra ``RIVERFLOW_*`` items for the velocity raster.
     """
 
@@ -47,6 +48,9 @@ class WindowFlow:
     #: dense optical flow reads a few px per stride best: sub-pixel steps lose relative precision,
     #: large ones leave the coarse-to-fine pyramid's reach on turbulent water
     target_displacement = 2.0
+    #: the largest displacement per stride (px) the method reads reliably: FRAME_STRIDE 0 (auto) stays
+    #: below it when it lengthens the stride against a static pull
+    largest_displacement = 8.0
     is_network = False
 
     def __init__(self, flow_of, metadata=None):
@@ -115,6 +119,9 @@ class LspivMethod(FlowMethod):
         # a quarter of the search margin: the peak's sub-pixel error is then small next to the
         # displacement, and even the fastest tracers stay well inside the search area
         estimator.target_displacement = max(1.0, 0.25 * float(search))
+        # half the margin: the search area bounds each component, and the fastest tracers run well
+        # above the median
+        estimator.largest_displacement = max(1.0, 0.5 * float(search))
         return estimator
 
 

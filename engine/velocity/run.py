@@ -42,6 +42,12 @@ class VelocityResult:
     adaptation: object = None
     #: networks with CONSENSUS_CHECK: median along-flow speed of the method / DIS's over the water
     consensus_ratio: float = math.nan
+    #: the motion check: the method's median displacement / the probe's, over the probe's tile (NaN: none)
+    motion_ratio: float = math.nan
+    #: why this FRAME_STRIDE ("given", or what the automatic choice aimed at)
+    stride_reason: str = ""
+    #: every warning of the run, in the words of the log
+    warnings: tuple = ()
 
 
 #: share of the cells, 0 in the first and the last frame of a stack that declares no nodata, above which
@@ -197,6 +203,8 @@ def _warn_about_fill(stack, progress):
 
 
 def _estimate(stack, output_path, options, mask, progress):
+    warnings = []
+    progress = progress.tapped(lambda line: warnings.append(line) if line.startswith("Warning:") else None)
     grid = stack.grid
     fps = _frame_rate(stack, options.fps, progress)
     if mask is not None:
@@ -207,9 +215,16 @@ def _estimate(stack, output_path, options, mask, progress):
     estimator = method.open(options, progress)
     n = options.sequence_length or estimator.sequence_length
     stride = options.frame_stride
+    probe = _probe(stack, mask, progress)
     if stride == 0:
-        stride = _auto_stride(stack, estimator, method.label, n, mask, progress)
+        stride, stride_reason = _auto_stride(stack, estimator, method.label, n, probe, progress)
         options = dataclasses.replace(options, frame_stride=stride)
+    else:
+        stride_reason = "given"
+        if probe is not None:
+            progress.info(f"Motion check: a quick DIS probe read {probe.describe()} over the water.")
+            for message in pull_messages(probe, stride, _largest_displacement(estimator)):
+                progress.info(message)
     dt = time_step(stride, fps)
     background = estimator.background if options.background == "auto" else options.background
     window_step = options.window_step or (estimator.window_step_strides or 0) * stride
@@ -234,7 +249,7 @@ def _estimate(stack, output_path, options, mask, progress):
     adaptation = None
     if estimator.is_network and options.adaptation_steps != 0:
         adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles), len(windows),
-                            progress.sub(0.0, ADAPTATION_SHARE))
+                            progress.sub(0.0, ADAPTATION_SHARE), probe)
         progress = progress.sub(ADAPTATION_SHARE, 1.0)
     referee = None
     if estimator.is_network and options.consensus_check:
@@ -287,6 +302,11 @@ def _estimate(stack, output_path, options, mask, progress):
     for message in displacement_advice(dx[inside], dy[inside], stride, estimator.trained_displacement, piv_search,
                                        where):
         progress.info(message)
+    motion = math.nan
+    if probe is not None:
+        motion = motion_ratio(dx[probe.slices], dy[probe.slices], probe, stride)
+        for message in motion_messages(motion, probe, stride, method.label):
+            progress.info(message)
     consensus = math.nan
     if referee is not None:
         consensus = consensus_ratio(dx[inside], dy[inside], referee_blender.result("dx")[inside],
@@ -311,6 +331,12 @@ def _estimate(stack, output_path, options, mask, progress):
     metadata.update(estimator.metadata)
     if referee is not None:
         metadata["RIVERFLOW_CONSENSUS_RATIO"] = f"{consensus:.4f}"
+    metadata["RIVERFLOW_FRAME_STRIDE_REASON"] = stride_reason
+    if probe is not None:
+        metadata["RIVERFLOW_MOTION_PROBE"] = probe.describe()
+        metadata["RIVERFLOW_MOTION_RATIO"] = f"{motion:.4f}"
+    # the batch summary's quality flags: every warning of the run, one per line
+    metadata["RIVERFLOW_WARNINGS"] = "\n".join(warnings)
     progress.update(1.0, "writing")
     write_velocity_raster(output_path, grid, u, v,
                           extra_bands={"speed_std": speed_std, "valid_fraction": valid_fraction},
@@ -319,7 +345,7 @@ def _estimate(stack, output_path, options, mask, progress):
     speed = np.hypot(u, v)
     return VelocityResult(output_path, method.name, len(windows), n, stride, float(fps), dt, grid.res, len(tiles),
                           int(water.sum()), float(np.nanmedian(speed)) if water.any() else math.nan, vectors,
-                          grid.crs_wkt, adaptation, consensus)
+                          grid.crs_wkt, adaptation, consensus, motion, stride_reason, tuple(warnings))
 
 
 def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
@@ -336,21 +362,111 @@ def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
     return flow
 
 
-def _auto_stride(stack, estimator, label, n, mask, progress):
-    """FRAME_STRIDE 0: the stride that brings the probed displacement nearest the method's target."""
-    from .stride import choose_stride, probe_displacement
+def _probe(stack, mask, progress):
+    """The motion check's probe (``stride.probe_motion``), or None on a stack too short for it."""
+    from .stride import probe_motion
 
-    per_frame = probe_displacement(stack, mask, stack.nodata, _read_frames)
+    probe = probe_motion(stack, mask, stack.nodata, _read_frames)
+    if probe is None:
+        progress.info(f"Motion check skipped: the stack has {stack.frame_count} frames, too few to compare two "
+                      "strides.")
+    elif probe.frozen:
+        progress.info(frozen_message(probe))
+    return probe
+
+
+def _largest_displacement(estimator):
+    trained = estimator.trained_displacement
+    return float(trained[1]) if trained else float(estimator.largest_displacement)
+
+
+def _auto_stride(stack, estimator, label, n, probe, progress):
+    """FRAME_STRIDE 0: the stride that brings the probed motion nearest the method's target.
+
+    Returns (stride, the reason in words)."""
+    from .stride import choose_stride, largest_stride
+
     target = estimator.target_displacement
-    stride = choose_stride(per_frame, target, stack.frame_count, n)
-    if np.isfinite(per_frame) and per_frame >= 0.02:
-        progress.info(f"FRAME_STRIDE 0 (auto): a DIS probe measured a median {per_frame:.2f} px per stack frame over "
-                      f"the water; FRAME_STRIDE {stride} gives about {per_frame * stride:.2f} px per stride "
-                      f"({label} reads about {target:g} px best).")
+    if probe is None or not probe.found_motion or probe.frozen:
+        stride = largest_stride(stack.frame_count, n)
+        progress.info(f"FRAME_STRIDE 0 (auto): the probe found no motion that grows with the stride; FRAME_STRIDE "
+                      f"{stride}, the longest the stack allows, is used. Check that the stack shows moving water.")
+        return stride, "auto: no motion found that grows with the stride; the longest stride the stack allows"
+    per_frame = probe.per_frame
+    stride, why = choose_stride(probe, target, stack.frame_count, n, _largest_displacement(estimator))
+    progress.info(f"FRAME_STRIDE 0 (auto): a DIS probe read {probe.describe()} over the water, so the surface moves "
+                  f"about {per_frame:.2f} px per stack frame; FRAME_STRIDE {stride} gives about "
+                  f"{per_frame * stride:.2f} px per stride ({label}: {why}).")
+    for message in pull_messages(probe, stride, _largest_displacement(estimator), auto=True):
+        progress.info(message)
+    return stride, f"auto: {per_frame * stride:.2f} px per stride, {why}"
+
+
+#: the motion check: a method whose median displacement is outside this share of the probe's is warned about
+MOTION_RANGE = (0.9, 1.15)
+
+
+def motion_ratio(dx, dy, probe, stride):
+    """The method's median displacement over the probe's water / the displacement the probe expects."""
+    d = np.hypot(np.asarray(dx, dtype=np.float64), np.asarray(dy, dtype=np.float64))
+    keep = np.isfinite(d) if probe.water is None else (np.isfinite(d) & probe.water)
+    expected = probe.expected(stride)
+    if not keep.any() or not probe.found_motion or not expected > 0:
+        return math.nan
+    return float(np.median(d[keep]) / expected)
+
+
+def frozen_message(probe):
+    (s1, s2), (d1, d2) = probe.strides, probe.displacements
+    return (f"Warning: the texture in view moves hardly further at FRAME_STRIDE {s2} ({d2:.2f} px) than at {s1} "
+            f"({d1:.2f} px), where moving water would move twice as far. Most of what the camera sees does not move "
+            "with the water (the bed through clear water, fixed glare, residual camera motion), or the surface "
+            "changes faster than a stride. Speeds from this stack are doubtful with every method: check that the "
+            "surface pattern moves in the stack, give a MASK over the moving water only, and measure a float.")
+
+
+def pull_messages(probe, stride, largest_displacement, auto=False):
+    """Warn when, at ``stride``, the probe reads well below the surface's motion (a static pull)."""
+    from .stride import PULL_LIMIT
+
+    if not probe.found_motion or probe.frozen:
+        return []
+    share = probe.pull_share(stride)
+    if not share > PULL_LIMIT:
+        return []
+    better = next((k for k in range(stride + 1, int(largest_displacement / probe.per_frame) + 1)
+                   if probe.pull_share(k) <= PULL_LIMIT), None) if not auto else None
+    fix = (f"FRAME_STRIDE {better} (or 0, auto) brings it under {100 * PULL_LIMIT:.0f} %" if better else
+           "a longer stride would take the displacement beyond what the method reads well or the stack allows; "
+           "use a longer clip, SUBTRACT_BACKGROUND=mean, and compare methods")
+    return [f"Warning: at FRAME_STRIDE {stride} the quick DIS probe reads {probe.reading(stride):.2f} px per stride "
+            f"where the surface moves about {probe.expected(stride):.2f} px ({100 * share:.0f} % less): something "
+            "that does not move with the water (most likely the bed seen through calm clear water, or fixed "
+            f"glare) pulls the readings towards zero, and speeds may read that much low; {fix}."]
+
+
+def motion_messages(ratio, probe, stride, label):
+    """The motion check after the run: the method's displacement against the probe's, in words."""
+    if not np.isfinite(ratio):
+        return [f"Motion check: no cell of {label}'s field to compare with the probe."]
+    expected = probe.expected(stride)
+    found = ratio * expected
+    line = (f"Motion check: {label} moves {found:.2f} px per stride over the probe's water, the quick DIS probe "
+            f"about {expected:.2f} px ({ratio:.2f} times).")
+    low, high = MOTION_RANGE
+    if low <= ratio <= high:
+        return [line]
+    if ratio < low:
+        what = ("followed something that does not move with the water (the bed seen through calm clear water, "
+                "fixed glare, what the background subtraction left, or camera motion the stabilisation missed)")
+        effect = f"its speeds read about {100 * (1 - ratio):.0f} % low"
     else:
-        progress.info(f"FRAME_STRIDE 0 (auto): the probe found almost no motion; FRAME_STRIDE {stride}, the "
-                      "longest the stack allows, is used. Check that the stack shows moving water.")
-    return stride
+        what = "followed something that moves faster than the water's surface pattern (waves, glints, camera motion)"
+        effect = f"its speeds read about {100 * (ratio - 1):.0f} % high"
+    return [line, f"Warning: the result moves {found:.2f} px per stride where the surface moves about {expected:.2f} "
+                  f"px: {label} {what}, and {effect}. Do not use it for a discharge as it is. Try FRAME_STRIDE 0 "
+                  "(auto) or a longer stride, another METHOD (DIS, LSPIV), SUBTRACT_BACKGROUND=mean, and check "
+                  "against a float or a gauging."]
 
 
 #: the adaptation's loss subtracts the temporal background only when the pattern travels this far (px)
@@ -360,7 +476,7 @@ ADAPTATION_MIN_TRAVEL_PX = 16.0
 ADAPTATION_SHARE = 0.5
 
 
-def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress):
+def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress, probe=None):
     """Adapt the network to this stack before inference; log the loss; save OUTPUT_MODEL if asked."""
     from .adaptation_sampler import StackCropSampler
 
@@ -371,7 +487,8 @@ def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress)
     # themselves at zero motion), but only where the surface pattern travels well beyond its own size
     # over the stack: otherwise the median still holds the pattern, subtracting it leaves mostly noise,
     # and the loss learns nothing (a 1 s clip of calm water moves ~6 px).
-    travel = probe_displacement(stack, mask, nodata, _read_frames) * (stack.frame_count - 1)
+    per_frame = probe.per_frame if probe is not None else probe_displacement(stack, mask, nodata, _read_frames)
+    travel = per_frame * (stack.frame_count - 1)
     loss_background = "median" if np.isfinite(travel) and travel >= ADAPTATION_MIN_TRAVEL_PX else "none"
     if loss_background == "none":
         progress.info(f"Adaptation: the surface pattern travels about {travel:.0f} px over the whole stack, too "
