@@ -61,8 +61,25 @@ class RiverFlowProvider(QgsProcessingProvider):
             from .shipped_models import shipped_model_algorithms
         except ImportError:
             return
-        for alg in shipped_model_algorithms():
+        models = shipped_model_algorithms()
+        for alg in models:
             self.addAlgorithm(alg)
+        registry = QgsApplication.processingRegistry()
+        if registry.providerById(self.id()) is self:  # a refresh: the steps are registered already
+            for alg in models:
+                alg.reload()
+        else:
+            self._models_to_reload = models
+            registry.providerAdded.connect(self._reload_models)
+
+    def _reload_models(self, provider_id):
+        """Once the provider is in the registry, its models can resolve their steps and outputs."""
+        if provider_id != self.id():
+            return
+        QgsApplication.processingRegistry().providerAdded.disconnect(self._reload_models)
+        for alg in getattr(self, "_models_to_reload", ()):
+            alg.reload()
+        self._models_to_reload = ()
 
 
 def register_provider():

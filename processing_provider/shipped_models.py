@@ -23,6 +23,17 @@ class ShippedModel(QgsProcessingModelAlgorithm):
             raise ValueError(f"cannot read model {path}")
         self._display = QgsProcessingModelAlgorithm.displayName(self)
 
+    def reload(self):
+        """Read the file again, now that the algorithms of its steps are in the registry.
+
+        A model resolves its steps (and from them its outputs) through the processing registry when
+        it is read. The provider reads its models while it is being added, before its own steps are
+        registered: read then, a model lists no outputs in the toolbox, in `qgis_process help` and in
+        docs/TOOLBOX.md, although a run (a fresh instance) has them.
+        """
+        if not self.fromFile(self._path):
+            raise ValueError(f"cannot read model {self._path}")
+
     def name(self):
         return self._id
 
