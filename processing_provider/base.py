@@ -34,6 +34,7 @@ from qgis.PyQt.QtGui import QIcon
 from ..engine.dependencies import CORE, install_hint, missing
 from ..engine.errors import Cancelled, RiverFlowError, os_error_message
 from ..engine.progress import Progress
+from .help_text import anchor_for, help_url, plain_help
 from .interruption import cancel_on_signals
 from .run_files import RunFiles
 
@@ -73,8 +74,18 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
     def svgIconPath(self):
         return ICON_PATH
 
-    def helpUrl(self):
-        return ""
+    def __init_subclass__(cls, **kwargs):
+        # every step's help in the plain form the dialog and `qgis_process help` both read (help_text.py)
+        super().__init_subclass__(**kwargs)
+        own = cls.__dict__.get("shortHelpString")
+        if own is not None:
+            def shortHelpString(self, _own=own):  # noqa: N802 (QGIS API)
+                return plain_help(_own(self))
+
+            cls.shortHelpString = shortHelpString
+
+    def helpUrl(self):  # noqa: N802 (QGIS API)
+        return help_url(anchor_for(self.name()))
 
     def canExecute(self):
         lacking = missing(tuple(CORE) + tuple(self.extra_requirements))

@@ -12,6 +12,7 @@ from qgis.core import (
     QgsProcessing,
     QgsProcessingException,
     QgsProcessingOutputNumber,
+    QgsProcessingParameterBoolean,
     QgsProcessingParameterFeatureSink,
     QgsProcessingParameterFeatureSource,
     QgsProcessingParameterField,
@@ -23,6 +24,7 @@ from qgis.core import (
 )
 from qgis.PyQt.QtCore import QVariant
 
+from ..engine.errors import RiverFlowError
 from .base import RiverFlowAlgorithm, apply_style_on_load
 
 RESULTS = ("DISCHARGE", "DISCHARGE_LOW", "DISCHARGE_HIGH", "AREA", "WIDTH", "MEAN_VELOCITY", "FILLED_FRACTION")
@@ -47,6 +49,7 @@ HELP = """Discharge (m3/s) through each cross-section line from a surface-veloci
 <li><b>STATION_SPACING</b>: metres between verticals (0.5); the water's edges are added.</li>
 <li><b>DEPTH_EXPONENT</b>: a in the velocity index v/d^a used to fill stations without velocity (2/3, Manning): interpolated between measured stations, held constant to the banks.</li>
 <li><b>MAX_FILLED_FRACTION</b>: refuse a section whose filled stations carry more than this share of Q (0.5).</li>
+<li><b>REFUSAL_AS_WARNING</b> (false): a refused section (too much filled, no bed, no water) is a warning and the discharge results are NaN instead of an error; the shipped model sets it, so that a refused section does not discard the velocity and validation before it.</li>
 <li><b>MC_SAMPLES</b> (2000), <b>SEED</b> (0), <b>CONFIDENCE</b> (90 %: the 5-95 % interval), <b>STD_CORRELATION</b> (1 = one common velocity error per section, 0 = independent stations): Monte Carlo over alpha (uniform in its range) and the surface velocity (normal with speed_std, when the raster has that band).</li>
 <li><b>OUTPUT_PROFILE</b>: station points with section_id, station (m), bed, depth (m), v_surface (measured surface speed, m/s, empty where filled), v_normal (surface velocity normal to the section, downstream positive, m/s), unit_q (alpha v_normal depth, m2/s), panel_width (m), filled (1 = velocity filled).</li>
 <li><b>OUTPUT_TABLE</b>: CSV, one row per section. <b>OUTPUT_REPORT</b>: HTML with the profile plots and the uncertainty statement.</li>
@@ -100,6 +103,9 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
                             P.Double, 2.0 / 3.0, minValue=0.0, maxValue=2.0))
         self.addParameter(P("MAX_FILLED_FRACTION", "Max share of Q from filled stations", P.Double, 0.5,
                             minValue=0.0, maxValue=1.0))
+        self.addParameter(QgsProcessingParameterBoolean(
+            "REFUSAL_AS_WARNING", "A refused section is a warning, not an error (models: keep what ran before)",
+            defaultValue=False))
         self.addParameter(P("MC_SAMPLES", "Monte Carlo samples", P.Integer, 2000, minValue=10))
         self.addParameter(P("SEED", "Random seed", P.Integer, 0))
         self.addParameter(P("CONFIDENCE", "Interval confidence (%)", P.Double, 90.0, minValue=1.0, maxValue=99.9))
@@ -155,11 +161,16 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
             correlation=self.parameterAsDouble(parameters, "STD_CORRELATION", context))
         water_level = self.parameterAsDouble(parameters, "WATER_LEVEL", context)
 
-        sections = self._sections(parameters, context, sections_src, target_crs)
-        bed = self._bed(parameters, context, target_crs)
-        progress.update(0.02)
-        results = gauging.gauge_sections(velocity_path, sections, bed, water_level, settings, monte_carlo,
-                                         progress.sub(0.02, 0.85))
+        try:
+            sections = self._sections(parameters, context, sections_src, target_crs)
+            bed = self._bed(parameters, context, target_crs)
+            progress.update(0.02)
+            results = gauging.gauge_sections(velocity_path, sections, bed, water_level, settings, monte_carlo,
+                                             progress.sub(0.02, 0.85))
+        except (RiverFlowError, QgsProcessingException) as err:
+            if not self.parameterAsBool(parameters, "REFUSAL_AS_WARNING", context):
+                raise
+            return self._refused(parameters, context, target_crs, str(err), feedback)
         for r in results:
             iv = r.interval
             feedback.pushInfo(
@@ -200,6 +211,32 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
                     "DISCHARGE_HIGH": first.interval.high, "AREA": first.area, "WIDTH": first.width,
                     "MEAN_VELOCITY": first.mean_velocity, "FILLED_FRACTION": first.filled_fraction})
         progress.update(1.0)
+        return out
+
+    def _refused(self, parameters, context, target_crs, message, feedback):
+        """REFUSAL_AS_WARNING: the reason once, as a warning; an empty profile and a table that says why.
+
+        A refused section (MAX_FILLED_FRACTION, no water, no bed) and a bed or section input that cannot be
+        used both end here.
+
+        In a model the steps before (velocity, validation, the frame stack) keep their outputs and the
+        model finishes; the discharge results are NaN.
+        """
+        feedback.pushWarning(f"Warning: no discharge: {message}")
+        out = {}
+        table_path = self.parameterAsFileOutput(parameters, "OUTPUT_TABLE", context)
+        if table_path:
+            from ..engine.atomic import atomic_path
+
+            with atomic_path(table_path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
+                f.write("section_id,discharge,refused\n")
+                f.write('all,,"' + message.replace('"', "'") + '"\n')
+            out["OUTPUT_TABLE"] = table_path
+        _, dest = self._profile_sink(parameters, context, target_crs)
+        out["OUTPUT_PROFILE"] = dest
+        nan = float("nan")
+        out.update({name: nan for name in ("DISCHARGE", "DISCHARGE_LOW", "DISCHARGE_HIGH", "AREA", "WIDTH",
+                                            "MEAN_VELOCITY", "FILLED_FRACTION")})
         return out
 
     # ------------------------------------------------------------------
@@ -254,6 +291,8 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
         src_crs = points_src.sourceCrs()
         transform = QgsCoordinateTransform(src_crs, target_crs, context.transformContext()) \
             if src_crs.isValid() and target_crs.isValid() and src_crs != target_crs else None
+        if not field and not QgsWkbTypes.hasZ(points_src.wkbType()) and points_src.fields().indexOf("elevation") >= 0:
+            field = "elevation"  # the documented default (a model run headless leaves the field empty)
         if not field and not QgsWkbTypes.hasZ(points_src.wkbType()):
             raise QgsProcessingException("The BATHYMETRY points have no Z: set ELEVATION_FIELD to the field "
                                          "holding the bed elevation (m).")

@@ -5,7 +5,7 @@ from qgis.core import (QgsFeature, QgsFeatureRequest, QgsFeatureSink, QgsField, 
                        QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterFile, QgsProcessingParameterFileDestination,
-                       QgsProcessingParameterNumber, QgsProcessingOutputNumber,
+                       QgsProcessingParameterNumber, QgsProcessingOutputNumber, QgsProcessingOutputString,
                        QgsProcessingParameterRasterDestination, QgsProcessingParameterRasterLayer,
                        QgsCoordinateReferenceSystem, QgsWkbTypes)
 from qgis.PyQt.QtCore import QVariant
@@ -39,16 +39,22 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "<b>Model</b>: network weights (.safetensors) from riverflow:trainmodel; empty = the bundled weights "
             "(MF-RAFT: models/mfraft_bundled.safetensors; RAFT (2 frames): the two-frame baseline trained by the "
             "same recipe, models/raft2_baseline.safetensors).<br>"
-            "<b>Frame stride</b> (stack frames, default 5; 0 = auto): spacing of the frames of a window; "
-            "auto measures the displacement per frame over the water with a quick DIS probe and chooses the "
-            "stride that brings it nearest what the method reads best (about 1.4 px per stride for the bundled "
-            "networks, 2 px for DIS and Farneback, a quarter of PIV_SEARCH for LSPIV), keeping two windows where "
-            "the stack allows; the log says what it measured and chose. "
-            "dT = stride / fps seconds. Longer strides suit slow flows, shorter ones fast turbulent flows "
-            "(paper Table 4). The log reports the displacement found per stride over the water and warns, "
-            "naming a better stride, where it lies outside what the method handles: the bundled networks were "
-            "trained on 0.3-8 px per stride (median 1.4 px; weights of your own get the report, not this "
-            "warning); LSPIV cannot find more than PIV_SEARCH px.<br>"
+            "<b>Frame stride</b> (stack frames; 0 = auto, the default): spacing of the frames of a window, "
+            "dT = stride / fps seconds. Before any method runs, a motion check measures how far the water surface "
+            "moves: a quick DIS probe on frame pairs over the water at two strides, the second twice the first. "
+            "Real surface motion doubles when the stride doubles; a lock onto the bed seen through calm clear "
+            "water, fixed glare or residual camera motion does not. Auto chooses the stride that brings the "
+            "motion nearest what the method reads best (about 1.4 px per stride for the bundled networks, 2 px "
+            "for DIS and Farneback, a quarter of PIV_SEARCH for LSPIV) and lengthens it where the probe still "
+            "reads more than 10 % short there (something static pulls the readings down), within what the method "
+            "measures well and keeping two windows. After the run the method's median displacement is compared "
+            "with the probe's, for every method and any stride: a warning says where the result moves less (or "
+            "more) than the surface and what to try. The log, the results STRIDE_USED and MOTION_RATIO and the "
+            "raster's RIVERFLOW_FRAME_STRIDE_REASON / RIVERFLOW_MOTION_PROBE / RIVERFLOW_WARNINGS metadata say "
+            "which stride was used and why. Longer strides suit slow flows, shorter ones fast turbulent flows "
+            "(paper Table 4). The log also warns where the displacement lies outside what the method handles: "
+            "the bundled networks were trained on 0.3-8 px per stride; LSPIV cannot find more than PIV_SEARCH px."
+            "<br>"
             "<b>Sequence length</b> (frames, 0 = the model's, 2 for the other methods): frames per window. One "
             "window spans 1 + (N-1) x stride stack frames; windows follow each other through the stack.<br>"
             "<b>Iterations</b> (12): recurrent refinement steps of the network.<br>"
@@ -119,7 +125,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterFile("MODEL", "MF-RAFT model (empty = bundled weights)",
                                                      optional=True))
         self.addParameter(QgsProcessingParameterNumber("FRAME_STRIDE", "Frame stride (stack frames, 0 = auto)",
-                                                       QgsProcessingParameterNumber.Integer, 5, minValue=0))
+                                                       QgsProcessingParameterNumber.Integer, 0, minValue=0))
         self.addParameter(QgsProcessingParameterNumber(
             "SEQUENCE_LENGTH", "Sequence length (frames per window, 0 = from the model / method)",
             QgsProcessingParameterNumber.Integer, 0, minValue=0))
@@ -173,6 +179,10 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addOutput(QgsProcessingOutputNumber("WINDOWS", "Time windows averaged"))
         self.addOutput(QgsProcessingOutputNumber("DT", "Time between the frames of a window (s)"))
         self.addOutput(QgsProcessingOutputNumber("MEDIAN_SPEED", "Median surface speed (m/s)"))
+        self.addOutput(QgsProcessingOutputNumber("STRIDE_USED", "Frame stride used (given, or chosen by auto)"))
+        self.addOutput(QgsProcessingOutputNumber(
+            "MOTION_RATIO", "Median displacement of the method / the motion check's (about 1 when it follows the water)"))
+        self.addOutput(QgsProcessingOutputString("WARNINGS", "Warnings of the run, one per line (empty: none)"))
 
     def extra_requirements_for(self, method):
         """What METHOD (enum index) needs beyond the base requirements: the registered method says."""
@@ -263,7 +273,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                           f"median speed {result.median_speed:.3f} m/s.")
         apply_style_on_load(context, output, "velocity_speed.qml", "Surface speed")
         results = {"OUTPUT": output, "WINDOWS": result.windows, "DT": result.dt,
-                   "MEDIAN_SPEED": result.median_speed, "CONSENSUS_RATIO": result.consensus_ratio}
+                   "MEDIAN_SPEED": result.median_speed, "CONSENSUS_RATIO": result.consensus_ratio,
+                   "STRIDE_USED": result.frame_stride, "MOTION_RATIO": result.motion_ratio,
+                   "WARNINGS": "\n".join(result.warnings)}
         for name, path in (("OUTPUT_CSV", csv_path), ("OUTPUT_NETCDF", netcdf_path),
                            ("OUTPUT_MODEL", options.adapted_model_path)):
             if path and (name != "OUTPUT_MODEL" or (result.adaptation is not None and result.adaptation.adapted)):

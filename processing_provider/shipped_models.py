@@ -9,7 +9,9 @@ toolbox shows the model's human name ("Survey to velocity").
 import glob
 import os
 
-from qgis.core import QgsProcessingModelAlgorithm
+from qgis.core import QgsProcessingModelAlgorithm, QgsProcessingParameterDefinition
+
+from .help_text import anchor_for, help_url, plain_help
 
 MODELS_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "resources", "models")
 
@@ -33,9 +35,20 @@ class ShippedModel(QgsProcessingModelAlgorithm):
         """
         if not self.fromFile(self._path):
             raise ValueError(f"cannot read model {self._path}")
+        # qgis_process 3.22 checks the listed instance and calls a destination without a value missing,
+        # default or not; a run writes every output it is not given to a temporary file (as a headless run
+        # did before the outputs were listed), so none needs to be named
+        for definition in self.destinationParameterDefinitions():
+            definition.setFlags(definition.flags() | QgsProcessingParameterDefinition.FlagOptional)
 
     def name(self):
         return self._id
+
+    def shortHelpString(self):  # noqa: N802 (QGIS API)
+        return plain_help(QgsProcessingModelAlgorithm.shortHelpString(self))
+
+    def helpUrl(self):  # noqa: N802 (QGIS API)
+        return help_url(anchor_for(self._id))
 
     def displayName(self):
         return self._display

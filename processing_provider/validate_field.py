@@ -239,6 +239,14 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
                 self._ignored = "U_FIELD and V_FIELD are used; SPEED_FIELD and DIRECTION_FIELD are ignored."
         elif names["SPEED_FIELD"] or names["DIRECTION_FIELD"]:
             mode = ("speed", "SPEED_FIELD", "DIRECTION_FIELD")
+        elif fields.indexOf("speed") >= 0 and fields.indexOf("direction") >= 0:
+            # none given (a model run headless without them): the names the synthetic survey and the
+            # toolbox documentation use
+            mode = ("speed", "SPEED_FIELD", "DIRECTION_FIELD")
+            names.update(SPEED_FIELD="speed", DIRECTION_FIELD="direction")
+        elif fields.indexOf("u") >= 0 and fields.indexOf("v") >= 0:
+            mode = ("uv", "U_FIELD", "V_FIELD")
+            names.update(U_FIELD="u", V_FIELD="v")
         else:
             raise RiverFlowError(
                 "No measurement fields given. Set SPEED_FIELD and DIRECTION_FIELD (m/s and azimuth in degrees), or "

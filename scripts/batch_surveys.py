@@ -80,7 +80,7 @@ def run_survey(folder, out_root, method, frame_stride, model, timeout):
     os.makedirs(out, exist_ok=True)
     t0 = time.time()
     row = {"survey": name, "status": "failed", "seconds": "", "mean_speed_ms": "", "frames": "",
-           "gcp_rmse_px": "", "velocity": "", "error": ""}
+           "gcp_rmse_px": "", "frame_stride": "", "quality": "", "quality_flags": "", "velocity": "", "error": ""}
     try:
         params = find_inputs(folder)
         params.update({"method": METHODS.index(method), "frame_stride": frame_stride,
@@ -103,12 +103,28 @@ def run_survey(folder, out_root, method, frame_stride, model, timeout):
             if key in result:
                 row[col] = result[key]
         row["mean_speed_ms"] = mean_speed(row["velocity"])
+        row.update(quality_flags(row["velocity"]))
     except subprocess.TimeoutExpired:
         row["error"] = f"timed out after {timeout} s"
     except (SurveyError, OSError, ValueError) as err:
         row["error"] = str(err)
     row["seconds"] = f"{time.time() - t0:.1f}"
     return row
+
+
+def quality_flags(path):
+    """The velocity step's verdict on its own result: the stride it used and its warnings (the motion check,
+    the consensus check, displacements outside what the method reads), from the raster's metadata."""
+    try:
+        from osgeo import gdal
+
+        meta = gdal.Open(path).GetMetadata() or {}
+    except Exception:  # the run succeeded; its metadata are a convenience
+        return {}
+    warnings = [w.strip() for w in meta.get("RIVERFLOW_WARNINGS", "").split("\n") if w.strip()]
+    return {"frame_stride": meta.get("RIVERFLOW_FRAME_STRIDE", ""),
+            "quality": f"{len(warnings)} warning(s)" if warnings else "no warning",
+            "quality_flags": " | ".join(warnings)}
 
 
 def mean_speed(path):
@@ -130,7 +146,7 @@ def main(argv=None):
     parser.add_argument("output", help="folder for the results (one sub-folder per survey + summary.csv)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--method", choices=METHODS, default="MF-RAFT")
-    parser.add_argument("--frame-stride", type=int, default=5)
+    parser.add_argument("--frame-stride", type=int, default=0, help="0 (default) = auto, from the motion check")
     parser.add_argument("--model", default="riverflow:survey_to_velocity")
     parser.add_argument("--timeout", type=int, default=3600, help="seconds per survey")
     args = parser.parse_args(argv)
@@ -155,9 +171,12 @@ def main(argv=None):
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    print(f"{'survey':24s} {'status':7s} {'seconds':>8s} {'mean m/s':>9s}  error")
+    print(f"{'survey':24s} {'status':7s} {'seconds':>8s} {'mean m/s':>9s} {'quality':14s} error")
     for r in rows:
-        print(f"{r['survey']:24s} {r['status']:7s} {r['seconds']:>8s} {r['mean_speed_ms']:>9s}  {r['error']}")
+        print(f"{r['survey']:24s} {r['status']:7s} {r['seconds']:>8s} {r['mean_speed_ms']:>9s} {r['quality']:14s} "
+              f"{r['error']}")
+        if r["quality_flags"]:
+            print(f"    {r['quality_flags']}")
     print(f"summary: {summary}")
     return 0 if all(r["status"] == "ok" for r in rows) else 1
 

@@ -11,6 +11,7 @@ refuses to write a model whose child parameters do not exist).
 
 import os
 import sys
+import tempfile
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT_DIR = os.path.join(REPO, "resources", "models")
@@ -30,16 +31,16 @@ def main():
     from processing.core.Processing import Processing
 
     Processing.initialize()
-    pkgroot = os.path.join("/tmp", "riverflow-build-models")
-    os.makedirs(pkgroot, exist_ok=True)
+    # a private package link: the models must be built from this checkout, and a shared link in /tmp
+    # would be re-pointed under the feet of another checkout building at the same time
+    pkgroot = tempfile.mkdtemp(prefix="riverflow-build-models-")
     link = os.path.join(pkgroot, "riverflow")
-    # another checkout may have made the link: the models must be built from this one
-    if os.path.lexists(link) and os.path.realpath(link) != os.path.realpath(REPO):
-        os.remove(link)
-    if not os.path.lexists(link):
-        os.symlink(REPO, link)
+    os.symlink(REPO, link)
     sys.path.insert(0, pkgroot)
     from riverflow.processing_provider.provider import RiverFlowProvider
+
+    if os.path.realpath(os.path.dirname(sys.modules["riverflow"].__file__)) != os.path.realpath(REPO):
+        raise SystemExit(f"riverflow was imported from {sys.modules['riverflow'].__file__}, not from {REPO}")
 
     provider = RiverFlowProvider()
     provider.loadAlgorithms = lambda: None  # algorithms only, not the models being rebuilt
@@ -188,7 +189,7 @@ def velocity_inputs(model):
     q = _q()
     add_input(model, q.QgsProcessingParameterEnum("method", "Velocity method", options=METHODS, defaultValue=0), 50, 470)
     add_input(model, q.QgsProcessingParameterNumber("frame_stride", "Frame stride (stack frames between compared frames, 0 = auto)",
-                                                     q.QgsProcessingParameterNumber.Integer, 5, minValue=0), 50, 530)
+                                                     q.QgsProcessingParameterNumber.Integer, 0, minValue=0), 50, 530)
     add_input(model, q.QgsProcessingParameterVectorLayer("water_mask", "Water area polygons (optional)",
                                                           [q.QgsProcessing.TypeVectorPolygon], optional=True), 50, 590)
 
@@ -202,6 +203,18 @@ def velocity_child(model):
         650, 200)
 
 
+def model_help(summary, steps, model):
+    """The model's help: what it does, every step it runs, every output by the name scripts give it."""
+    outputs = []
+    for child_id, child in sorted(model.childAlgorithms().items()):
+        for label, output in child.modelOutputs().items():
+            outputs.append(f"<li><b>{child_id}:{label}</b> ({output.childOutputName()} of {child_id})</li>")
+    text = (f"<p>{summary}</p><p>Steps:</p><ul>" + "".join(f"<li>{s}</li>" for s in steps) + "</ul>"
+            "<p>Outputs (name them on the qgis_process command line as \"step:Output\"=path; unnamed ones are "
+            "temporary files, gone when the run ends):</p><ul>" + "".join(outputs) + "</ul>")
+    return {"ALG_DESC": text, "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"}
+
+
 def survey_to_velocity():
     q = _q()
     model = q.QgsProcessingModelAlgorithm("Survey to velocity", "Workflows")
@@ -209,10 +222,14 @@ def survey_to_velocity():
     velocity_inputs(model)
     georeference_child(model)
     velocity_child(model)
-    model.setHelpContent({
-        "ALG_DESC": "UAV video + GCPs + camera calibration -> orthorectified frame stack -> surface "
-                    "velocity raster (m/s) and arrows. Uses the bundled MF-RAFT weights by default.",
-        "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"})
+    model.setHelpContent(model_help(
+        "UAV video + GCPs + camera calibration -> orthorectified frame stack -> surface velocity raster (m/s) and "
+        "arrows. Uses the bundled MF-RAFT weights by default.",
+        ["georeference (riverflow:georeferencevideo): the video, GCPs and lens model -> the frame stack "
+         "(kept: name 'georeference:Frame stack' to reuse it with riverflow:estimatevelocity)",
+         "velocity (riverflow:estimatevelocity): METHOD at FRAME_STRIDE (0 = auto, from the motion check) -> "
+         "the velocity raster and arrows; its log warns where the result does not move with the water"],
+        model))
     return model
 
 
@@ -226,11 +243,15 @@ def survey_to_validated_velocity():
                                                    behavior=q.QgsProcessingParameterFile.File, optional=True), 50, 710)
     add_input(model, q.QgsProcessingParameterVectorLayer("field_points", "Field measurement points",
                                                           [q.QgsProcessing.TypeVectorPoint]), 50, 770)
-    add_input(model, q.QgsProcessingParameterField("speed_field", "Measured speed field (m/s)", "speed",
-                                                    "field_points", q.QgsProcessingParameterField.Numeric), 50, 830)
-    add_input(model, q.QgsProcessingParameterField("direction_field", "Measured direction field (azimuth deg)",
+    # optional, with the documented defaults: qgis_process 3.22 does not apply a field parameter's default
+    # and calls it missing; left empty, riverflow:validatefield takes the fields named speed and direction
+    add_input(model, q.QgsProcessingParameterField("speed_field", "Measured speed field (m/s; default speed)", "speed",
+                                                    "field_points", q.QgsProcessingParameterField.Numeric,
+                                                    optional=True), 50, 830)
+    add_input(model, q.QgsProcessingParameterField("direction_field",
+                                                    "Measured direction field (azimuth deg; default direction)",
                                                     "direction", "field_points",
-                                                    q.QgsProcessingParameterField.Numeric), 50, 890)
+                                                    q.QgsProcessingParameterField.Numeric, optional=True), 50, 890)
     georeference_child(model)
     velocity_child(model)
     add_child(model, "riverflow:meshtoraster", "fem", "Rasterize FEM velocity field",
@@ -251,6 +272,12 @@ def survey_to_validated_velocity():
     add_input(model, q.QgsProcessingParameterField("elevation_field", "Bed elevation field", "elevation",
                                                     "bathymetry", q.QgsProcessingParameterField.Numeric,
                                                     optional=True), 50, 1070)
+    add_input(model, q.QgsProcessingParameterNumber("alpha", "Alpha: depth-averaged / surface velocity (discharge)",
+                                                     q.QgsProcessingParameterNumber.Double, 0.85, minValue=0.01),
+              50, 1130)
+    add_input(model, q.QgsProcessingParameterNumber(
+        "max_filled_fraction", "Max share of the discharge from filled stations (discharge refuses a section above)",
+        q.QgsProcessingParameterNumber.Double, 0.5, minValue=0.0, maxValue=1.0), 50, 1190)
     add_child(model, "native:condition", "has_sections", "Cross-sections given?", {}, {}, 650, 600)
     branch = model.childAlgorithm("has_sections")
     branch.setConfiguration({"conditions": [
@@ -259,14 +286,28 @@ def survey_to_validated_velocity():
     add_child(model, "riverflow:discharge", "discharge", "Discharge through cross-sections",
               {"VELOCITY": src_child("velocity", "OUTPUT"), "SECTIONS": src_param("sections"),
                "BATHYMETRY": src_param("bathymetry"), "ELEVATION_FIELD": src_param("elevation_field"),
-               "WATER_LEVEL": src_param("water_level")},
+               "WATER_LEVEL": src_param("water_level"), "ALPHA": src_param("alpha"),
+               "MAX_FILLED_FRACTION": src_param("max_filled_fraction"),
+               # a refused section must not discard the velocity and validation already written
+               "REFUSAL_AS_WARNING": src_static(True)},
               {"OUTPUT_PROFILE": "Discharge profile", "OUTPUT_TABLE": "Discharge table",
                "OUTPUT_REPORT": "Discharge report"}, 950, 600,
               depends=[("has_sections", "sections given")])
-    model.setHelpContent({
-        "ALG_DESC": "The paper's full evaluation: frame stack, MF-RAFT velocity, the FEM model on the same "
-                    "grid, and the three-way comparison with field measurements (Table 6) in an HTML report.",
-        "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"})
+    model.setHelpContent(model_help(
+        "The paper's full evaluation: frame stack, surface velocity, the FEM model on the same grid, the three-way "
+        "comparison with field measurements (Table 6) in an HTML report and, when cross-sections are given, the "
+        "discharge.",
+        ["georeference (riverflow:georeferencevideo): the video, GCPs and lens model -> the frame stack "
+         "(kept: name 'georeference:Frame stack' to reuse it)",
+         "velocity (riverflow:estimatevelocity): METHOD at FRAME_STRIDE (0 = auto, from the motion check) -> the "
+         "velocity raster and arrows",
+         "fem (riverflow:meshtoraster): the FEM mesh's velocity on the frame stack's grid",
+         "validate (riverflow:validatefield): velocity and FEM against the field points (speed_field, "
+         "direction_field) -> points with errors, HTML report, CSV table",
+         "discharge (riverflow:discharge), only when sections are given: discharge through each section with the "
+         "bathymetry, water_level, alpha and max_filled_fraction; a refused section is a warning (the outputs "
+         "before it are kept) and the discharge results are NaN"],
+        model))
     return model
 
 
@@ -300,10 +341,12 @@ def survey_to_training_patches():
                "RESOLUTIONS": src_param("resolutions"), "STRIDES": src_param("strides"),
                "SEQUENCE_LENGTH": src_param("sequence_length"), "PATCH_SIZE": src_param("patch_size")},
               {"OUTPUT_DIR": "Training patches", "OUTPUT_POINTS": "Patch target points"}, 650, 150)
-    model.setHelpContent({
-        "ALG_DESC": "Frame stack + FEM mesh -> FEM velocity on the stack's grid -> rotated multi-resolution "
-                    "training patches (paper sec. 2.5) ready for riverflow:trainmodel.",
-        "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"})
+    model.setHelpContent(model_help(
+        "Frame stack + FEM mesh -> FEM velocity on the stack's grid -> rotated multi-resolution training patches "
+        "(paper sec. 2.5) ready for riverflow:trainmodel.",
+        ["fem (riverflow:meshtoraster): the FEM mesh's velocity on the frame stack's grid",
+         "patches (riverflow:extractpatches): K target points in the zone, patches at each resolution and stride"],
+        model))
     return model
 
 

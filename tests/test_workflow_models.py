@@ -110,6 +110,47 @@ def test_discharge_step_is_skipped_without_sections(qgis_process, small_survey, 
     assert "Condition sections given failed" in " ".join(result["log"]["info"])
 
 
+def test_a_refused_discharge_keeps_the_stack_velocity_and_validation(qgis_process, small_survey, tmp_path):
+    """max_filled_fraction 0 (a model input now): the section is refused (42.9 % of its discharge filled on this
+    survey), said once as a warning, and the model finishes: the frame stack, the velocity and the validation
+    written before it are there, and the discharge table says why there is no discharge. The speed, direction
+    and elevation fields are left to their documented defaults (speed, direction, elevation)."""
+    meta, params = survey_inputs(small_survey)
+    outputs = {"georeference:Frame stack": tmp_path / "frames.tif", "velocity:Velocity raster": tmp_path / "v.tif",
+               "validate:Validation report": tmp_path / "report.html",
+               "validate:Validation table": tmp_path / "table.csv", "discharge:Discharge table": tmp_path / "q.csv"}
+    params.update({
+        "mesh": os.path.join(small_survey, "mesh.slf"),
+        "field_points": os.path.join(small_survey, "field_points.gpkg") + "|layername=field_points",
+        "sections": os.path.join(small_survey, "sections.gpkg") + "|layername=sections",
+        "bathymetry": os.path.join(small_survey, "bathymetry.gpkg") + "|layername=bathymetry",
+        "max_filled_fraction": 0.0})
+    params.update({k: str(v) for k, v in outputs.items()})
+    result = qgis_process("riverflow:survey_to_validated_velocity", params)
+    for key, path in outputs.items():
+        assert os.path.exists(path), key
+    assert list(csv.DictReader(open(tmp_path / "table.csv")))  # the validation ran, with speed/direction
+    (row,) = list(csv.DictReader(open(tmp_path / "q.csv")))
+    assert row["discharge"] == "" and "raise MAX_FILLED_FRACTION" in row["refused"]
+    lines = [line for part in result["log"].values() for line in (part if isinstance(part, list) else [part])]
+    assert sum("would be filled rather than measured" in line for line in lines) == 1
+
+
+def test_model_help_lists_every_step_and_output(qgis_process_env):
+    proc = subprocess.run(["qgis_process.bin", "help", "riverflow:survey_to_validated_velocity"],
+                          env=qgis_process_env, capture_output=True, text=True, timeout=300)
+    text = proc.stdout
+    for step in ("riverflow:georeferencevideo", "riverflow:estimatevelocity", "riverflow:meshtoraster",
+                 "riverflow:validatefield", "riverflow:discharge"):
+        assert step in text
+    outputs = text.split("Outputs")[-1]
+    for name in ("georeference:Frame stack", "velocity:Velocity raster", "validate:Validation report",
+                 "discharge:Discharge table"):
+        assert name in outputs
+    assert "max_filled_fraction" in text
+    assert "<b>" not in text and "<li>" not in text and "<br>" not in text
+
+
 def test_survey_to_velocity_and_training_patches(qgis_process, small_survey, tmp_path):
     meta, params = survey_inputs(small_survey)
     params.update({"georeference:Frame stack": str(tmp_path / "frames.tif"),
@@ -155,5 +196,9 @@ def test_batch_over_three_surveys_one_broken(small_survey, tmp_path, qgis_proces
     assert rows["reach_1"]["status"] == rows["reach_2"]["status"] == "ok"
     assert rows["reach_3_broken"]["status"] == "failed"
     assert "no GCP file" in rows["reach_3_broken"]["error"]
+    # the velocity step's warnings travel with each survey as quality flags
+    assert rows["reach_1"]["quality"] in ("no warning",) or rows["reach_1"]["quality"].endswith("warning(s)")
+    assert rows["reach_1"]["frame_stride"] == "2"
+    assert rows["reach_1"]["quality_flags"] == rows["reach_2"]["quality_flags"]
     # The two good copies of one survey give the same mean speed.
     assert rows["reach_1"]["mean_speed_ms"] == rows["reach_2"]["mean_speed_ms"] != ""
