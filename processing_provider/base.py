@@ -204,6 +204,10 @@ try:
         def postProcessLayer(self, layer, context, feedback):  # noqa: N802 (QGIS API)
             if layer is not None and os.path.exists(self.qml):
                 layer.loadNamedStyle(self.qml)
+                if os.path.basename(self.qml) == "velocity_speed.qml":
+                    from .map_styles import fit_speed_ramp
+
+                    fit_speed_ramp(layer)  # the river's own speeds, not the style's fixed 0-2 m/s
                 layer.triggerRepaint()
 
         @classmethod

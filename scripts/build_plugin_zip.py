@@ -3,7 +3,8 @@
 
 The zip holds one folder ``riverflow/`` (what QGIS's "Install from ZIP"
 expects) with the runtime files only: the plugin, the provider, the engine,
-the network and its bundled weights, resources, README, LICENSE. Tests,
+the network and its bundled weights, resources, README, LICENSE and the
+toolbox reference (docs/TOOLBOX.md and its HTML rendering, opened by the help buttons). Tests,
 benchmarks, scripts, caches and development files stay out.
 
     /usr/bin/python3 scripts/build_plugin_zip.py [--output PATH]
@@ -17,7 +18,9 @@ import zipfile
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 INCLUDE = ["__init__.py", "metadata.txt", "README.md", "LICENSE",
-           "plugin", "processing_provider", "engine", "models", "resources"]
+           "plugin", "processing_provider", "engine", "models", "resources",
+           # the toolbox reference the help buttons open (helpUrl -> docs/toolbox.html#<step>)
+           "docs/TOOLBOX.md", "docs/toolbox.html"]
 SKIP_DIRS = {"__pycache__", ".pytest_cache", "training_runs"}
 SKIP_SUFFIXES = (".pyc", ".pyo", ".partial", ".orig", ".rej", ".swp")
 

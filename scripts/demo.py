@@ -238,6 +238,7 @@ def write_project(path, survey, files, meta, method, others=()):
 
     app = QgsApplication([], False)
     app.initQgis()
+    map_styles = _plugin_module("map_styles")
     project = QgsProject.instance()
     project.setCrs(QgsCoordinateReferenceSystem(meta["crs"]))
     layers = [
@@ -270,6 +271,8 @@ def write_project(path, survey, files, meta, method, others=()):
             continue
         if qml:
             layer.loadNamedStyle(os.path.join(STYLES, qml))
+            if qml == "velocity_speed.qml":
+                map_styles.fit_speed_ramp(layer)  # this river's speeds, not a fixed 0-2 m/s
         elif kind == "vector" and layer.geometryType() == 2:
             layer.renderer().symbol().setOpacity(0.25)
         project.addMapLayer(layer)
@@ -277,34 +280,38 @@ def write_project(path, survey, files, meta, method, others=()):
             project.layerTreeRoot().findLayer(layer.id()).setItemVisibilityChecked(False)
     mesh = QgsMeshLayer(os.path.join(survey, "mesh.slf"), "FEM mesh", "mdal")
     if mesh.isValid():
+        # QGIS 3.22 reads no CRS from a Selafin mesh: the survey's mesh.prj, else the survey's CRS
+        mesh.setCrs(map_styles.mesh_crs(os.path.join(survey, "mesh.slf"), QgsCoordinateReferenceSystem(meta["crs"])))
         project.addMapLayer(mesh)
         project.layerTreeRoot().findLayer(mesh.id()).setItemVisibilityChecked(False)
     project.write(path)
-    render_overview(project, os.path.splitext(path)[0] + ".png")
+    render_overview(project, os.path.splitext(path)[0] + ".png", map_styles, method)
     app.exitQgis()
 
 
-def render_overview(project, png):
-    """A picture of the project's map (velocity, arrows, points), for people who would rather look."""
-    from qgis.core import QgsMapRendererParallelJob, QgsMapSettings, QgsRectangle
-    from qgis.PyQt.QtCore import QSize
-    from qgis.PyQt.QtGui import QColor
+def _plugin_module(name):
+    """A module of this checkout's processing_provider, imported as the plugin package 'riverflow'."""
+    import importlib
+    import tempfile
+
+    root = tempfile.mkdtemp(prefix="riverflow-demo-")
+    os.symlink(REPO, os.path.join(root, "riverflow"))
+    sys.path.insert(0, root)
+    return importlib.import_module(f"riverflow.processing_provider.{name}")
+
+
+def render_overview(project, png, map_styles, method):
+    """A picture of the project's map (velocity, arrows, points) with its legend and a scale bar."""
+    from qgis.core import QgsRectangle
 
     root = project.layerTreeRoot()
     layers = [lt.layer() for lt in root.findLayers() if lt.isVisible() and lt.layer() is not None]
     velocity = [lyr for lyr in layers if lyr.name().endswith("velocity (m/s)")]
-    settings = QgsMapSettings()
-    settings.setLayers(layers)
-    settings.setDestinationCrs(project.crs())
     extent = QgsRectangle(velocity[0].extent()) if velocity else layers[0].extent()
     extent.scale(1.05)
-    settings.setExtent(extent)
-    settings.setOutputSize(QSize(1600, int(1600 * extent.height() / max(extent.width(), 1e-9))))
-    settings.setBackgroundColor(QColor("white"))
-    job = QgsMapRendererParallelJob(settings)
-    job.start()
-    job.waitForFinished()
-    job.renderedImage().save(png)
+    layout = map_styles.map_layout(project, layers, extent, f"RiverFlow demo: {method} surface velocity")
+    if not map_styles.export_png(layout, png):
+        print(f"warning: could not write {png}", file=sys.stderr)
 
 
 def print_summary(columns, meta, files, project):
