@@ -212,5 +212,8 @@ def test_quality_gate_refuses_rmse_above_max_rmse_px_and_degrees_under_a_project
 def test_help_describes_every_parameter(riverflow_provider):
     alg = riverflow_provider.algorithm("georeferencevideo")
     text = alg.shortHelpString()
-    missing = [p.name() for p in alg.parameterDefinitions() if f"<b>{p.name()}</b>" not in text]
+    # plain text (issue 23: readable in qgis_process help too): one "- NAME ..." line per parameter
+    lines = text.split("\n")
+    missing = [p.name() for p in alg.parameterDefinitions()
+               if not any(line.startswith(f"- {p.name()}") or f", {p.name()}" in line for line in lines)]
     assert not missing, missing

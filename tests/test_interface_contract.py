@@ -40,3 +40,21 @@ def test_every_algorithm_has_help_and_a_group(riverflow_provider):
             continue  # models: help in their .model3
         assert len(alg.shortHelpString()) > 200, alg.id()
         assert alg.group(), alg.id()
+
+
+def test_help_is_plain_text_with_a_short_first_paragraph_and_a_url_to_the_shipped_docs(riverflow_provider):
+    """Readable in the dialog (one paragraph a line) and in `qgis_process help` (printed as it is): no tags,
+    the first paragraph at most ~2 sentences, and helpUrl at the step's section of docs/toolbox.html."""
+    import re
+
+    from qgis.PyQt.QtCore import QUrl
+
+    html = open(os.path.join(REPO, "docs", "toolbox.html"), encoding="utf-8").read()
+    for alg in riverflow_provider.algorithms():
+        text = alg.shortHelpString()
+        assert not re.search(r"<\s*/?\s*(b|br|p|li|ul|i|html|body)\b", text, flags=re.I), alg.id()
+        first = text.split("\n")[0]
+        assert 20 < len(first) <= 400, (alg.id(), first)
+        url = QUrl(alg.helpUrl())
+        assert url.isLocalFile() and os.path.samefile(url.toLocalFile(), os.path.join(REPO, "docs", "toolbox.html"))
+        assert f'id="{url.fragment()}"' in html, alg.id()
