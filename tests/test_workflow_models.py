@@ -111,11 +111,26 @@ def test_discharge_step_is_skipped_without_sections(qgis_process, small_survey, 
 
 
 def test_a_refused_discharge_keeps_the_stack_velocity_and_validation(qgis_process, small_survey, tmp_path):
-    """max_filled_fraction 0 (a model input now): the section is refused (42.9 % of its discharge filled on this
-    survey), said once as a warning, and the model finishes: the frame stack, the velocity and the validation
-    written before it are there, and the discharge table says why there is no discharge. The speed, direction
-    and elevation fields are left to their documented defaults (speed, direction, elevation)."""
+    """A water mask with a hole where the section crosses mid-river: the velocity there is missing, the
+    discharge would fill it, and max_filled_fraction 0 (a model input now) refuses the section. Said once, as a
+    warning, and the model finishes: the frame stack, the velocity and the validation written before it are
+    there, and the discharge table says why there is no discharge. The speed, direction and elevation fields
+    are left to their documented defaults (speed, direction, elevation)."""
+    from osgeo import ogr
+
     meta, params = survey_inputs(small_survey)
+    water = ogr.Open(os.path.join(small_survey, "areas.gpkg")).GetLayerByName("water")
+    sections = ogr.Open(os.path.join(small_survey, "sections.gpkg")).GetLayerByName("sections")
+    line = sections.GetNextFeature().GetGeometryRef().Clone()
+    holed = water.GetNextFeature().GetGeometryRef().Difference(line.Centroid().Buffer(0.8))
+    driver = ogr.GetDriverByName("GPKG")
+    ds = driver.CreateDataSource(str(tmp_path / "holed.gpkg"))
+    layer = ds.CreateLayer("water", water.GetSpatialRef(), ogr.wkbMultiPolygon)
+    feature = ogr.Feature(layer.GetLayerDefn())
+    feature.SetGeometry(ogr.ForceToMultiPolygon(holed))
+    layer.CreateFeature(feature)
+    ds = feature = None
+    params["water_mask"] = str(tmp_path / "holed.gpkg") + "|layername=water"
     outputs = {"georeference:Frame stack": tmp_path / "frames.tif", "velocity:Velocity raster": tmp_path / "v.tif",
                "validate:Validation report": tmp_path / "report.html",
                "validate:Validation table": tmp_path / "table.csv", "discharge:Discharge table": tmp_path / "q.csv"}

@@ -411,7 +411,7 @@ def motion_ratio(dx, dy, probe, stride):
     d = np.hypot(np.asarray(dx, dtype=np.float64), np.asarray(dy, dtype=np.float64))
     keep = np.isfinite(d) if probe.water is None else (np.isfinite(d) & probe.water)
     expected = probe.expected(stride)
-    if not keep.any() or not probe.found_motion or not expected > 0:
+    if not keep.any() or not probe.found_motion or probe.frozen or not expected > 0:
         return math.nan
     return float(np.median(d[keep]) / expected)
 
@@ -448,7 +448,9 @@ def pull_messages(probe, stride, largest_displacement, auto=False):
 def motion_messages(ratio, probe, stride, label):
     """The motion check after the run: the method's displacement against the probe's, in words."""
     if not np.isfinite(ratio):
-        return [f"Motion check: no cell of {label}'s field to compare with the probe."]
+        if probe.found_motion and probe.frozen:
+            return ["Motion check: no comparison, the probe found no motion that grows with the stride."]
+        return [f"Motion check: no cell of {label}'s field (or no motion of the probe's) to compare."]
     expected = probe.expected(stride)
     found = ratio * expected
     line = (f"Motion check: {label} moves {found:.2f} px per stride over the probe's water, the quick DIS probe "

@@ -51,6 +51,9 @@ PROBE_MIN_MOTION = 0.02
 #: the shorter of the probe's two strides aims at this displacement (px), the longer at twice it: far enough
 #: that a static pull weighs little, near enough that the surface pattern has not changed
 PROBE_TARGET = 3.0
+#: the probe subtracts the temporal median only where the surface pattern travels this far over the stack
+#: (px): about three times the size of foam patches and ripples, as for the networks' adaptation
+PROBE_MIN_TRAVEL_PX = 16.0
 #: scaling of the displacement with the stride inside which the motion counts as proportional
 SCALING_TOLERANCE = 0.15
 #: a pull that costs more than this share of the displacement at the chosen stride is avoided / warned about
@@ -76,6 +79,11 @@ class ProbeTile:
         frames, _ = read_frames(stack, preprocess.background_frames(stack.frame_count), self.tile, None)
         self.background = preprocess.temporal_background(frames, "median")
         del frames
+        # The median of a stack over which the surface pattern travels little still holds that pattern:
+        # subtracted, it would pull the probe itself towards zero. Such stacks are probed as they are.
+        travel = self.displacement(1) * (stack.frame_count - 1)
+        if stack.frame_count < preprocess.BACKGROUND_MIN_FRAMES or not travel >= PROBE_MIN_TRAVEL_PX:
+            self.background = None
 
     def displacement(self, stride):
         """Median DIS displacement (px per ``stride`` stack frames) over the water; NaN where none."""
