@@ -22,8 +22,10 @@ def test_zip_holds_one_riverflow_folder_with_runtime_files_only(tmp_path):
                    "riverflow/processing_provider/provider.py", "riverflow/engine/geotiff.py",
                    "riverflow/models/mfraft.py", "riverflow/resources/styles/velocity_arrows.qml"):
         assert needed in names, needed
-    for banned in ("tests/", "benchmarks/", "scripts/", ".ci/", "__pycache__", ".venv", "docs/", ".git/"):
+    for banned in ("tests/", "benchmarks/", "scripts/", ".ci/", "__pycache__", ".venv", ".git/"):
         assert not any(banned in n for n in names), banned
+    # of docs/, only the toolbox reference the help buttons open (helpUrl)
+    assert sorted(n for n in names if "/docs/" in n) == ["riverflow/docs/TOOLBOX.md", "riverflow/docs/toolbox.html"]
     weights = [n for n in names if n.endswith(".safetensors")]
     if os.path.exists(os.path.join(REPO, "models", "mfraft_bundled.safetensors")):
         assert "riverflow/models/mfraft_bundled.safetensors" in weights

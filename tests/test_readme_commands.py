@@ -34,6 +34,7 @@ def test_the_readme_shows_the_survey_model_and_profile_commands():
     assert any("riverflow:syntheticsurvey" in line for line in lines)
     assert any("riverflow:survey_to_velocity" in line for line in lines)
     assert any("riverflow:velocityprofile" in line for line in lines)
+    assert any("riverflow:extractframe" in line for line in lines)
     assert lines[1].startswith("bash scripts/qgis-process.sh run riverflow:syntheticsurvey")  # made first
 
 
@@ -52,7 +53,7 @@ def test_every_readme_qgis_process_line_runs_as_written(tmp_path, qgis_process_e
             assert word in proc.stdout, line
         ran.append(line)
     assert os.path.exists(os.path.join(survey, "survey.json"))
-    for name in ("frames.tif", "velocity.tif", "arrows.gpkg", "profile.csv", "profile.html"):
+    for name in ("frame0.png", "frames.tif", "velocity.tif", "arrows.gpkg", "profile.csv", "profile.html"):
         assert os.path.exists(os.path.join(out, name)), name
     # the profile along the gauging section crosses the river: a speed at most stations
     rows = list(csv.DictReader(open(os.path.join(out, "profile.csv"))))

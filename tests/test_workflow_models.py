@@ -119,10 +119,14 @@ def test_a_refused_discharge_keeps_the_stack_velocity_and_validation(qgis_proces
     from osgeo import ogr
 
     meta, params = survey_inputs(small_survey)
-    water = ogr.Open(os.path.join(small_survey, "areas.gpkg")).GetLayerByName("water")
-    sections = ogr.Open(os.path.join(small_survey, "sections.gpkg")).GetLayerByName("sections")
-    line = sections.GetNextFeature().GetGeometryRef().Clone()
-    holed = water.GetNextFeature().GetGeometryRef().Difference(line.Centroid().Buffer(0.8))
+    # (keep every OGR data source and feature referenced while its layers and geometries are used)
+    areas = ogr.Open(os.path.join(small_survey, "areas.gpkg"))
+    water = areas.GetLayerByName("water")
+    sections_ds = ogr.Open(os.path.join(small_survey, "sections.gpkg"))
+    section = sections_ds.GetLayerByName("sections").GetNextFeature()
+    line = section.GetGeometryRef().Clone()
+    water_feature = water.GetNextFeature()
+    holed = water_feature.GetGeometryRef().Difference(line.Centroid().Buffer(0.8))
     driver = ogr.GetDriverByName("GPKG")
     ds = driver.CreateDataSource(str(tmp_path / "holed.gpkg"))
     layer = ds.CreateLayer("water", water.GetSpatialRef(), ogr.wkbMultiPolygon)
