@@ -42,7 +42,10 @@ def fit_speed_ramp(layer, path=None):
     found = speed_range(path or layer.source().split("|")[0], renderer.band())
     if found is None:
         return None
-    low, high = found
+    import math
+
+    # whole centimetres per second: the legend reads 0.15-0.31, not 0.151885-0.308039
+    low, high = math.floor(found[0] * 100.0) / 100.0, math.ceil(found[1] * 100.0) / 100.0
     shader = renderer.shader()
     function = shader.rasterShaderFunction()
     items = function.colorRampItemList()
@@ -77,8 +80,9 @@ def mesh_crs(mesh_path, fallback=None):
     return fallback if fallback is not None else QgsCoordinateReferenceSystem()
 
 
-def map_layout(project, layers, extent, title="RiverFlow"):
-    """A print layout of ``layers`` over ``extent``: the map, its legend and a scale bar in metres."""
+def map_layout(project, layers, extent, title="RiverFlow", legend_layers=None):
+    """A print layout of ``layers`` over ``extent``: the map, its legend (of ``legend_layers``, default all)
+    and a scale bar in metres."""
     from qgis.core import (QgsLayoutItemLabel, QgsLayoutItemLegend, QgsLayoutItemMap, QgsLayoutItemScaleBar,
                            QgsLayoutPoint, QgsLayoutSize, QgsPrintLayout, QgsUnitTypes)
     from qgis.PyQt.QtGui import QFont
@@ -110,7 +114,7 @@ def map_layout(project, layers, extent, title="RiverFlow"):
     legend.setAutoUpdateModel(False)
     root = legend.model().rootGroup()
     root.removeAllChildren()
-    for layer in layers:
+    for layer in layers if legend_layers is None else legend_layers:
         root.addLayer(layer)
     legend.attemptMove(QgsLayoutPoint(map_w + 10, 15, QgsUnitTypes.LayoutMillimeters))
     layout.addLayoutItem(legend)
@@ -131,4 +135,5 @@ def export_png(layout, png, dpi=120):
 
     settings = QgsLayoutExporter.ImageExportSettings()
     settings.dpi = dpi
+    settings.exportMetadata = False  # GDAL cannot add metadata to a PNG in place (it says so on stderr)
     return QgsLayoutExporter(layout).exportToImage(png, settings) == QgsLayoutExporter.Success

@@ -309,7 +309,8 @@ def render_overview(project, png, map_styles, method):
     velocity = [lyr for lyr in layers if lyr.name().endswith("velocity (m/s)")]
     extent = QgsRectangle(velocity[0].extent()) if velocity else layers[0].extent()
     extent.scale(1.05)
-    layout = map_styles.map_layout(project, layers, extent, f"RiverFlow demo: {method} surface velocity")
+    legend = [lyr for lyr in layers if not lyr.name().startswith("Frame stack")]  # the backdrop needs none
+    layout = map_styles.map_layout(project, layers, extent, f"RiverFlow demo: {method} surface velocity", legend)
     if not map_styles.export_png(layout, png):
         print(f"warning: could not write {png}", file=sys.stderr)
 

@@ -29,8 +29,8 @@ def calm_velocity(tmp_path):
 
 
 def test_the_speed_ramp_spans_the_rasters_2nd_to_98th_percentile(qgis_app, calm_velocity):
-    """The shipped style spans 0-2 m/s; fitted it spans 0.104-0.296 m/s (2nd and 98th percentile of 0.1-0.3),
-    its nine colours kept in their relative places."""
+    """The shipped style spans 0-2 m/s; fitted it spans 0.10-0.30 m/s (2nd and 98th percentile of 0.1-0.3,
+    0.104 and 0.296, widened to whole cm/s), its nine colours kept in their relative places."""
     from qgis.core import QgsRasterLayer
 
     from riverflow.processing_provider.map_styles import fit_speed_ramp
@@ -39,7 +39,7 @@ def test_the_speed_ramp_spans_the_rasters_2nd_to_98th_percentile(qgis_app, calm_
     layer.loadNamedStyle(os.path.join(REPO, "resources", "styles", "velocity_speed.qml"))
     before = [i.value for i in layer.renderer().shader().rasterShaderFunction().colorRampItemList()]
     low, high = fit_speed_ramp(layer)
-    assert low == pytest.approx(0.104, abs=1e-3) and high == pytest.approx(0.296, abs=1e-3)
+    assert low == pytest.approx(0.10) and high == pytest.approx(0.30)
     items = layer.renderer().shader().rasterShaderFunction().colorRampItemList()
     assert items[0].value == pytest.approx(low) and items[-1].value == pytest.approx(high)
     assert len(items) == len(before) == 9
