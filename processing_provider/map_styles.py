@@ -61,6 +61,13 @@ def fit_speed_ramp(layer, path=None):
     function.setMaximumValue(high)
     renderer.setClassificationMin(low)
     renderer.setClassificationMax(high)
+    # fixed limits: the style's own "cumulative cut of the visible area" would redraw the ramp from whatever
+    # part of the river is on screen (and a project saved before any canvas drew it keeps 0-2 m/s)
+    from qgis.core import QgsRasterMinMaxOrigin
+
+    origin = renderer.minMaxOrigin()
+    origin.setLimits(QgsRasterMinMaxOrigin.None_)
+    renderer.setMinMaxOrigin(origin)
     layer.triggerRepaint()
     return low, high
 

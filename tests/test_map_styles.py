@@ -46,6 +46,9 @@ def test_the_speed_ramp_spans_the_rasters_2nd_to_98th_percentile(qgis_app, calm_
     # the fifth colour sat at 1.04 of 0-2 m/s: it now sits at the same share of the new span
     assert items[4].value == pytest.approx(low + (before[4] / 2.0) * (high - low))
     assert layer.renderer().classificationMax() == pytest.approx(high)
+    from qgis.core import QgsRasterMinMaxOrigin
+
+    assert layer.renderer().minMaxOrigin().limits() == QgsRasterMinMaxOrigin.None_  # kept, whatever the view
 
 
 def test_a_mesh_takes_its_crs_from_the_prj_beside_it(qgis_app, tmp_path):
