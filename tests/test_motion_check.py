@@ -59,10 +59,24 @@ def along_flow_ratio(velocity_path, truth_path):
     return float(np.median((v.u[ok] * tu[ok] + v.v[ok] * tv[ok]) / ts[ok] ** 2))
 
 
+def water_mask(folder, stack):
+    """The survey's water polygon on the stack's grid (the model's water_mask)."""
+    from osgeo import ogr
+
+    from riverflow.engine.geotiff import read_grid
+    from riverflow.engine.velocity.water_mask import rasterize_polygons
+
+    ds = ogr.Open(os.path.join(folder, "areas.gpkg"))
+    wkts = [f.GetGeometryRef().ExportToWkt() for f in ds.GetLayerByName("water")]
+    return rasterize_polygons(read_grid(stack), wkts)
+
+
 def run(stack, method, stride, tmp_path):
     logs = []
     out = str(tmp_path / f"{method}_{stride}.tif")
-    result = estimate_velocity(stack, method, out, frame_stride=stride, progress=Progress(info=logs.append))
+    mask = water_mask(os.path.dirname(stack), stack)
+    result = estimate_velocity(stack, method, out, frame_stride=stride, mask=mask,
+                               progress=Progress(info=logs.append))
     return result, out, logs
 
 

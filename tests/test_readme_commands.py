@@ -55,7 +55,15 @@ def test_every_readme_qgis_process_line_runs_as_written(tmp_path, qgis_process_e
     assert os.path.exists(os.path.join(survey, "survey.json"))
     for name in ("frame0.png", "frames.tif", "velocity.tif", "arrows.gpkg", "profile.csv", "profile.html"):
         assert os.path.exists(os.path.join(out, name)), name
-    # the profile along the gauging section crosses the river: a speed at most stations
+    # the profile along the gauging section crosses the river (and the dry banks, where it has no speed):
+    # the speeds it found are those of the survey's water (mean 0.4 m/s, faster mid-river)
+    import json
+
+    import numpy as np
+
+    mean_speed = json.load(open(os.path.join(survey, "survey.json")))["flow"]["mean_speed"]
     rows = list(csv.DictReader(open(os.path.join(out, "profile.csv"))))
-    assert sum(1 for r in rows if r["speed"] not in ("", "nan")) >= len(rows) // 2
+    speeds = [float(r["speed"]) for r in rows if r["speed"] not in ("", "nan")]
+    assert len(speeds) >= 5
+    assert 0.5 * mean_speed < float(np.median(speeds)) < 1.6 * mean_speed
     assert len(ran) == len(readme_qgis_process_lines())

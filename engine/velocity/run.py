@@ -450,6 +450,9 @@ def motion_messages(ratio, probe, stride, label):
     if not np.isfinite(ratio):
         if probe.found_motion and probe.frozen:
             return ["Motion check: no comparison, the probe found no motion that grows with the stride."]
+        if probe.water is None:
+            return ["Motion check: the probe found almost no motion over the stack; without a MASK the banks "
+                    "count as much as the water. Give a MASK over the water for the motion check."]
         return [f"Motion check: no cell of {label}'s field (or no motion of the probe's) to compare."]
     expected = probe.expected(stride)
     found = ratio * expected
