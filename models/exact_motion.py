@@ -24,7 +24,7 @@ seen through the water and a static bank where the target is invalid. The
 target is the displacement over one stride of the content at each pixel (the forward flow map,
 within a fraction of a pixel of ``u``). The same
 photometric randomisation and square symmetries (imagery and vectors
-together) as the FEM-supported patches follow (``dataset._randomise``).
+together) as the FEM-supported patches follow (``dataset.randomise``).
 
 Everything is drawn from ``numpy.random.default_rng([seed, epoch, index])``:
 a given instance is the same on every run and in every worker.
@@ -203,13 +203,13 @@ class ExactMotionDataset:
     def __getitem__(self, index):
         import torch
 
-        from .dataset import _randomise
+        from .dataset import randomise
 
         rng = np.random.default_rng([self.seed, self.epoch, int(index)])
         frames, flow, valid = make_instance(rng, self.size, self.sequence_length)
         frames = np.repeat(frames[..., None], self.channels, axis=-1)
         if self.augment:
-            frames, flow, valid = _randomise(frames, flow, valid, rng, colour=False)
+            frames, flow, valid = randomise(frames, flow, valid, rng, colour=False)
         frames = np.clip(frames, 0.0, 255.0)
         return {"frames": torch.from_numpy(np.ascontiguousarray(np.moveaxis(frames, -1, 1))),
                 "flow": torch.from_numpy(np.ascontiguousarray(flow)),

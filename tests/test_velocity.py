@@ -542,7 +542,9 @@ def test_toolbox_orientation_averaging_choices_reach_the_network(tmp_path, run_a
     for choice in (0, None):
         stub_inference.clear()
         params = {"FRAMES": str(tmp_path / "s.tif"), "METHOD": 0, "MODEL": str(tmp_path / "m.pt"),
-                  "FRAME_STRIDE": 4, "DEVICE": 1, "OUTPUT": str(tmp_path / f"v{choice}.tif")}
+                  "FRAME_STRIDE": 4, "DEVICE": 1, "OUTPUT": str(tmp_path / f"v{choice}.tif"),
+                  # the consensus check's known-answer translation calls the network once more
+                  "CONSENSUS_CHECK": False}
         if choice is not None:
             params["ORIENTATION_AVERAGING"] = choice
         out = run_alg("riverflow:estimatevelocity", params)
