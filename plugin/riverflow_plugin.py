@@ -91,7 +91,7 @@ class RiverFlowPlugin:
         self.toolbar_button.setIcon(icon)
         self.toolbar_button.setToolTip("RiverFlow: UAV river velocimetry")
         self.toolbar_button.setMenu(self.menu)
-        self.toolbar_button.setPopupMode(QToolButton.InstantPopup)
+        self.toolbar_button.setPopupMode(QToolButton.ToolButtonPopupMode.InstantPopup)
         self.toolbar_action = self.iface.addToolBarWidget(self.toolbar_button)
 
     def unload(self):

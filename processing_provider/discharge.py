@@ -21,9 +21,9 @@ from qgis.core import (
     QgsProcessingParameterRasterLayer,
     QgsWkbTypes,
 )
-from qgis.PyQt.QtCore import QVariant
 
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .field_types import DOUBLE, INT, STRING
 
 RESULTS = ("DISCHARGE", "DISCHARGE_LOW", "DISCHARGE_HIGH", "AREA", "WIDTH", "MEAN_VELOCITY", "FILLED_FRACTION")
 
@@ -283,10 +283,10 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
 
 def sink_fields():
     fields = QgsFields()
-    fields.append(QgsField("section_id", QVariant.String))
+    fields.append(QgsField("section_id", STRING))
     for name in ("station", "bed", "depth", "v_surface", "v_normal", "unit_q", "panel_width"):
-        fields.append(QgsField(name, QVariant.Double))
-    fields.append(QgsField("filled", QVariant.Int))
+        fields.append(QgsField(name, DOUBLE))
+    fields.append(QgsField("filled", INT))
     return fields
 
 

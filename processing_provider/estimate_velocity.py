@@ -8,11 +8,11 @@ from qgis.core import (QgsFeature, QgsFeatureRequest, QgsFeatureSink, QgsField, 
                        QgsProcessingParameterNumber, QgsProcessingOutputNumber,
                        QgsProcessingParameterRasterDestination, QgsProcessingParameterRasterLayer,
                        QgsCoordinateReferenceSystem, QgsWkbTypes)
-from qgis.PyQt.QtCore import QVariant
 
 from ..engine.velocity.options import (BACKGROUND_CHOICES, DEVICES, METHOD_LABELS, ORIENTATION_LABELS,
                                        ORIENTATION_PASSES)
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .field_types import DOUBLE
 
 
 class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
@@ -272,7 +272,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         # the sink is created only now that all computation has succeeded: nothing half-written
         fields = QgsFields()
         for name in ("u", "v", "speed", "direction", "speed_std", "valid_fraction"):
-            fields.append(QgsField(name, QVariant.Double))
+            fields.append(QgsField(name, DOUBLE))
         crs = stack_crs if stack_crs.isValid() else QgsCoordinateReferenceSystem(result.crs_wkt)
         sink, dest = self.parameterAsSink(parameters, "OUTPUT_VECTORS", context, fields, QgsWkbTypes.Point, crs)
         if sink is not None:

@@ -28,9 +28,9 @@ from qgis.core import (
     QgsProcessingOutputNumber,
     QgsWkbTypes,
 )
-from qgis.PyQt.QtCore import QVariant
 
 from .base import RiverFlowAlgorithm
+from .field_types import DOUBLE, INT, STRING
 
 HELP = """<p>Cuts the training dataset of MF-RAFT out of a georeferenced frame stack and its reference velocity raster, as in section 2.5 of the paper: K random target points inside the water zone, a square patch around each point at every ground resolution and every temporal stride (Eq. 8: K x |S| x |D| instances), each patch rotated by a random angle in [0, 90] deg plus one to three multiples of 90 deg. The imagery is sampled once from the rotated patch grid and the velocity vectors are rotated with it (Eq. 5), so image motion and target flow stay physically consistent.</p>
 <p><b>Frame stack</b> (FRAMES): the orthorectified 8-bit stack of riverflow:georeferencevideo (its RIVERFLOW_FPS gives dt).<br>
@@ -128,10 +128,10 @@ class ExtractPatchesAlgorithm(RiverFlowAlgorithm):
         outputs = {"OUTPUT_DIR": output_dir, "COUNT": len(result.rows)}
         # The sink is created only now: a failed extraction leaves no layer behind.
         fields = QgsFields()
-        for name, kind in (("id", QVariant.Int), ("file", QVariant.String), ("survey_id", QVariant.String),
-                           ("resolution", QVariant.Double), ("stride", QVariant.Int),
-                           ("rotation", QVariant.Double), ("valid_fraction", QVariant.Double),
-                           ("dt", QVariant.Double), ("start_frame", QVariant.Int)):
+        for name, kind in (("id", INT), ("file", STRING), ("survey_id", STRING),
+                           ("resolution", DOUBLE), ("stride", INT),
+                           ("rotation", DOUBLE), ("valid_fraction", DOUBLE),
+                           ("dt", DOUBLE), ("start_frame", INT)):
             fields.append(QgsField(name, kind))
         sink, dest = self.parameterAsSink(parameters, "OUTPUT_POINTS", context, fields, QgsWkbTypes.Point,
                                           stack_crs)

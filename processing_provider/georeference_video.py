@@ -23,9 +23,9 @@ from qgis.core import (
     QgsProcessingParameterRasterDestination,
     QgsWkbTypes,
 )
-from qgis.PyQt.QtCore import QVariant
 
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .field_types import DOUBLE, INT, STRING
 
 HELP = """<p>Turns a UAV video (mp4/mov/avi/mkv) or an image sequence into an orthorectified <b>frame stack</b>: a north-up GeoTIFF at one constant ground resolution, one band per frame (gray) or three (RGB), so that each pixel is a fixed ground location and optical-flow pixels convert to metres per second (paper sec. 2.1, Eq. 3).</p>
 <p>Lens distortion and perspective are removed in one resampling per frame: a map from every ortho cell to the distorted video pixel is computed once.</p>
@@ -181,9 +181,9 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
                    "FRAMES": result.frames, "FPS": result.fps}
         # Vector sinks are created only now, after the stack is complete.
         fields = QgsFields()
-        for name, kind in (("id", QVariant.String), ("x", QVariant.Double), ("y", QVariant.Double),
-                           ("z", QVariant.Double), ("col", QVariant.Double), ("row", QVariant.Double),
-                           ("residual_px", QVariant.Double), ("residual_m", QVariant.Double)):
+        for name, kind in (("id", STRING), ("x", DOUBLE), ("y", DOUBLE),
+                           ("z", DOUBLE), ("col", DOUBLE), ("row", DOUBLE),
+                           ("residual_px", DOUBLE), ("residual_m", DOUBLE)):
             fields.append(QgsField(name, kind))
         sink, dest = self.parameterAsSink(parameters, "OUTPUT_GCPS", context, fields, QgsWkbTypes.Point, out_crs)
         if sink is not None:
@@ -199,8 +199,8 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
             outputs["OUTPUT_GCPS"] = dest
             apply_style_on_load(context, dest, "gcp_residuals.qml", "GCP residuals")
         fp_fields = QgsFields()
-        for name, kind in (("area_m2", QVariant.Double), ("resolution", QVariant.Double),
-                           ("method", QVariant.String), ("frames", QVariant.Int)):
+        for name, kind in (("area_m2", DOUBLE), ("resolution", DOUBLE),
+                           ("method", STRING), ("frames", INT)):
             fp_fields.append(QgsField(name, kind))
         sink, dest = self.parameterAsSink(parameters, "OUTPUT_FOOTPRINT", context, fp_fields,
                                           QgsWkbTypes.Polygon, out_crs)

@@ -9,42 +9,42 @@ from qgis.core import (QgsCoordinateTransform, QgsFeature, QgsFeatureSink, QgsFi
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterField, QgsProcessingParameterFileDestination,
                        QgsProcessingParameterNumber, QgsProcessingParameterRasterLayer, QgsWkbTypes)
-from qgis.PyQt.QtCore import QVariant
 
 from ..engine.errors import RiverFlowError
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .field_types import DOUBLE, INT, STRING
 from .validation_results import add_metric_outputs, metric_results
 
 SAMPLING_OPTIONS = ["Bilinear interpolation at the point", "Mean of the cells within SAMPLING_RADIUS"]
 
 #: per-point output fields: name, type, what the column holds
 POINT_FIELDS = [
-    ("status", QVariant.String, "ok, or why the point is left out"),
-    ("cells", QVariant.Int, "prediction cells used for the sample"),
-    ("meas_u", QVariant.Double, "measured east velocity (m/s)"),
-    ("meas_v", QVariant.Double, "measured north velocity (m/s)"),
-    ("meas_speed", QVariant.Double, "measured speed (m/s)"),
-    ("meas_dir", QVariant.Double, "measured azimuth (deg from north, flowing towards)"),
-    ("pred_u", QVariant.Double, "predicted east velocity (m/s)"),
-    ("pred_v", QVariant.Double, "predicted north velocity (m/s)"),
-    ("pred_speed", QVariant.Double, "predicted speed (m/s)"),
-    ("pred_dir", QVariant.Double, "predicted azimuth (deg)"),
-    ("epe_ms", QVariant.Double, "EPE_phys, prediction vs measured (m/s)"),
-    ("ae_deg", QVariant.Double, "angular error as AAE_MEAN (Eq. 11 when pixels are known, else plain angle)"),
-    ("angle_deg", QVariant.Double, "plain angle between the directions (deg)"),
-    ("ape_pct", QVariant.Double, "absolute percentage error of speed (%)"),
-    ("epe_px", QVariant.Double, "EPE in pixels (Eq. 9; needs R and dT)"),
-    ("slow", QVariant.Int, "1 if among the slowest LOW_SPEED_PERCENTILE % removed from the filtered row"),
+    ("status", STRING, "ok, or why the point is left out"),
+    ("cells", INT, "prediction cells used for the sample"),
+    ("meas_u", DOUBLE, "measured east velocity (m/s)"),
+    ("meas_v", DOUBLE, "measured north velocity (m/s)"),
+    ("meas_speed", DOUBLE, "measured speed (m/s)"),
+    ("meas_dir", DOUBLE, "measured azimuth (deg from north, flowing towards)"),
+    ("pred_u", DOUBLE, "predicted east velocity (m/s)"),
+    ("pred_v", DOUBLE, "predicted north velocity (m/s)"),
+    ("pred_speed", DOUBLE, "predicted speed (m/s)"),
+    ("pred_dir", DOUBLE, "predicted azimuth (deg)"),
+    ("epe_ms", DOUBLE, "EPE_phys, prediction vs measured (m/s)"),
+    ("ae_deg", DOUBLE, "angular error as AAE_MEAN (Eq. 11 when pixels are known, else plain angle)"),
+    ("angle_deg", DOUBLE, "plain angle between the directions (deg)"),
+    ("ape_pct", DOUBLE, "absolute percentage error of speed (%)"),
+    ("epe_px", DOUBLE, "EPE in pixels (Eq. 9; needs R and dT)"),
+    ("slow", INT, "1 if among the slowest LOW_SPEED_PERCENTILE % removed from the filtered row"),
 ]
 REFERENCE_FIELDS = [
-    ("ref_u", QVariant.Double, "reference east velocity (m/s)"),
-    ("ref_v", QVariant.Double, "reference north velocity (m/s)"),
-    ("ref_speed", QVariant.Double, "reference speed (m/s)"),
-    ("ref_dir", QVariant.Double, "reference azimuth (deg)"),
-    ("rm_epe_ms", QVariant.Double, "EPE_phys, reference vs measured (m/s)"),
-    ("rm_ae_deg", QVariant.Double, "angular error, reference vs measured (deg)"),
-    ("rp_epe_ms", QVariant.Double, "EPE_phys, prediction vs reference (m/s)"),
-    ("rp_ae_deg", QVariant.Double, "angular error, prediction vs reference (deg)"),
+    ("ref_u", DOUBLE, "reference east velocity (m/s)"),
+    ("ref_v", DOUBLE, "reference north velocity (m/s)"),
+    ("ref_speed", DOUBLE, "reference speed (m/s)"),
+    ("ref_dir", DOUBLE, "reference azimuth (deg)"),
+    ("rm_epe_ms", DOUBLE, "EPE_phys, reference vs measured (m/s)"),
+    ("rm_ae_deg", DOUBLE, "angular error, reference vs measured (deg)"),
+    ("rp_epe_ms", DOUBLE, "EPE_phys, prediction vs reference (m/s)"),
+    ("rp_ae_deg", DOUBLE, "angular error, prediction vs reference (deg)"),
 ]
 
 

@@ -18,9 +18,9 @@ from qgis.core import (
     QgsProcessingParameterRasterLayer,
     QgsWkbTypes,
 )
-from qgis.PyQt.QtCore import QVariant
 
 from .base import RiverFlowAlgorithm, apply_style_on_load
+from .field_types import DOUBLE, STRING
 
 HELP = """Samples a surface-velocity raster along lines (a cross-section, a transect, the thalweg) and gives the velocity profile: points every SPACING metres with u, v, speed, the component normal to the line and speed_std, as a layer, a CSV and an HTML report with the profile plot.
 
@@ -160,7 +160,7 @@ FIELDS = ("line_id", "station", "u", "v", "speed", "normal_speed", "direction", 
 
 def sink_fields():
     fields = QgsFields()
-    fields.append(QgsField("line_id", QVariant.String))
+    fields.append(QgsField("line_id", STRING))
     for name in FIELDS[1:]:
-        fields.append(QgsField(name, QVariant.Double))
+        fields.append(QgsField(name, DOUBLE))
     return fields

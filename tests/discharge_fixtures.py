@@ -92,11 +92,12 @@ def parabolic_bed_points(spacing=0.25):
 def line_layer(lines, crs="EPSG:32634", fields=None, gpkg=None):
     """Memory (or GeoPackage when ``gpkg`` is a path) line layer; ``lines`` = [(xy list, {field: value})]."""
     from qgis.core import QgsFeature, QgsField, QgsGeometry, QgsPointXY, QgsVectorFileWriter, QgsVectorLayer
-    from qgis.PyQt.QtCore import QVariant
+
+    from riverflow.processing_provider.field_types import DOUBLE, STRING
 
     layer = QgsVectorLayer(f"LineString?crs={crs}", "sections", "memory")
     pr = layer.dataProvider()
-    pr.addAttributes([QgsField(n, QVariant.Double if t == float else QVariant.String)
+    pr.addAttributes([QgsField(n, DOUBLE if t == float else STRING)
                       for n, t in (fields or {}).items()])
     layer.updateFields()
     for xy, attrs in lines:
@@ -117,11 +118,12 @@ def line_layer(lines, crs="EPSG:32634", fields=None, gpkg=None):
 def point_layer(xyz, crs="EPSG:32634", with_z=False):
     """Memory point layer of bed points: elevation in field ``bed_z`` (or as Z)."""
     from qgis.core import QgsFeature, QgsField, QgsGeometry, QgsPoint, QgsPointXY, QgsVectorLayer
-    from qgis.PyQt.QtCore import QVariant
+
+    from riverflow.processing_provider.field_types import DOUBLE
 
     layer = QgsVectorLayer(f"{'PointZ' if with_z else 'Point'}?crs={crs}", "bed", "memory")
     pr = layer.dataProvider()
-    pr.addAttributes([QgsField("bed_z", QVariant.Double)])
+    pr.addAttributes([QgsField("bed_z", DOUBLE)])
     layer.updateFields()
     for x, y, z in xyz:
         f = QgsFeature(layer.fields())

@@ -177,12 +177,13 @@ def test_mask_blanks_cells_outside(run_alg, reach_files):
 
 def test_point_layer_with_speed_and_azimuth(run_alg, reach_files):
     from qgis.core import QgsFeature, QgsField, QgsGeometry, QgsPointXY, QgsVectorLayer
-    from qgis.PyQt.QtCore import QVariant
+
+    from riverflow.processing_provider.field_types import DOUBLE
 
     nodes, _ = reach_mesh()
     u, v = linear_velocity(nodes[:, 0], nodes[:, 1])
     layer = QgsVectorLayer(f"Point?crs={EPSG}", "pts", "memory")
-    layer.dataProvider().addAttributes([QgsField("spd", QVariant.Double), QgsField("az", QVariant.Double)])
+    layer.dataProvider().addAttributes([QgsField("spd", DOUBLE), QgsField("az", DOUBLE)])
     layer.updateFields()
     feats = []
     for (x, y), a, b in zip(nodes, u, v):
