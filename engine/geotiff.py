@@ -405,7 +405,7 @@ class FrameStackWriter:
             if exc_type is None:
                 if self._written == 0:
                     raise RiverFlowError("No frame could be written to the frame stack.")
-                md = {"RIVERFLOW_FPS": repr(self.fps), "RIVERFLOW_FRAMES": str(self._written),
+                md = {"RIVERFLOW_FPS": repr(float(self.fps)), "RIVERFLOW_FRAMES": str(self._written),
                       "RIVERFLOW_CHANNELS": str(self.channels), "RIVERFLOW_SOURCE": self.source,
                       "RIVERFLOW_KIND": "frame_stack"}
                 md.update({k: str(v) for k, v in self.extra_metadata.items()})

@@ -6,10 +6,11 @@
 Data-parallel over several processes / GPUs / machines with torchrun, e.g.
 two CPU processes on one machine (gloo)::
 
-    /usr/bin/python3 -m torch.distributed.run --nproc_per_node 2 -m riverflow.models.train ...
+    USE_LIBUV=0 /usr/bin/python3 -m torch.distributed.run --nproc_per_node 2 -m riverflow.models.train ...
 
 (the ``riverflow`` package must be importable: run from the folder that
-holds the plugin folder, or set PYTHONPATH). Only rank 0 writes files; every
+holds the plugin folder, or set PYTHONPATH; ``USE_LIBUV=0``: torch 2.4+'s
+launcher otherwise asks for a libuv store, which Debian's torch lacks). Only rank 0 writes files; every
 rank prints ``rank <r> weights sha256 <digest>`` at the end, so that the
 identity of the replicas can be checked.
 """

@@ -34,6 +34,11 @@ def _link_package():
 
 _link_package()
 
+# pyproj (the reference of some tests) looks for PROJ's data under sys.prefix, which in the venv is
+# .venv; Debian 12's pyproj 3.4 finds /usr/share/proj by itself, Debian 13's 3.7 does not.
+if "PROJ_DATA" not in os.environ and os.path.isfile("/usr/share/proj/proj.db"):
+    os.environ["PROJ_DATA"] = "/usr/share/proj"
+
 
 @pytest.fixture(autouse=True)
 def _collect_qgis_garbage():

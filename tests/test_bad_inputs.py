@@ -627,7 +627,7 @@ def test_the_vertical_wall_warning_tolerates_rounding(tmp_path, end_depth, warne
     from riverflow.engine.discharge.sections import DischargeSettings
 
     table = tmp_path / "bed.csv"
-    table.write_text(f"station,elevation\n2,{WATER_LEVEL - end_depth!r}\n2.5,99\n11.5,99\n12,{WATER_LEVEL - end_depth!r}\n")
+    table.write_text(f"station,elevation\n2,{float(WATER_LEVEL - end_depth)!r}\n2.5,99\n11.5,99\n12,{float(WATER_LEVEL - end_depth)!r}\n")
     r = gauge_sections(rectangular_channel(tmp_path / "v.tif"), [SectionInput("s", np.array(RECT_LINE))],
                        BedSource(table=str(table)), WATER_LEVEL, DischargeSettings(), MonteCarlo(samples=200))[0]
     walls = [w for w in r.warnings if "vertical wall" in w]

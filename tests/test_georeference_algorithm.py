@@ -198,8 +198,8 @@ def test_quality_gate_refuses_rmse_above_max_rmse_px_and_degrees_under_a_project
         run_alg("riverflow:georeferencevideo", params)
     # the same GCPs with x, y in degrees under '#CRS: EPSG:3346': refused, not a 1 x 1 px stack with exit 0
     g = read_gcps(survey["points"])
-    rows = "\n".join(f"{23.5 + (x - 583000) * 1.6e-5!r},{55.0 + (y - 6100000) * 9e-6!r},"
-                     f"{c + 0.5!r},{-(r + 0.5)!r},1,0,0,0"
+    rows = "\n".join(f"{float(23.5 + (x - 583000) * 1.6e-5)!r},{float(55.0 + (y - 6100000) * 9e-6)!r},"
+                     f"{float(c + 0.5)!r},{float(-(r + 0.5))!r},1,0,0,0"
                      for (x, y, _), (c, r) in zip(g.world, g.pixels))
     degrees = tmp_path / "degrees.points"
     degrees.write_text("#CRS: EPSG:3346\nmapX,mapY,sourceX,sourceY,enable,dX,dY,residual\n" + rows + "\n")

@@ -270,7 +270,7 @@ def rotated_box_wkt(grid, inset=0.15, angle_deg=12.0):
     a = np.radians(angle_deg)
     pts = [(cx + u * np.cos(a) - v * np.sin(a), cy + u * np.sin(a) + v * np.cos(a))
            for u, v in ((-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh), (-hw, -hh))]
-    return "POLYGON ((" + ", ".join(f"{x!r} {y!r}" for x, y in pts) + "))"
+    return "POLYGON ((" + ", ".join(f"{float(x)!r} {float(y)!r}" for x, y in pts) + "))"
 
 
 def test_pyorc_configuration_gives_the_stack_of_the_equivalent_riverflow_inputs(tmp_path):
@@ -325,6 +325,7 @@ def test_pyorc_configuration_with_too_few_gcps_or_no_camera_matrix_is_refused(tm
 
 def test_aoi_crops_to_its_bounding_box_and_masks_outside(nadir, nadir_files, tmp_path):
     x0, y0, x1, y1 = ortho_grid(nadir).extent
+    x0, y0, x1, y1 = (float(c) for c in (x0, y0, x1, y1))  # a NumPy 2 scalar's repr is np.float64(...)
     tri = f"POLYGON (({x0!r} {y0!r}, {x1!r} {y0!r}, {x0!r} {y1!r}, {x0!r} {y0!r}))"
     out = str(tmp_path / "s.tif")
     r = georeference_video(nadir_files["first"], nadir_files["csv"], out, camera_path=nadir_files["camera"],

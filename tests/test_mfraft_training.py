@@ -194,24 +194,67 @@ def _free_port():
         return s.getsockname()[1]
 
 
+def _torchrun_launcher_works():
+    """False where torchrun's own TCP store cannot be made: torch 2.4+ built without libuv.
+
+    torchrun's static rendezvous builds ``TCPStore(...)`` with torch's default libuv backend and no way to
+    turn it off; Debian's python3-torch 2.x (Debian 13, unstable) is built without libuv, so there the
+    launcher fails before any rank starts ("use_libuv was requested but PyTorch was build without libuv
+    support"). The ranks themselves take USE_LIBUV=0 (torch.distributed's env:// rendezvous reads it).
+    """
+    import datetime
+
+    import torch.distributed as dist
+
+    try:
+        dist.TCPStore("127.0.0.1", _free_port(), 1, True, datetime.timedelta(seconds=30))
+    except RuntimeError as err:
+        if "libuv" in str(err):
+            return False
+        raise
+    return True
+
+
+def _two_ranks(args, env, tmp_path):
+    """Run ``python3 -m riverflow.models.train ARGS`` as 2 data-parallel ranks; (exit code, output).
+
+    With torchrun where its launcher works; else the two ranks are started here with the environment
+    torchrun gives its workers (RANK, LOCAL_RANK, WORLD_SIZE, LOCAL_WORLD_SIZE, MASTER_ADDR, MASTER_PORT),
+    which is all that models.training reads.
+    """
+    port = str(_free_port())
+    if _torchrun_launcher_works():
+        # --redirects 1 --tee 1: torch 1.13's launcher fails on Python 3.11 with the default "0" (an IntFlag
+        # change); redirecting stdout and teeing it keeps every rank's lines on our stdout
+        cmd = ["/usr/bin/python3", "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_addr",
+               "127.0.0.1", "--master_port", port, "--redirects", "1", "--tee", "1",
+               "--log_dir", str(tmp_path / "logs"), "-m", "riverflow.models.train"] + args
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
+        return proc.returncode, proc.stdout + proc.stderr
+    ranks, logs = [], [tmp_path / f"rank{rank}.log" for rank in range(2)]
+    for rank, log in enumerate(logs):
+        rank_env = dict(env, RANK=str(rank), LOCAL_RANK=str(rank), WORLD_SIZE="2", LOCAL_WORLD_SIZE="2",
+                        MASTER_ADDR="127.0.0.1", MASTER_PORT=port, USE_LIBUV="0")
+        with open(log, "w") as out:  # a file, not a pipe: a rank blocked on a full pipe would stall both
+            ranks.append(subprocess.Popen(["/usr/bin/python3", "-m", "riverflow.models.train"] + args,
+                                          env=rank_env, stdout=out, stderr=subprocess.STDOUT, cwd=str(tmp_path)))
+    codes = [r.wait(timeout=300) for r in ranks]
+    return max(codes), "".join(log.read_text() for log in logs)
+
+
 @pytest.mark.parametrize("sequence_length", [3, 2])  # 2: two-frame RAFT, the Fuse-GRU gets no gradient
 def test_two_process_torchrun_gloo_keeps_identical_weights_on_both_ranks(datasets, tmp_path, sequence_length):
     out = tmp_path / "ddp.safetensors"
     config = tmp_path / "tiny.json"
     config.write_text(json.dumps(TINY_CONFIG))
     env = dict(os.environ, PYTHONPATH=PKGROOT, OMP_NUM_THREADS="1")
-    # --redirects 1 --tee 1: torch 1.13's launcher fails on Python 3.11 with the default "0" (an IntFlag
-    # change); redirecting stdout and teeing it keeps every rank's lines on our stdout
-    cmd = ["/usr/bin/python3", "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_addr", "127.0.0.1",
-           "--master_port", str(_free_port()), "--redirects", "1", "--tee", "1", "--log_dir", str(tmp_path / "logs"),
-           "-m", "riverflow.models.train", "--train", datasets[0], "--val", datasets[1], "--output", str(out),
-           "--epochs", "1", "--batch-size", "1", "--iterations", "2", "--sequence-length", str(sequence_length),
-           "--device", "cpu",
-           "--seed", "5", "--config", str(config)]
-    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
-    assert proc.returncode == 0, proc.stdout + proc.stderr
+    args = ["--train", datasets[0], "--val", datasets[1], "--output", str(out), "--epochs", "1",
+            "--batch-size", "1", "--iterations", "2", "--sequence-length", str(sequence_length),
+            "--device", "cpu", "--seed", "5", "--config", str(config)]
+    returncode, output = _two_ranks(args, env, tmp_path)
+    assert returncode == 0, output
     digests = dict(re.search(r"(rank \d) weights sha256 (\w+)", line).groups()
-                   for line in proc.stdout.splitlines() if "weights sha256" in line)
+                   for line in output.splitlines() if "weights sha256" in line)
     assert sorted(digests) == ["rank 0", "rank 1"]
     assert digests["rank 0"] == digests["rank 1"]
     model, meta = load_model(str(out))

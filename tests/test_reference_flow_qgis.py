@@ -29,9 +29,9 @@ def reach_files(tmp_path):
         "comsol": mf.write_comsol_text(str(tmp_path / "comsol.txt"), nodes[np.unique(faces)],
                                        u[np.unique(faces)], v[np.unique(faces)], ["Model: reach.mph"]),
     }
-    lines = ["% Model: reach.mph", "% Coordinates"] + [f"{x!r} {y!r}" for x, y in nodes]
+    lines = ["% Model: reach.mph", "% Coordinates"] + [f"{float(x)!r} {float(y)!r}" for x, y in nodes]
     lines += ["% Elements (triangles)"] + [f"{a + 1} {b + 1} {c + 1}" for a, b, c in faces]
-    lines += ["% Data (u (m/s), v (m/s))"] + [f"{a!r} {b!r}" for a, b in zip(u, v)]
+    lines += ["% Data (u (m/s), v (m/s))"] + [f"{float(a)!r} {float(b)!r}" for a, b in zip(u, v)]
     (tmp_path / "sections.txt").write_text("\n".join(lines) + "\n")
     files["sections"] = str(tmp_path / "sections.txt")
     grid = reach_grid(crs_wkt=utm34_wkt())

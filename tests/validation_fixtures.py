@@ -87,7 +87,7 @@ def write_points_gpkg(path, x, y, fields, epsg=4326, layer="measurements"):
     for i in range(len(x)):
         feat = ogr.Feature(lyr.GetLayerDefn())
         px, py, _ = ct.TransformPoint(float(x[i]), float(y[i]))
-        feat.SetGeometry(ogr.CreateGeometryFromWkt(f"POINT ({px!r} {py!r})"))
+        feat.SetGeometry(ogr.CreateGeometryFromWkt(f"POINT ({float(px)!r} {float(py)!r})"))
         for name, values in fields.items():
             val = values[i]
             if val is None or (isinstance(val, float) and not np.isfinite(val)):

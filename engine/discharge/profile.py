@@ -202,6 +202,6 @@ def write_profile_table(path, profiles):
             writer.writeheader()
             for p in profiles:
                 for row in table_rows(p):
-                    writer.writerow({k: ("" if v is None else repr(v) if isinstance(v, float) else v)
+                    writer.writerow({k: ("" if v is None else repr(float(v)) if isinstance(v, float) else v)
                                      for k, v in row.items()})
     return path

@@ -154,5 +154,5 @@ def write_table(path, sections):
             w.writeheader()
             for sec in sections:
                 row = table_row(sec)
-                w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+                w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in row.items()})
     return path

@@ -181,7 +181,8 @@ def write_points(path, gcps):
                 f.write(f"#CRS: {gcps.crs_wkt}\n")
             f.write("mapX,mapY,sourceX,sourceY,enable,dX,dY,residual\n")
             for (x, y, _), (c, r) in zip(gcps.world, gcps.pixels):
-                f.write(f"{x!r},{y!r},{c + POINTS_PIXEL_OFFSET!r},{-(r + POINTS_PIXEL_OFFSET)!r},1,0,0,0\n")
+                f.write(f"{float(x)!r},{float(y)!r},{float(c + POINTS_PIXEL_OFFSET)!r},"
+                        f"{float(-(r + POINTS_PIXEL_OFFSET))!r},1,0,0,0\n")
     return path
 
 

@@ -140,10 +140,10 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
             progress.info(f"Stack frame rate {stack_fps:g} frames/s = FPS {info.recording_fps:g} of the recording"
                           + (f" / numbering step {info.numbering_step}" if info.numbering_step > 1 else "")
                           + f" / FRAME_STEP {frame_step}.")
-        metadata = {"RIVERFLOW_RESOLUTION": repr(grid.res), "RIVERFLOW_GEOREFERENCE": geometry.method,
+        metadata = {"RIVERFLOW_RESOLUTION": repr(float(grid.res)), "RIVERFLOW_GEOREFERENCE": geometry.method,
                     "RIVERFLOW_RMSE_PX": f"{rmse(res_px):.4f}", "RIVERFLOW_RMSE_M": f"{rmse(res_m):.5f}",
                     "RIVERFLOW_START_FRAME": str(indices[0]), "RIVERFLOW_FRAME_STEP": str(frame_step),
-                    "RIVERFLOW_SOURCE_FPS": repr(info.recording_fps),
+                    "RIVERFLOW_SOURCE_FPS": repr(float(info.recording_fps)),
                     "RIVERFLOW_WATER_LEVEL": "" if water_level is None else repr(float(water_level))}
         if info.is_sequence:
             metadata["RIVERFLOW_NUMBERING_STEP"] = str(info.numbering_step)
@@ -255,7 +255,10 @@ def _polygons_bounds(polygons_wkt):
 
     env = None
     for wkt in polygons_wkt:
-        geom = ogr.CreateGeometryFromWkt(str(wkt)) if wkt else None
+        try:
+            geom = ogr.CreateGeometryFromWkt(str(wkt)) if wkt else None
+        except RuntimeError as err:  # ogr.UseExceptions() is on once the engine has opened a raster
+            raise RiverFlowError(f"An AOI polygon is not valid WKT ({err}): {str(wkt)[:80]}...") from err
         if geom is None or geom.IsEmpty():
             continue
         e = geom.GetEnvelope()  # (minx, maxx, miny, maxy)

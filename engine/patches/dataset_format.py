@@ -108,8 +108,8 @@ def write_index(dataset_dir, rows):
 
 
 def _format_value(value):
-    if isinstance(value, float):
-        return repr(value)
+    if isinstance(value, float):  # NumPy 2 floats too: their repr is np.float64(...)
+        return repr(float(value))
     return value
 
 

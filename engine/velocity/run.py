@@ -305,7 +305,7 @@ def _estimate(stack, output_path, options, mask, progress):
     valid_fraction = np.where(water, valid_fraction, np.nan)
     metadata = {"RIVERFLOW_METHOD": method.label, "RIVERFLOW_FRAME_STRIDE": stride,
                 "RIVERFLOW_SEQUENCE_LENGTH": n, "RIVERFLOW_WINDOWS": len(windows), "RIVERFLOW_FPS": repr(float(fps)),
-                "RIVERFLOW_DT": repr(dt), "RIVERFLOW_RESOLUTION": repr(grid.res),
+                "RIVERFLOW_DT": repr(float(dt)), "RIVERFLOW_RESOLUTION": repr(float(grid.res)),
                 "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(options.contrast)),
                 "RIVERFLOW_FRAMES_SOURCE": stack.path}
     metadata.update(estimator.metadata)
