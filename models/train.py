@@ -6,11 +6,13 @@
 Data-parallel over several processes / GPUs / machines with torchrun, e.g.
 two CPU processes on one machine (gloo)::
 
-    USE_LIBUV=0 /usr/bin/python3 -m torch.distributed.run --nproc_per_node 2 -m riverflow.models.train ...
+    /usr/bin/python3 -m torch.distributed.run --nproc_per_node 2 -m riverflow.models.train ...
 
 (the ``riverflow`` package must be importable: run from the folder that
-holds the plugin folder, or set PYTHONPATH; ``USE_LIBUV=0``: torch 2.4+'s
-launcher otherwise asks for a libuv store, which Debian's torch lacks). Only rank 0 writes files; every
+holds the plugin folder, or set PYTHONPATH). Where the launcher cannot run
+(Debian's torch 2.x, built without libuv: models/README.md), start each rank
+with RANK, LOCAL_RANK, WORLD_SIZE, LOCAL_WORLD_SIZE, MASTER_ADDR, MASTER_PORT
+and USE_LIBUV=0 set, the variables torchrun would give it. Only rank 0 writes files; every
 rank prints ``rank <r> weights sha256 <digest>`` at the end, so that the
 identity of the replicas can be checked.
 """
