@@ -94,6 +94,12 @@ copy_checkout() {  # copy_checkout ROOT: the working tree (tracked + untracked, 
   git -C "$here" ls-files -z --cached --others --exclude-standard \
     | tar -C "$here" --null --no-recursion --ignore-failed-read -T - -cf - 2>/dev/null \
     | tar -xf - -C "$dest"
+  # the shared contract beside the checkout (tests/test_interface_contract.py), where there is one
+  rm -rf "$1/opt/riverflow/shared"
+  if [ -f "$(dirname "$here")/shared/INTERFACE.md" ]; then
+    mkdir -p "$1/opt/riverflow/shared"
+    cp "$(dirname "$here")/shared/INTERFACE.md" "$1/opt/riverflow/shared/"
+  fi
 }
 
 # The network's own settings the chroot needs: name resolution and, behind a TLS
@@ -170,6 +176,7 @@ for release in "${releases[@]}"; do
   versions="$(chroot "$root" /usr/bin/env -i "${envs[@]}" QT_QPA_PLATFORM=offscreen \
     /opt/riverflow/riverflow/.venv/bin/python -c "$VERSIONS_PY" 2>/dev/null | tail -1)" || versions=""
   unmount_all
+  rm -f "$root"/var/cache/apt/archives/*.deb  # installed already: 1-2 GB a chroot
   [ -f "$root/tmp/riverflow-matrix.xml" ] && cp "$root/tmp/riverflow-matrix.xml" "$cache/$release.xml"
   IFS=$'\t' read -r passed failed skipped total < <(/usr/bin/python3 -c "$COUNTS_PY" "$cache/$release.xml")
   IFS=$'\t' read -r v_qgis v_python v_numpy v_gdal v_cv2 v_torch <<< "${versions:-?	?	?	?	?	?}"
