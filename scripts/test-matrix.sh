@@ -68,21 +68,34 @@ mount_into() {  # mount_into ROOT: the kernel file systems a QGIS run needs
   mount -t tmpfs -o size=4g tmpfs "$root/dev/shm"; mounted+=("$root/dev/shm")
 }
 
+remove_tree() {  # remove_tree DIR: never through a mount left by a killed run (/dev, /proc ...)
+  local dir="$1" m
+  [ -e "$dir" ] || return 0
+  for m in $(awk -v d="$(realpath "$dir")/" 'index($2 "/", d) == 1 {print $2}' /proc/mounts | sort -r); do
+    umount -l "$m" || true
+  done
+  if awk -v d="$(realpath "$dir")/" 'index($2 "/", d) == 1 {found=1} END {exit !found}' /proc/mounts; then
+    echo "test-matrix: $dir still has mounts under it; not removing it" >&2
+    return 1
+  fi
+  rm -rf --one-file-system "$dir"
+}
+
 build_chroot() {  # build_chroot RELEASE ROOT
   local release="$1" root="$2" start
-  if [ "$rebuild" = 1 ]; then rm -rf "$root"; fi
+  if [ "$rebuild" = 1 ]; then remove_tree "$root"; fi
   if [ -f "$root/.riverflow-chroot" ]; then
     return
   fi
   start=$(date +%s)
   echo "test-matrix: debootstrap $release into $root"
-  rm -rf "$root.partial"
+  remove_tree "$root.partial"
   debootstrap --variant=minbase "$release" "$root.partial" "$mirror" > "$cache/$release.debootstrap.log" 2>&1 || {
     tail -20 "$cache/$release.debootstrap.log" >&2
     echo "test-matrix: debootstrap $release failed (log: $cache/$release.debootstrap.log)" >&2
     return 1
   }
-  rm -rf "$root"
+  remove_tree "$root"
   mv "$root.partial" "$root"
   echo "$release $(date -u +%FT%TZ) debootstrap $(( $(date +%s) - start )) s" > "$root/.riverflow-chroot"
 }
