@@ -83,8 +83,8 @@ def surface_texture(rng, shape):
         angle = float(rng.uniform(0, 180))
         kernel = np.zeros((int(2 * length) + 1,) * 2, dtype=np.float32)
         c = kernel.shape[0] // 2
-        cv2.line(kernel, (int(c - length * math.cos(math.radians(angle))), int(c - length * math.sin(math.radians(angle)))),
-                 (int(c + length * math.cos(math.radians(angle))), int(c + length * math.sin(math.radians(angle)))), 1.0)
+        ox, oy = length * math.cos(math.radians(angle)), length * math.sin(math.radians(angle))
+        cv2.line(kernel, (int(c - ox), int(c - oy)), (int(c + ox), int(c + oy)), 1.0)
         tex = cv2.filter2D(tex, -1, kernel / kernel.sum())
         tex = cv2.GaussianBlur(tex, (0, 0), sigmaX=0.8)
     tex = tex.astype(np.float32)
