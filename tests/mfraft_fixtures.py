@@ -1,8 +1,22 @@
 """Tiny patch datasets with exact flow truth for the MF-RAFT tests (written with dataset_format)."""
 
 import numpy as np
+import pytest
 
 from riverflow.engine.patches import dataset_format
+
+
+@pytest.fixture(autouse=True)
+def one_thread(monkeypatch):
+    """Tiny tensors on a shared 2-core machine: one thread is several times faster than two.
+    Autouse in the modules that import it."""
+    import torch
+
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
 
 
 def translating_texture(n_frames, size, dx, dy, seed=0, channels=1):

@@ -12,7 +12,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from conftest import PKGROOT  # noqa: E402
-from mfraft_fixtures import TINY_CONFIG, translating_texture, write_translation_dataset  # noqa: E402
+from mfraft_fixtures import TINY_CONFIG, one_thread, translating_texture, write_translation_dataset  # noqa: E402,F401 (one_thread: autouse)
 from riverflow.engine.errors import Cancelled, RiverFlowError  # noqa: E402
 from riverflow.engine.progress import Progress  # noqa: E402
 from riverflow.models.dataset import PatchDataset, apply_symmetry, fit_sequence  # noqa: E402
@@ -23,15 +23,6 @@ from riverflow.models.weights import load_model  # noqa: E402
 SHIFTS = [(1.5, 0.5), (-1.0, 2.0), (0.3, -1.2), (2.0, 1.0)]
 FAST = dict(lr=1e-3, iterations=3, sequence_length=3, augment=False, config=TINY_CONFIG)
 
-
-@pytest.fixture(autouse=True)
-def one_thread(monkeypatch):
-    """Tiny tensors on a shared 2-core machine: one thread is several times faster than two."""
-    monkeypatch.setenv("OMP_NUM_THREADS", "1")
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from conftest import PKGROOT  # noqa: E402
-from mfraft_fixtures import TINY_CONFIG  # noqa: E402
+from mfraft_fixtures import TINY_CONFIG, one_thread  # noqa: E402,F401 (one_thread: autouse)
 from riverflow.engine.patches.synthetic import InstanceSampling, world_instances  # noqa: E402
 from riverflow.models.stream import StreamBatches, WorldChunks, world_seed  # noqa: E402
 from riverflow.models.training import state_digest, train  # noqa: E402
@@ -23,14 +23,6 @@ from riverflow.models.weights import load_model  # noqa: E402
 SMALL = InstanceSampling(sequence_length=3, patch_size=32, points=1, presets=("small",))
 STREAM = {"patch_size": 32, "points": 1, "presets": ["small"], "validation_instances": 0}
 
-
-@pytest.fixture(autouse=True)
-def one_thread(monkeypatch):
-    monkeypatch.setenv("OMP_NUM_THREADS", "1")
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
 
 
 @pytest.fixture(scope="module")

@@ -42,11 +42,11 @@ def translated_frames(frame, dx, dy, count):
 
 
 def along_ratio(flow, dx, dy, keep):
-    """Median of the flow's component along (dx, dy), divided by |(dx, dy)|, over ``keep``."""
-    d = math.hypot(dx, dy)
-    along = (flow[0] * dx + flow[1] * dy) / d
-    values = along[keep & np.isfinite(along)]
-    return float(np.median(values) / d) if values.size else math.nan
+    """Median of the flow's component along (dx, dy), divided by |(dx, dy)|, over ``keep``: the
+    consensus check's ratio (``run.consensus_ratio``) against a uniform reference."""
+    from .run import consensus_ratio
+
+    return consensus_ratio(flow[0][keep], flow[1][keep], np.full(int(keep.sum()), dx), np.full(int(keep.sum()), dy))
 
 
 def check(estimator, referee, stack, mask, nodata, read_frames, tile_size, n, contrast, dx, dy):
