@@ -159,6 +159,34 @@ def test_point_surrounded_by_nodata_has_no_data():
     assert s.u[1] == pytest.approx(linear_u(X0 + 49.5 * RES, Y0 - 55.5 * RES), abs=1e-9)
 
 
+def test_field_validation_and_discharge_sections_sample_a_raster_by_one_rule():
+    """The engine's one bilinear rule (engine/raster_sampling.py), read through both of its callers at
+    points inside, between the outer cell centres and the edge (the edge cell holds: 0.3 cell beyond
+    the first centre reads cell 0 exactly), off the raster and next to nodata: the same numbers."""
+    from riverflow.engine.discharge.sections import sample_velocity as section_sample
+
+    raster = _truth_raster()
+    raster.u[50:60, 50:60] = np.nan
+    raster.v[50:60, 50:60] = np.nan
+    h, w = raster.grid.shape
+    rng = np.random.default_rng(3)
+    cols = np.concatenate([rng.uniform(-1.0, w + 1.0, 400), [0.2, w - 0.2, 49.6, 55.0]])
+    rows = np.concatenate([rng.uniform(-1.0, h + 1.0, 400), [10.5, 20.5, 55.5, 55.0]])
+    x, y = X0 + cols * RES, Y0 - rows * RES
+    a = sample_velocity(raster, x, y)
+    bu, bv, _ = section_sample(raster, np.column_stack([x, y]))
+    np.testing.assert_array_equal(np.isnan(a.u), np.isnan(bu))
+    np.testing.assert_allclose(a.u, bu, rtol=0, atol=1e-12, equal_nan=True)
+    np.testing.assert_allclose(a.v, bv, rtol=0, atol=1e-12, equal_nan=True)
+    # the edge holds: 0.3 cell left of the first centre of row 10 is that cell's own value
+    assert a.u[-4] == pytest.approx(raster.u[10, 0], abs=1e-12)
+    assert a.u[-3] == pytest.approx(raster.u[20, w - 1], abs=1e-12)
+    # off the raster: no value from either
+    off = (cols < 0) | (cols > w) | (rows < 0) | (rows > h)
+    assert np.isnan(a.u[off]).all() and np.isnan(bu[off]).all()
+    assert np.isfinite(a.u[~off & (np.abs(cols - 55) > 7) & (np.abs(rows - 55) > 7)]).all()
+
+
 def test_mean_in_radius_counts_13_cells_and_keeps_a_linear_field():
     grid = Grid(0.0, 10.0, 0.5, 20, 20)
     X, Y = grid.cell_centres()

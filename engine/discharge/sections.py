@@ -51,6 +51,7 @@ import os
 
 import numpy as np
 
+from .. import raster_sampling
 from ..errors import RiverFlowError
 
 #: verticals closer than this to an edge (m) merge into the edge
@@ -264,36 +265,17 @@ def steep_banks_as_walls(stretches, bed, water_level, max_run):
 def sample_velocity(velocity, xy):
     """Bilinear ``u``, ``v`` and ``speed_std`` at map points; NaN where there is no data.
 
-    Cells without data drop out of the bilinear weights; a point whose valid
-    weight is below 0.5 (closer to missing data than to data) has no value.
-    ``speed_std`` is NaN everywhere when the raster has no such band.
+    The engine's one bilinear rule (``engine/raster_sampling.py``): cells without data drop out of
+    the weights; a point whose valid weight is below 0.5 (closer to missing data than to data), or
+    off the raster, has no value. ``speed_std`` is NaN everywhere when the raster has no such band.
     """
-    grid = velocity.grid
-    col, row = grid.map_to_pixel(xy[:, 0], xy[:, 1])
-    c, r = col - 0.5, row - 0.5
-    c0, r0 = np.floor(c).astype(np.int64), np.floor(r).astype(np.int64)
-    fc, fr = c - c0, r - r0
+    fc, fr = raster_sampling.cell_coordinates(velocity.grid, xy[:, 0], xy[:, 1])
     valid = velocity.valid
+    (u, v), _ = raster_sampling.bilinear([velocity.u, velocity.v], fc, fr, valid)
     std = velocity.bands.get("speed_std")
-
-    def bilinear(field, ok_cells):
-        acc = np.zeros(len(xy))
-        wsum = np.zeros(len(xy))
-        for dr, dc, w in ((0, 0, (1 - fr) * (1 - fc)), (0, 1, (1 - fr) * fc),
-                          (1, 0, fr * (1 - fc)), (1, 1, fr * fc)):
-            rr, cc = r0 + dr, c0 + dc
-            inside = (rr >= 0) & (rr < grid.height) & (cc >= 0) & (cc < grid.width)
-            rr, cc = np.where(inside, rr, 0), np.where(inside, cc, 0)
-            ok = inside & ok_cells[rr, cc]
-            w = np.where(ok, w, 0.0)
-            wsum += w
-            acc += w * np.where(ok, field[rr, cc], 0.0)
-        has = wsum >= 0.5 - 1e-12
-        return np.where(has, acc / np.where(has, wsum, 1.0), np.nan)
-
-    u = bilinear(velocity.u, valid)
-    v = bilinear(velocity.v, valid)
-    s = bilinear(std, valid & np.isfinite(std)) if std is not None else np.full(len(xy), np.nan)
+    if std is None:
+        return u, v, np.full(len(xy), np.nan)
+    (s,), _ = raster_sampling.bilinear([std], fc, fr, valid & np.isfinite(std))
     return u, v, s
 
 

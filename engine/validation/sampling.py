@@ -6,7 +6,9 @@ Two ways, as a hydrologist compares a current-meter reading with a map:
   (exact for a field linear in x and y). Next to nodata (a bank, a masked
   boulder) the weights of the valid neighbours are renormalised if they
   carry at least half of the weight, i.e. the point is nearer valid cells
-  than missing ones; otherwise the point has no data.
+  than missing ones; otherwise the point has no data (the engine's one
+  bilinear rule, ``engine/raster_sampling.py``, which the discharge sections
+  use too).
 * ``radius``: the mean of u and v over the valid cells whose centres lie
   within ``radius`` metres (plus the cell holding the point), which matches
   a meter that integrates over a small area and damps pixel noise.
@@ -19,6 +21,7 @@ import dataclasses
 
 import numpy as np
 
+from .. import raster_sampling
 from ..errors import RiverFlowError
 
 BILINEAR = "bilinear"
@@ -74,36 +77,10 @@ def sample_velocity(raster, x, y, method=BILINEAR, radius=0.0, progress=None):
 
 
 def _bilinear(raster, fc, fr, idx, u_out, v_out, cells_out):
-    """Bilinear weights on cell centres (fractional index fc, fr: centre of cell 0 at 0)."""
-    h, w = raster.grid.shape
-    # Between the outermost centre and the raster edge: hold the edge value.
-    fc = np.clip(fc, 0.0, w - 1.0)
-    fr = np.clip(fr, 0.0, h - 1.0)
-    c0 = np.clip(np.floor(fc).astype(np.int64), 0, max(w - 2, 0))
-    r0 = np.clip(np.floor(fr).astype(np.int64), 0, max(h - 2, 0))
-    c1 = np.minimum(c0 + 1, w - 1)
-    r1 = np.minimum(r0 + 1, h - 1)
-    tx = fc - c0
-    ty = fr - r0
-    corners = [(r0, c0, (1 - tx) * (1 - ty)), (r0, c1, tx * (1 - ty)),
-               (r1, c0, (1 - tx) * ty), (r1, c1, tx * ty)]
-    su = np.zeros(idx.size)
-    sv = np.zeros(idx.size)
-    sw = np.zeros(idx.size)
-    n = np.zeros(idx.size, dtype=np.int64)
-    for rr, cc, wt in corners:
-        cu = raster.u[rr, cc]
-        cv = raster.v[rr, cc]
-        good = np.isfinite(cu) & np.isfinite(cv)
-        su += np.where(good, cu * wt, 0.0)
-        sv += np.where(good, cv * wt, 0.0)
-        sw += np.where(good, wt, 0.0)
-        n += good & (wt > 0)
-    usable = sw >= 0.5 - 1e-12
-    with np.errstate(invalid="ignore", divide="ignore"):
-        u_out[idx] = np.where(usable, su / sw, np.nan)
-        v_out[idx] = np.where(usable, sv / sw, np.nan)
-    cells_out[idx] = np.where(usable, n, 0)
+    """Bilinear values on cell centres (fractional index fc, fr: centre of cell 0 at 0), the engine's
+    one rule (``engine/raster_sampling.py``)."""
+    (u, v), corners = raster_sampling.bilinear([raster.u, raster.v], fc, fr)
+    u_out[idx], v_out[idx], cells_out[idx] = u, v, corners
 
 
 def _mean_in_radius(raster, x, y, radius, idx, u_out, v_out, cells_out, progress):
