@@ -18,7 +18,8 @@ from riverflow.engine.velocity import lspiv, tiling
 from riverflow.engine.velocity.run import estimate_velocity
 import riverflow.models.flow_methods  # noqa: E402,F401 (registers MF-RAFT and RAFT with the engine)
 from riverflow.engine.velocity.vectors import azimuth, vector_points
-from riverflow.engine.velocity.windows import combine_windows, pixels_to_velocity, time_windows
+from riverflow.engine.units import pixels_to_velocity
+from riverflow.engine.velocity.windows import combine_windows, time_windows
 
 from velocity_fixtures import (median_epe_against_truth, moving_frames, shear_field, synthetic_survey_stack, texture,
                                write_stack)

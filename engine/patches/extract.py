@@ -32,6 +32,7 @@ import os
 
 import numpy as np
 
+from .. import units
 from ..atomic import atomic_directory
 from ..errors import RiverFlowError
 from ..geotiff import FrameStack, read_velocity_raster
@@ -53,7 +54,7 @@ def rotate_vectors(u, v, theta_deg):
 
 def velocity_to_pixel_flow(u_rot, v_rot, dt, resolution):
     """Eq. 3, 7: patch-frame velocity (m/s) -> (dx right, dy down) px per stride."""
-    return u_rot * dt / resolution, -v_rot * dt / resolution
+    return units.velocity_to_pixels(u_rot, v_rot, resolution, dt)
 
 
 def patch_map_coordinates(xc, yc, resolution, size, theta_deg):

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from .. import units
 from ..errors import RiverFlowError
 
 #: labels used in tables for the two angular errors
@@ -55,11 +56,11 @@ class PixelScale:
 
     def to_pixels(self, velocity_ms):
         """m/s -> px per frame stride (inverse of Eq. 10)."""
-        return np.asarray(velocity_ms, dtype=np.float64) * self.dt / self.resolution
+        return units.ms_to_pixels(velocity_ms, self.resolution, self.dt)
 
     def to_ms(self, pixels):
         """px per frame stride -> m/s (Eq. 10)."""
-        return np.asarray(pixels, dtype=np.float64) * self.resolution / self.dt
+        return units.pixels_to_ms(pixels, self.resolution, self.dt)
 
 
 # --------------------------------------------------------------------------
@@ -73,7 +74,7 @@ def epe_px(up, vp, ur, vr):
 
 def epe_phys(epe_pixels, resolution, dt):
     """Eq. 10: endpoint error in m/s from pixels, ``EPE_px * R / dT``."""
-    return np.asarray(epe_pixels, dtype=np.float64) * resolution / dt
+    return units.pixels_to_ms(epe_pixels, resolution, dt)
 
 
 def aae_eq11(up, vp, ur, vr):

@@ -20,7 +20,8 @@ from .options import VelocityOptions, method_label
 from .tiling import TileBlender, plan_tiles
 from .vectors import vector_points
 from .water_mask import check_overlap
-from .windows import WindowAccumulator, frames_needed, pixels_to_velocity, time_step, time_windows
+from ..units import pixels_to_ms, pixels_to_velocity
+from .windows import WindowAccumulator, frames_needed, time_step, time_windows
 
 
 @dataclasses.dataclass
@@ -316,7 +317,7 @@ def _estimate(stack, output_path, options, mask, progress):
         translation = _translation_check(stack, estimator, referee, mask, nodata, tile_size, n, options, dx, dy,
                                          inside, method.label, progress)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
-    speed_std = blender.result("std") * grid.res / dt
+    speed_std = pixels_to_ms(blender.result("std"), grid.res, dt).astype(np.float32)
     valid_fraction = blender.result("valid")
     water = np.isfinite(u) & np.isfinite(v)
     if mask is not None:

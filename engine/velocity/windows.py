@@ -51,13 +51,6 @@ def time_step(stride, fps):
     return float(stride) / float(fps)
 
 
-def pixels_to_velocity(dx, dy, resolution, dt):
-    """Paper Eq. 3 / Eq. 10 with INTERFACE signs: ``u = dx*R/dT`` (east),
-    ``v = -dy*R/dT`` (north; image rows grow southwards on a north-up raster)."""
-    scale = float(resolution) / float(dt)
-    return np.asarray(dx) * scale, -np.asarray(dy) * scale
-
-
 def combine_windows(flows):
     """Robust time average of per-window displacement fields.
 
