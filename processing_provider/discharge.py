@@ -1,31 +1,16 @@
 """riverflow:discharge — Discharge through cross-sections (velocity-area method, ISO 748 mid-section)."""
 
-from qgis.core import (
-    QgsCoordinateReferenceSystem,
-    QgsCoordinateTransform,
-    QgsFeature,
-    QgsFeatureSink,
-    QgsField,
-    QgsFields,
-    QgsGeometry,
-    QgsPointXY,
-    QgsProcessing,
-    QgsProcessingException,
-    QgsProcessingOutputNumber,
-    QgsProcessingParameterBoolean,
-    QgsProcessingParameterFeatureSink,
-    QgsProcessingParameterFeatureSource,
-    QgsProcessingParameterField,
-    QgsProcessingParameterFile,
-    QgsProcessingParameterFileDestination,
-    QgsProcessingParameterNumber,
-    QgsProcessingParameterRasterLayer,
-    QgsWkbTypes,
-)
+from qgis.core import (QgsCoordinateReferenceSystem, QgsCoordinateTransform, QgsField, QgsFields, QgsGeometry,
+                       QgsProcessing, QgsProcessingException, QgsProcessingOutputNumber,
+                       QgsProcessingParameterBoolean, QgsProcessingParameterFeatureSink,
+                       QgsProcessingParameterFeatureSource, QgsProcessingParameterField,
+                       QgsProcessingParameterFile, QgsProcessingParameterFileDestination,
+                       QgsProcessingParameterNumber, QgsProcessingParameterRasterLayer, QgsWkbTypes)
 
 from ..engine.errors import RiverFlowError
 from .base import RiverFlowAlgorithm, apply_style_on_load
 from .field_types import DOUBLE, INT, STRING
+from .point_sinks import write_points
 from .run_files import layer_file
 
 RESULTS = ("DISCHARGE", "DISCHARGE_LOW", "DISCHARGE_HIGH", "AREA", "WIDTH", "MEAN_VELOCITY", "FILLED_FRACTION")
@@ -193,18 +178,16 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
                 report_path, results, settings,
                 {"velocity": velocity_path, "bed": bed.describe()}, progress)
         progress.update(0.95)
-        sink, dest = self._profile_sink(parameters, context, target_crs)
-        for r in results:
-            for i in range(len(r.stations)):
-                progress.check_cancelled()
-                f = QgsFeature(sink_fields())
-                f.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(float(r.xy[i, 0]), float(r.xy[i, 1]))))
-                speed = float((r.u[i] ** 2 + r.v[i] ** 2) ** 0.5)
-                f.setAttributes([
-                    r.section_id, float(r.stations[i]), float(r.bed[i]), float(r.depth[i]),
-                    None if bool(r.filled[i]) else speed,
-                    float(r.v_normal[i]), float(r.unit_q[i]), float(r.panel_width[i]), int(bool(r.filled[i]))])
-                sink.addFeature(f, QgsFeatureSink.FastInsert)
+        def stations():
+            for r in results:
+                for i in range(len(r.stations)):
+                    speed = None if bool(r.filled[i]) else float((r.u[i] ** 2 + r.v[i] ** 2) ** 0.5)
+                    yield (r.xy[i, 0], r.xy[i, 1],
+                           [r.section_id, r.stations[i], r.bed[i], r.depth[i], speed, r.v_normal[i], r.unit_q[i],
+                            r.panel_width[i], int(bool(r.filled[i]))])
+
+        dest = self._write_profile(parameters, context, target_crs, stations(), feedback)
+        progress.check_cancelled()
         out["OUTPUT_PROFILE"] = dest
         apply_style_on_load(context, dest, "discharge_profile.qml", "Discharge profile stations")
         first = results[0]
@@ -233,7 +216,7 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
                 f.write("section_id,discharge,refused\n")
                 f.write('all,,"' + message.replace('"', "'") + '"\n')
             out["OUTPUT_TABLE"] = table_path
-        _, dest = self._profile_sink(parameters, context, target_crs)
+        dest = self._write_profile(parameters, context, target_crs, (), feedback)
         out["OUTPUT_PROFILE"] = dest
         nan = float("nan")
         out.update({name: nan for name in ("DISCHARGE", "DISCHARGE_LOW", "DISCHARGE_HIGH", "AREA", "WIDTH",
@@ -314,11 +297,9 @@ class DischargeAlgorithm(RiverFlowAlgorithm):
         return BedSource(points=np.array(xyz, dtype=float).reshape(-1, 3),
                          max_offset=self.parameterAsDouble(parameters, "BED_SEARCH_DISTANCE", context))
 
-    def _profile_sink(self, parameters, context, crs):
-        sink, dest = self.parameterAsSink(parameters, "OUTPUT_PROFILE", context, sink_fields(), QgsWkbTypes.Point, crs)
-        if sink is None:
-            raise QgsProcessingException("Cannot create OUTPUT_PROFILE: check the destination path.")
-        return sink, dest
+    def _write_profile(self, parameters, context, crs, rows, feedback):
+        return write_points(self, parameters, "OUTPUT_PROFILE", context, sink_fields(), crs, rows, required=True,
+                            feedback=feedback)
 
 
 def sink_fields():

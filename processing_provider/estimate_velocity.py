@@ -1,18 +1,18 @@
 """riverflow:estimatevelocity: surface velocity from a frame stack (INTERFACE.md)."""
 
-from qgis.core import (QgsFeature, QgsFeatureRequest, QgsFeatureSink, QgsField, QgsFields,
-                       QgsGeometry, QgsPointXY, QgsProcessing, QgsProcessingException,
+from qgis.core import (QgsFeatureRequest, QgsProcessing, QgsProcessingException,
                        QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterFile, QgsProcessingParameterFileDestination,
                        QgsProcessingParameterNumber, QgsProcessingOutputNumber, QgsProcessingOutputString,
                        QgsProcessingParameterRasterDestination, QgsProcessingParameterRasterLayer,
-                       QgsCoordinateReferenceSystem, QgsWkbTypes)
+                       QgsCoordinateReferenceSystem)
 
 from ..engine.velocity.options import (BACKGROUND_CHOICES, DEVICES, METHOD_LABELS, ORIENTATION_LABELS,
                                        ORIENTATION_PASSES)
 from .base import RiverFlowAlgorithm, apply_style_on_load
 from .field_types import DOUBLE
+from .point_sinks import point_fields, write_points
 from .run_files import layer_file
 
 
@@ -283,19 +283,13 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
                 results[name] = path
 
         # the sink is created only now that all computation has succeeded: nothing half-written
-        fields = QgsFields()
-        for name in ("u", "v", "speed", "direction", "speed_std", "valid_fraction"):
-            fields.append(QgsField(name, DOUBLE))
+        names = ("u", "v", "speed", "direction", "speed_std", "valid_fraction")
+        fields = point_fields([(name, DOUBLE) for name in names])
         crs = stack_crs if stack_crs.isValid() else QgsCoordinateReferenceSystem(result.crs_wkt)
-        sink, dest = self.parameterAsSink(parameters, "OUTPUT_VECTORS", context, fields, QgsWkbTypes.Point, crs)
-        if sink is not None:
-            vec = result.vectors
-            for i in range(len(vec["x"])):
-                feat = QgsFeature(fields)
-                feat.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(float(vec["x"][i]), float(vec["y"][i]))))
-                feat.setAttributes([None if vec[n][i] != vec[n][i] else float(vec[n][i])
-                                    for n in ("u", "v", "speed", "direction", "speed_std", "valid_fraction")])
-                sink.addFeature(feat, QgsFeatureSink.FastInsert)
+        vec = result.vectors
+        dest = write_points(self, parameters, "OUTPUT_VECTORS", context, fields, crs,
+                            ((vec["x"][i], vec["y"][i], [vec[n][i] for n in names]) for i in range(len(vec["x"]))))
+        if dest is not None:
             results["OUTPUT_VECTORS"] = dest
             apply_style_on_load(context, dest, "velocity_arrows.qml", "Velocity vectors")
         return results

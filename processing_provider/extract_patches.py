@@ -7,30 +7,15 @@ then the per-instance points are written to the sink.
 
 import os
 
-from qgis.core import (
-    QgsCoordinateReferenceSystem,
-    QgsFeature,
-    QgsFeatureRequest,
-    QgsFeatureSink,
-    QgsField,
-    QgsFields,
-    QgsGeometry,
-    QgsPointXY,
-    QgsProcessing,
-    QgsProcessingException,
-    QgsProcessingParameterBoolean,
-    QgsProcessingParameterFeatureSink,
-    QgsProcessingParameterFeatureSource,
-    QgsProcessingParameterFolderDestination,
-    QgsProcessingParameterNumber,
-    QgsProcessingParameterRasterLayer,
-    QgsProcessingParameterString,
-    QgsProcessingOutputNumber,
-    QgsWkbTypes,
-)
+from qgis.core import (QgsCoordinateReferenceSystem, QgsFeatureRequest, QgsProcessing, QgsProcessingException,
+                       QgsProcessingParameterBoolean, QgsProcessingParameterFeatureSink,
+                       QgsProcessingParameterFeatureSource, QgsProcessingParameterFolderDestination,
+                       QgsProcessingParameterNumber, QgsProcessingParameterRasterLayer,
+                       QgsProcessingParameterString, QgsProcessingOutputNumber)
 
 from .base import RiverFlowAlgorithm
 from .field_types import DOUBLE, INT, STRING
+from .point_sinks import point_fields, write_points
 from .run_files import layer_file
 
 HELP = """<p>Cuts the training dataset of MF-RAFT out of a georeferenced frame stack and its reference velocity raster, as in section 2.5 of the paper: K random target points inside the water zone, a square patch around each point at every ground resolution and every temporal stride (Eq. 8: K x |S| x |D| instances), each patch rotated by a random angle in [0, 90] deg plus one to three multiples of 90 deg. The imagery is sampled once from the rotated patch grid and the velocity vectors are rotated with it (Eq. 5), so image motion and target flow stay physically consistent.</p>
@@ -128,21 +113,14 @@ class ExtractPatchesAlgorithm(RiverFlowAlgorithm):
             progress=self.progress(feedback).sub(0.0, 0.97))
         outputs = {"OUTPUT_DIR": output_dir, "COUNT": len(result.rows)}
         # The sink is created only now: a failed extraction leaves no layer behind.
-        fields = QgsFields()
-        for name, kind in (("id", INT), ("file", STRING), ("survey_id", STRING),
-                           ("resolution", DOUBLE), ("stride", INT),
-                           ("rotation", DOUBLE), ("valid_fraction", DOUBLE),
-                           ("dt", DOUBLE), ("start_frame", INT)):
-            fields.append(QgsField(name, kind))
-        sink, dest = self.parameterAsSink(parameters, "OUTPUT_POINTS", context, fields, QgsWkbTypes.Point,
-                                          stack_crs)
-        if sink is not None:
-            for row in result.rows:
-                feat = QgsFeature(fields)
-                feat.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(row["x"], row["y"])))
-                feat.setAttributes([row["id"], row["file"], row["survey_id"], row["resolution"], row["stride"],
-                                    row["rotation_deg"], row["valid_fraction"], row["dt"], row["start_frame"]])
-                sink.addFeature(feat, QgsFeatureSink.FastInsert)
+        fields = point_fields([("id", INT), ("file", STRING), ("survey_id", STRING), ("resolution", DOUBLE),
+                               ("stride", INT), ("rotation", DOUBLE), ("valid_fraction", DOUBLE), ("dt", DOUBLE),
+                               ("start_frame", INT)])
+        keys = ("id", "file", "survey_id", "resolution", "stride", "rotation_deg", "valid_fraction", "dt",
+                "start_frame")
+        dest = write_points(self, parameters, "OUTPUT_POINTS", context, fields, stack_crs,
+                            ((row["x"], row["y"], [row[k] for k in keys]) for row in result.rows))
+        if dest is not None:
             outputs["OUTPUT_POINTS"] = dest
         feedback.setProgress(100)
         feedback.pushInfo(f"{len(result.rows)} instances (Eq. 8) written to {output_dir}")

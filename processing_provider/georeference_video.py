@@ -26,6 +26,7 @@ from qgis.core import (
 
 from .base import RiverFlowAlgorithm, apply_style_on_load
 from .field_types import DOUBLE, INT, STRING
+from .point_sinks import point_fields, write_points
 
 HELP = """<p>Turns a UAV video (mp4/mov/avi/mkv) or an image sequence into an orthorectified <b>frame stack</b>: a north-up GeoTIFF at one constant ground resolution, one band per frame (gray) or three (RGB), so that each pixel is a fixed ground location and optical-flow pixels convert to metres per second (paper sec. 2.1, Eq. 3).</p>
 <p>Lens distortion and perspective are removed in one resampling per frame: a map from every ortho cell to the distorted video pixel is computed once.</p>
@@ -180,22 +181,14 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
         outputs = {"OUTPUT": result.output_path, "RMSE_PX": result.rmse_px, "RMSE_M": result.rmse_m,
                    "FRAMES": result.frames, "FPS": result.fps}
         # Vector sinks are created only now, after the stack is complete.
-        fields = QgsFields()
-        for name, kind in (("id", STRING), ("x", DOUBLE), ("y", DOUBLE),
-                           ("z", DOUBLE), ("col", DOUBLE), ("row", DOUBLE),
-                           ("residual_px", DOUBLE), ("residual_m", DOUBLE)):
-            fields.append(QgsField(name, kind))
-        sink, dest = self.parameterAsSink(parameters, "OUTPUT_GCPS", context, fields, QgsWkbTypes.Point, out_crs)
-        if sink is not None:
-            g = result.gcps
-            for i, gid in enumerate(g.ids):
-                f = QgsFeature(fields)
-                f.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(float(g.world[i, 0]), float(g.world[i, 1]))))
-                z = float(g.world[i, 2])
-                f.setAttributes([gid, float(g.world[i, 0]), float(g.world[i, 1]), z if z == z else None,
-                                 float(g.pixels[i, 0]), float(g.pixels[i, 1]), float(result.residual_px[i]),
-                                 float(result.residual_m[i])])
-                sink.addFeature(f, QgsFeatureSink.FastInsert)
+        fields = point_fields([("id", STRING), ("x", DOUBLE), ("y", DOUBLE), ("z", DOUBLE), ("col", DOUBLE),
+                               ("row", DOUBLE), ("residual_px", DOUBLE), ("residual_m", DOUBLE)])
+        g = result.gcps
+        dest = write_points(self, parameters, "OUTPUT_GCPS", context, fields, out_crs,
+                            ((g.world[i, 0], g.world[i, 1],
+                              [gid, g.world[i, 0], g.world[i, 1], g.world[i, 2], g.pixels[i, 0], g.pixels[i, 1],
+                               result.residual_px[i], result.residual_m[i]]) for i, gid in enumerate(g.ids)))
+        if dest is not None:
             outputs["OUTPUT_GCPS"] = dest
             apply_style_on_load(context, dest, "gcp_residuals.qml", "GCP residuals")
         fp_fields = QgsFields()

@@ -3,9 +3,8 @@
 import math
 import os
 
-from qgis.core import (QgsCoordinateTransform, QgsFeature, QgsFeatureSink, QgsField, QgsFields, QgsGeometry,
-                       QgsPointXY, QgsProcessing, QgsProcessingException,
-                       QgsProcessingOutputNumber, QgsProcessingParameterEnum,
+from qgis.core import (QgsCoordinateTransform, QgsField, QgsFields, QgsPointXY, QgsProcessing,
+                       QgsProcessingException, QgsProcessingOutputNumber, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterField, QgsProcessingParameterFileDestination,
                        QgsProcessingParameterNumber, QgsProcessingParameterRasterLayer, QgsWkbTypes)
@@ -14,6 +13,7 @@ from ..engine.errors import RiverFlowError
 from ..engine.vector_rotation import vectors_along_axes
 from .base import RiverFlowAlgorithm, apply_style_on_load
 from .field_types import DOUBLE, INT, STRING
+from .point_sinks import write_points
 from .validation_results import add_metric_outputs, metric_results
 
 SAMPLING_OPTIONS = ["Bilinear interpolation at the point", "Mean of the cells within SAMPLING_RADIUS"]
@@ -344,17 +344,13 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
             field.setComment(comment)
             fields.append(field)
         crs = raster_crs if raster_crs.isValid() else source.sourceCrs()
-        sink, dest_id = self.parameterAsSink(parameters, "OUTPUT", context, fields, QgsWkbTypes.Point, crs)
-        if sink is None:
-            return None
         m = result.measurements
         main = result.main.errors
         pred = result.pred_samples
         _, _, keep = _filtered_keep(result)
 
         def val(a, i):
-            x = a[i] if a is not None else float("nan")
-            return float(x) if np.isfinite(x) else None
+            return None if a is None else a[i]
 
         pred_dir = azimuth(pred.u, pred.v)
         meas_dir = azimuth(m.u, m.v)
@@ -365,19 +361,18 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
             rm, rp = result.pairs[1].errors, result.pairs[2].errors
             ref_cols = [ref.u, ref.v, ref.speed, azimuth(ref.u, ref.v), rm.epe_ms, rm.shown_angle, rp.epe_ms,
                         rp.shown_angle]
-        for i, feat in enumerate(features):
-            out = QgsFeature(fields)
-            if np.isfinite(m.x[i]) and np.isfinite(m.y[i]):
-                out.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(m.x[i], m.y[i])))
-            attrs = [feat[name] for name in kept]
-            attrs += [str(result.status[i]), int(pred.cells[i])]
-            attrs += [val(c, i) for c in cols[2:]]
-            attrs.append(int(bool(result.used[i]) and not bool(keep[i])) if result.used[i] else None)
-            if result.reference is not None:
-                attrs += [val(c, i) for c in ref_cols]
-            out.setAttributes(attrs)
-            sink.addFeature(out, QgsFeatureSink.FastInsert)
-        return dest_id
+
+        def rows():
+            for i, feat in enumerate(features):
+                attrs = [feat[name] for name in kept]
+                attrs += [str(result.status[i]), int(pred.cells[i])]
+                attrs += [val(c, i) for c in cols[2:]]
+                attrs.append(int(bool(result.used[i]) and not bool(keep[i])) if result.used[i] else None)
+                if result.reference is not None:
+                    attrs += [val(c, i) for c in ref_cols]
+                yield m.x[i], m.y[i], attrs
+
+        return write_points(self, parameters, "OUTPUT", context, fields, crs, rows())
 
 
 def _filtered_keep(result):

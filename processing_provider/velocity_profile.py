@@ -1,26 +1,14 @@
 """riverflow:velocityprofile — surface velocity sampled along lines (engine.discharge.profile)."""
 
-from qgis.core import (
-    QgsCoordinateTransform,
-    QgsFeature,
-    QgsFeatureSink,
-    QgsField,
-    QgsFields,
-    QgsGeometry,
-    QgsPointXY,
-    QgsProcessing,
-    QgsProcessingException,
-    QgsProcessingParameterFeatureSink,
-    QgsProcessingParameterFeatureSource,
-    QgsProcessingParameterField,
-    QgsProcessingParameterFileDestination,
-    QgsProcessingParameterNumber,
-    QgsProcessingParameterRasterLayer,
-    QgsWkbTypes,
-)
+from qgis.core import (QgsCoordinateTransform, QgsField, QgsFields, QgsGeometry, QgsProcessing,
+                       QgsProcessingException, QgsProcessingParameterFeatureSink,
+                       QgsProcessingParameterFeatureSource, QgsProcessingParameterField,
+                       QgsProcessingParameterFileDestination, QgsProcessingParameterNumber,
+                       QgsProcessingParameterRasterLayer, QgsWkbTypes)
 
 from .base import RiverFlowAlgorithm, apply_style_on_load
 from .field_types import DOUBLE, STRING
+from .point_sinks import write_points
 from .run_files import layer_file
 
 HELP = """Samples a surface-velocity raster along lines (a cross-section, a transect, the thalweg) and gives the velocity profile: points every SPACING metres with u, v, speed, the component normal to the line and speed_std, as a layer, a CSV and an HTML report with the profile plot.
@@ -115,17 +103,11 @@ class VelocityProfileAlgorithm(RiverFlowAlgorithm):
             out["OUTPUT_REPORT"] = write_profile_report(
                 report_path, profiles, {"velocity": velocity_path, "lines": source.sourceName()}, progress)
         progress.update(0.9)
-        sink, dest = self.parameterAsSink(parameters, "OUTPUT", context, sink_fields(), QgsWkbTypes.Point,
-                                          target_crs)
-        if sink is None:
-            raise QgsProcessingException("Cannot create OUTPUT: check the destination path.")
-        for p in profiles:
-            for row in table_rows(p):
-                progress.check_cancelled()
-                f = QgsFeature(sink_fields())
-                f.setGeometry(QgsGeometry.fromPointXY(QgsPointXY(row["x"], row["y"])))
-                f.setAttributes([row[name] for name in FIELDS])
-                sink.addFeature(f, QgsFeatureSink.FastInsert)
+        rows = (row for p in profiles for row in table_rows(p))
+        dest = write_points(self, parameters, "OUTPUT", context, sink_fields(), target_crs,
+                            ((row["x"], row["y"], [row[name] for name in FIELDS]) for row in rows), required=True,
+                            feedback=feedback)
+        progress.check_cancelled()
         out["OUTPUT"] = dest
         apply_style_on_load(context, dest, "velocity_arrows.qml", "Velocity profile stations")
         progress.update(1.0)
