@@ -4,17 +4,44 @@
 without a GUI); ``initGui`` calls it and adds the RiverFlow menu and a toolbar
 button whose drop-down opens each step's dialog. Nothing heavy is imported
 here: the dependency check runs at first use of a step, not at start-up.
+
+What a user reads goes through :func:`tr` (Qt's translation hook, context
+``RiverFlow``, shared with the toolbox steps); a translation for the QGIS
+locale is loaded from ``i18n/riverflow_<locale>.qm`` when one is there (none
+is shipped yet).
 """
 
 import configparser
 import os
 
 from qgis.core import QgsApplication
+from qgis.PyQt.QtCore import QCoreApplication, QLocale, QSettings, QTranslator
 from qgis.PyQt.QtGui import QIcon
 from qgis.PyQt.QtWidgets import QAction, QMenu, QMessageBox, QToolButton
 
 PLUGIN_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
+I18N_DIR = os.path.join(PLUGIN_DIR, "i18n")
+#: translation context of every user-visible string (processing_provider.base uses the same)
+TRANSLATION_CONTEXT = "RiverFlow"
+
+
+def tr(text):
+    """``text`` translated in the plugin's context (itself when no translator knows it)."""
+    return QCoreApplication.translate(TRANSLATION_CONTEXT, text)
+
+
+def load_translation():
+    """Install ``i18n/riverflow_<locale>.qm`` for QGIS's user locale when it exists; the translator or None."""
+    locale = str(QSettings().value("locale/userLocale", "") or QLocale.system().name())
+    for name in (locale, locale[:2]):
+        path = os.path.join(I18N_DIR, f"riverflow_{name}.qm")
+        if name and os.path.isfile(path):
+            translator = QTranslator()
+            if translator.load(path):
+                QCoreApplication.installTranslator(translator)
+                return translator
+    return None
 
 #: menu entries: (label, algorithm id or None for a separator)
 MENU = [
@@ -54,6 +81,7 @@ class RiverFlowPlugin:
         self.toolbar_button = None
         self.toolbar_action = None
         self._deps_checked = False
+        self.translator = load_translation()  # kept: Qt does not own it
 
     # -- Processing (also headless) ----------------------------------------
     def initProcessing(self):  # noqa: N802 (QGIS API)
@@ -68,20 +96,20 @@ class RiverFlowPlugin:
         self.initProcessing()
         icon = QIcon(ICON_PATH)
         window = self.iface.mainWindow()
-        self.menu = QMenu("&RiverFlow", window)
+        self.menu = QMenu(tr("&RiverFlow"), window)
         for label, alg_id in MENU:
             if label is None:
                 self.menu.addSeparator()
                 continue
-            action = QAction(icon, label, window)
+            action = QAction(icon, tr(label), window)
             action.setObjectName(alg_id)
             action.triggered.connect(lambda _checked=False, a=alg_id: self.open_dialog(a))
             self.menu.addAction(action)
         self.menu.addSeparator()
-        check = QAction("Check dependencies…", window)
+        check = QAction(tr("Check dependencies…"), window)
         check.triggered.connect(lambda: self.check_dependencies(always_report=True))
         self.menu.addAction(check)
-        about = QAction("About RiverFlow…", window)
+        about = QAction(tr("About RiverFlow…"), window)
         about.triggered.connect(self.show_about)
         self.menu.addAction(about)
         menubar = window.menuBar()
@@ -89,7 +117,7 @@ class RiverFlowPlugin:
 
         self.toolbar_button = QToolButton(window)
         self.toolbar_button.setIcon(icon)
-        self.toolbar_button.setToolTip("RiverFlow: UAV river velocimetry")
+        self.toolbar_button.setToolTip(tr("RiverFlow: UAV river velocimetry"))
         self.toolbar_button.setMenu(self.menu)
         self.toolbar_button.setPopupMode(QToolButton.ToolButtonPopupMode.InstantPopup)
         self.toolbar_action = self.iface.addToolBarWidget(self.toolbar_button)
@@ -116,8 +144,8 @@ class RiverFlowPlugin:
 
         if QgsApplication.processingRegistry().algorithmById(alg_id) is None:
             QMessageBox.warning(self.iface.mainWindow(), "RiverFlow",
-                                f"The step {alg_id} is not available; see the RiverFlow log "
-                                "(View > Panels > Log Messages) for why.")
+                                tr("The step {step} is not available; see the RiverFlow log "
+                                   "(View > Panels > Log Messages) for why.").format(step=alg_id))
             return
         processing.execAlgorithmDialog(alg_id, {})
 
@@ -127,21 +155,22 @@ class RiverFlowPlugin:
 
         lacking = missing(list(CORE) + ["torch", "matplotlib"])
         if lacking:
-            QMessageBox.warning(self.iface.mainWindow(), "RiverFlow: missing packages",
-                                install_hint(lacking) + "\n\nRestart QGIS after installing.")
+            QMessageBox.warning(self.iface.mainWindow(), tr("RiverFlow: missing packages"),
+                                install_hint(lacking) + "\n\n" + tr("Restart QGIS after installing."))
         elif always_report:
             names = ", ".join(PACKAGES[m][0] for m in list(CORE) + ["torch", "matplotlib"])
-            QMessageBox.information(self.iface.mainWindow(), "RiverFlow", f"All dependencies found: {names}.")
+            QMessageBox.information(self.iface.mainWindow(), "RiverFlow",
+                                    tr("All dependencies found: {names}.").format(names=names))
         # Core packages missing blocks the dialogs; torch / matplotlib only some steps.
         return not any(m in CORE for m in lacking)
 
     def show_about(self):
         md = plugin_metadata()
         QMessageBox.about(
-            self.iface.mainWindow(), "About RiverFlow",
+            self.iface.mainWindow(), tr("About RiverFlow"),
             f"<h3>RiverFlow {md.get('version', '')}</h3>"
             f"<p>{md.get('description', '')}</p>"
-            "<p>Implements UAV river velocity estimation with optical flow and a FEM-supported "
-            "multi-frame RAFT (MF-RAFT) with a Fuse-GRU before the correlation volume.</p>"
+            + "<p>" + tr("Implements UAV river velocity estimation with optical flow and a FEM-supported "
+                         "multi-frame RAFT (MF-RAFT) with a Fuse-GRU before the correlation volume.") + "</p>"
             f"<p>Home page: {md.get('homepage', '')}<br>Issues: {md.get('tracker', '')}<br>"
             f"Source: {md.get('repository', '')}</p>")

@@ -20,7 +20,11 @@ base class:
   in place) and the folders it made;
 * under ``qgis_process``, makes SIGINT / SIGTERM cancel the run as the Cancel
   button does (:mod:`.interruption`);
-* gives :meth:`progress` to hand to the engine.
+* gives :meth:`progress` to hand to the engine;
+* passes what a user reads (the step's name, its group, its help, every
+  parameter and output description) through :meth:`tr`, Qt's translation
+  hook in the ``RiverFlow`` context: a translator installed by the plugin
+  (``i18n/riverflow_<locale>.qm``, none shipped yet) shows them translated.
 
 Imports of numpy / cv2 / torch happen inside ``run``, never at module level.
 """
@@ -29,6 +33,7 @@ import os
 import time
 
 from qgis.core import QgsProcessingAlgorithm, QgsProcessingException
+from qgis.PyQt.QtCore import QCoreApplication
 from qgis.PyQt.QtGui import QIcon
 
 from ..engine.dependencies import CORE, install_hint, missing
@@ -41,6 +46,15 @@ from .run_files import RunFiles
 PLUGIN_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
 STYLES_DIR = os.path.join(PLUGIN_DIR, "resources", "styles")
+
+#: translation context of every user-visible string of the plugin
+TRANSLATION_CONTEXT = "RiverFlow"
+
+
+def tr(text):
+    """``text`` translated in the plugin's context (itself when no translator knows it)."""
+    return QCoreApplication.translate(TRANSLATION_CONTEXT, text)
+
 
 GROUPS = {
     "georeference": "1 Georeferencing",
@@ -62,8 +76,11 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
     def createInstance(self):
         return type(self)()
 
+    def tr(self, text):
+        return tr(text)
+
     def group(self):
-        return GROUPS[self.group_key]
+        return self.tr(GROUPS[self.group_key])
 
     def groupId(self):
         return self.group_key
@@ -80,9 +97,24 @@ class RiverFlowAlgorithm(QgsProcessingAlgorithm):
         own = cls.__dict__.get("shortHelpString")
         if own is not None:
             def shortHelpString(self, _own=own):  # noqa: N802 (QGIS API)
-                return plain_help(_own(self))
+                return plain_help(self.tr(_own(self)))
 
             cls.shortHelpString = shortHelpString
+        name = cls.__dict__.get("displayName")
+        if name is not None:
+            def displayName(self, _own=name):  # noqa: N802 (QGIS API)
+                return self.tr(_own(self))
+
+            cls.displayName = displayName
+
+    def addParameter(self, parameter, createOutput=True):  # noqa: N802, N803 (QGIS API)
+        # the description is what the dialog shows beside the widget (the name stays: INTERFACE.md)
+        parameter.setDescription(self.tr(parameter.description()))
+        return super().addParameter(parameter, createOutput)
+
+    def addOutput(self, output):  # noqa: N802 (QGIS API)
+        output.setDescription(self.tr(output.description()))
+        return super().addOutput(output)
 
     def helpUrl(self):  # noqa: N802 (QGIS API)
         return help_url(anchor_for(self.name()))

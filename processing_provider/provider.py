@@ -6,6 +6,8 @@ import os
 from qgis.core import QgsApplication, QgsMessageLog, QgsProcessingProvider, Qgis
 from qgis.PyQt.QtGui import QIcon
 
+from .base import tr
+
 PLUGIN_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ICON_PATH = os.path.join(PLUGIN_DIR, "resources", "icons", "riverflow.svg")
 
@@ -31,10 +33,10 @@ class RiverFlowProvider(QgsProcessingProvider):
         return "riverflow"
 
     def name(self):
-        return "RiverFlow (UAV river velocimetry)"
+        return tr("RiverFlow (UAV river velocimetry)")
 
     def longName(self):
-        return "RiverFlow: UAV river surface velocimetry with MF-RAFT"
+        return tr("RiverFlow: UAV river surface velocimetry with MF-RAFT")
 
     def icon(self):
         return QIcon(ICON_PATH)
