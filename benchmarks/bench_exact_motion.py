@@ -21,6 +21,11 @@ Farneback with the static layer removed exactly (the ideal temporal background; 
 translation a median over these few frames would keep part of the texture and bias them). Reported: the median speed over the tile divided by the
 true displacement, and the same over the tile's outer 16 px ring against its inner 64 px (the cause
 of tile seams: a network that reads differently near a tile's edge).
+
+A second table reads the same motion (spectral and navizence textures, 1.5 / 3 / 6 px) on windows of
+64, 96, 128 and 192 px for every network: a network's reading of a translation must not depend on
+the size of the window it is given. (The bundled weights, trained on 64 px crops, read about 1.0 at
+64 px and 1.12-1.20 at the 128 px the engine runs them at: the cause of their speed bias.)
 """
 
 import argparse
@@ -40,6 +45,10 @@ DISPLACEMENTS = (0.5, 1.5, 3.0, 6.0)
 ANGLE = math.radians(17.0)
 TILE = 128
 RING = 16
+#: window sizes of the size table (px) and the scenes / displacements read there
+WINDOWS = (64, 96, 128, 192)
+WINDOW_SCENES = ("spectral", "navizence")
+WINDOW_DISPLACEMENTS = (1.5, 3.0, 6.0)
 
 
 def _package():
@@ -81,26 +90,26 @@ def navizence(size):
     return (img - img.mean()) / img.std()
 
 
-def move(image, d, n):
-    """Frames k = 0..n-1 of ``image`` moved by k d (px) at ANGLE, cropped to TILE px at the centre."""
+def move(image, d, n, tile=TILE):
+    """Frames k = 0..n-1 of ``image`` moved by k d (px) at ANGLE, cropped to ``tile`` px at the centre."""
     import cv2
 
     dx, dy = d * math.cos(ANGLE), d * math.sin(ANGLE)
     size = image.shape[0]
-    c = (size - TILE) // 2
+    c = (size - tile) // 2
     out = []
     for k in range(n):
         m = np.float32([[1, 0, k * dx], [0, 1, k * dy]])
         moved = cv2.warpAffine(image.astype(np.float32), m, (size, size), flags=cv2.INTER_CUBIC,
                                borderMode=cv2.BORDER_REFLECT101)
-        out.append(moved[c:c + TILE, c:c + TILE])
+        out.append(moved[c:c + tile, c:c + tile])
     return np.array(out)
 
 
 def scenes(seed=0):
     rng = np.random.default_rng(seed)
     margin = int(max(DISPLACEMENTS) * 6) + 16
-    size = TILE + 2 * margin
+    size = max(WINDOWS) + 2 * margin
     out = {"spectral": spectral(rng, size), "spots": spots(rng, size)}
     real = navizence(size)
     if real is not None:
@@ -180,10 +189,22 @@ def main(argv=None):
                 rows.append((scene, d, label, whole, inner, ring))
                 print(f"{scene:15s} {d:4.1f} px  {label:28s} {whole:.3f} (inner {inner:.3f}, ring {ring:.3f})",
                       flush=True)
-    write(rows, list(table), args.output, time.time() - began)
+    sizes = []
+    for label, (run, n) in table.items():
+        if n is None:
+            continue
+        for scene in WINDOW_SCENES:
+            if scene not in images:
+                continue
+            for d in WINDOW_DISPLACEMENTS:
+                for w in WINDOWS:
+                    speed = np.hypot(*run(to_grey(move(images[scene], d, n, w)), None)[:2]) / d
+                    sizes.append((label, scene, d, w, float(np.median(speed))))
+                    print(f"{label:28s} {scene:10s} {d:3.1f} px  window {w:3d}  {sizes[-1][-1]:.3f}", flush=True)
+    write(rows, list(table), args.output, time.time() - began, sizes)
 
 
-def write(rows, labels, output, seconds):
+def write(rows, labels, output, seconds, sizes=()):
     scenes_ = list(dict.fromkeys(r[0] for r in rows))
     lines = ["# Known-answer motion: speed read / true displacement",
              "",
@@ -206,6 +227,17 @@ def write(rows, labels, output, seconds):
         worst = max(mine, key=lambda r: abs(r[3] - 1))[3]
         ring = np.median([r[5] / r[4] for r in mine])
         lines.append(f"| {label} | {err:.3f} | {worst:.3f} | {ring:.3f} |")
+    if sizes:
+        lines += ["", "**Reading by window size** (networks; median ratio over the window, spectral and "
+                  "navizence textures, " + " / ".join(f"{d:g}" for d in WINDOW_DISPLACEMENTS) + " px per "
+                  "stride; the engine runs the networks on " f"{TILE} px tiles):", "",
+                  "| network | " + " | ".join(f"{w} px" for w in WINDOWS) + " |", "|---|" + "---|" * len(WINDOWS)]
+        for label in dict.fromkeys(r[0] for r in sizes):
+            cells = []
+            for w in WINDOWS:
+                v = [r[4] for r in sizes if r[0] == label and r[3] == w]
+                cells.append(f"{min(v):.3f}-{max(v):.3f}")
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
     os.makedirs(os.path.dirname(output), exist_ok=True)
     with open(output, "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")

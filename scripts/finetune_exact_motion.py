@@ -4,7 +4,8 @@
     python3 scripts/finetune_exact_motion.py --steps 1200 --output /tmp/exact.safetensors
 
 Starts from the bundled weights (or ``--init``), trains with the recipe's loss (sequence loss,
-gamma 0.8, 12 iterations, gradient clipping 1.0) on 64 px instances, AdamW with a cosine decay,
+gamma 0.8, 12 iterations, gradient clipping 1.0) on 64 px instances (``--crop``; train at the size the network is run at: the bundled
+weights' reading grows with the window, see models/README.md), AdamW with a cosine decay,
 seeded; writes a checkpoint every ``--save-every`` steps (``<output>.step<k>.safetensors``) and the
 final weights, each with the step count and the last losses in the metadata. Whether the result
 replaces the bundled weights is decided by ``benchmarks/bench_heldout.py --weights`` and
@@ -38,6 +39,10 @@ def main(argv=None):
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--save-every", type=int, default=200)
+    p.add_argument("--stream-every", type=int, default=0, metavar="K",
+                   help="every K-th step trains on a batch of the synthetic stream (models/stream.py: rendered, "
+                        "orthorectified worlds with FEM targets) at the same crop size instead of exact motion; "
+                        "0: exact motion only")
     p.add_argument("--relative", action="store_true",
                    help="weigh each pixel's error by 1 / (|target| + 0.5 px): a scale error costs as much at "
                         "1 px as at 8 px (the plain L1 is dominated by the large displacements)")
@@ -62,6 +67,13 @@ def main(argv=None):
                                            channels=model.config["in_channels"], seed=args.seed)
     loader = torch.utils.data.DataLoader(data, batch_size=args.batch, shuffle=False, collate_fn=collate,
                                          num_workers=args.workers)
+    stream = None
+    if args.stream_every > 0:
+        from riverflow.models.stream import StreamBatches, WorldChunks, stream_options
+
+        chunks = WorldChunks(stream_options(patch_size=max(96, args.crop)), seed=args.seed, crop_size=args.crop)
+        count = args.steps // args.stream_every
+        stream = StreamBatches(chunks, args.batch, model.config["in_channels"], workers=args.workers).steps(0, count)
     optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
     model.train()
     losses, began = [], time.time()
@@ -74,11 +86,14 @@ def main(argv=None):
                    extra={"finetuned_from": os.path.basename(init), "finetune": "exact motion (models/exact_motion.py)",
                           "finetune_steps": step, "finetune_lr": args.lr, "finetune_seed": args.seed,
                           "finetune_loss": "relative" if args.relative else "sequence L1",
+                          "finetune_crop": args.crop, "finetune_stream_every": args.stream_every,
                           "finetune_loss_last100": sum(losses[-100:]) / max(1, len(losses[-100:]))})
         model.train()
 
     sums = {}
     for step, batch in enumerate(loader, start=1):
+        if stream is not None and step % args.stream_every == 0:
+            batch = next(stream)  # the exact-motion batch of this step is skipped (it costs little)
         lr = args.lr * 0.5 * (1 + math.cos(math.pi * (step - 1) / args.steps))
         for group in optimizer.param_groups:
             group["lr"] = lr
