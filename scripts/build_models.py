@@ -204,14 +204,19 @@ def velocity_child(model):
 
 
 def model_help(summary, steps, model):
-    """The model's help: what it does, every step it runs, every output by the name scripts give it."""
+    """The model's help: what it does, every step it runs, every output by the name scripts give it.
+
+    Plain text, one line per step and output: QGIS 3.40's `qgis_process help` prints a model's stored
+    description as it is (3.22 printed the model's shortHelpString, which processing_provider turns
+    into plain text), and the toolbox dialog shows each line as a paragraph.
+    """
     outputs = []
     for child_id, child in sorted(model.childAlgorithms().items()):
         for label, output in child.modelOutputs().items():
-            outputs.append(f"<li><b>{child_id}:{label}</b> ({output.childOutputName()} of {child_id})</li>")
-    text = (f"<p>{summary}</p><p>Steps:</p><ul>" + "".join(f"<li>{s}</li>" for s in steps) + "</ul>"
-            "<p>Outputs (name them on the qgis_process command line as \"step:Output\"=path; unnamed ones are "
-            "temporary files, gone when the run ends):</p><ul>" + "".join(outputs) + "</ul>")
+            outputs.append(f"- {child_id}:{label} ({output.childOutputName()} of {child_id})")
+    text = "\n".join([summary, "", "Steps:"] + [f"- {s}" for s in steps] + [
+        "", "Outputs (name them on the qgis_process command line as \"step:Output\"=path; unnamed ones are "
+        "temporary files, gone when the run ends):"] + outputs)
     return {"ALG_DESC": text, "ALG_CREATOR": "RiverFlow", "ALG_HELP_CREATOR": "RiverFlow"}
 
 

@@ -124,7 +124,8 @@ def gate(args):
     lines += ["", f"Mean over the {len(keys)} cases: bundled {mean_b:.4f}, candidate {mean_c:.4f} m/s; the candidate "
               f"is lower in {better} of {len(keys)}. Rule: it replaces the bundled weights only if it is lower on "
               f"average AND in at least {WIN_CASES} cases. **Decision: "
-              + ("the candidate wins and is now bundled.**" if wins else "the bundled weights stay.**"), ""]
+              + (("the candidate wins" + (" (dry run: not copied)" if args.dry_run else " and is now bundled") + ".**")
+                 if wins else "the bundled weights stay.**"), ""]
     with open(GATE_TABLE, "w", encoding="utf-8") as f:
         f.write("\n".join(lines))
     log(f"wrote {GATE_TABLE}: {'WIN' if wins else 'no win'} ({better}/{len(keys)}, {mean_c:.4f} vs {mean_b:.4f})")

@@ -661,11 +661,11 @@ def test_a_run_that_fails_at_its_last_output_removes_the_outputs_it_wrote(run_al
 
     from riverflow.processing_provider.discharge import DischargeAlgorithm
 
-    def no_sink(self, parameters, context, crs):
+    def no_sink(self, parameters, context, crs, rows, feedback):
         assert (tmp_path / "q.csv").exists() and (tmp_path / "q.html").exists()  # written already
         raise QgsProcessingException("Could not create layer profile.gpkg: Creation of data source failed")
 
-    monkeypatch.setattr(DischargeAlgorithm, "_profile_sink", no_sink)
+    monkeypatch.setattr(DischargeAlgorithm, "_write_profile", no_sink)
     params = _gauging(tmp_path, OUTPUT_PROFILE=lambda t: str(t / "profile.gpkg"))
     before = snapshot(tmp_path)
     with pytest.raises(QgsProcessingException, match="Could not create layer profile.gpkg"):
