@@ -21,8 +21,8 @@ from riverflow.engine.velocity.vectors import azimuth, vector_points
 from riverflow.engine.units import pixels_to_velocity
 from riverflow.engine.velocity.windows import combine_windows, time_windows
 
-from velocity_fixtures import (median_epe_against_truth, moving_frames, shear_field, synthetic_survey_stack, texture,
-                               write_stack)
+from velocity_fixtures import (C2_WEIGHTS, median_epe_against_truth, moving_frames, shear_field,
+                               synthetic_survey_stack, texture, write_stack)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -672,13 +672,15 @@ def test_synthetic_survey_each_method_recovers_the_true_field(tmp_path, survey_s
     assert ratios["none"] < 0.88 and ratios["median"] > ratios["none"] + 0.1
 
 
-def test_synthetic_survey_bundled_mfraft_beats_lspiv_and_the_two_frame_baseline(tmp_path, survey_stack):
+def test_synthetic_survey_mfraft_beats_lspiv_and_the_two_frame_baseline_of_the_same_recipe(tmp_path, survey_stack):
     """The paper's claim on our data: multi-frame fusion beats two-frame RAFT trained with the
-    same recipe and budget. Measured on this survey (median EPE_phys, m/s) with the annealed
-    bundled weights and the default 4-pass orientation averaging: MF-RAFT 0.060 (one pass:
-    0.066), RAFT (2 frames) 0.116, LSPIV 0.107; Farneback (0.052) and DIS (0.046) are still
+    same recipe and budget (the stage-c2 weights, C2_WEIGHTS, beside models/raft2_baseline). Measured
+    on this survey (median EPE_phys, m/s) with the default 4-pass orientation averaging: MF-RAFT 0.060
+    (one pass: 0.066), RAFT (2 frames) 0.116, LSPIV 0.107; Farneback (0.052) and DIS (0.046) are still
     better on this tiny 256x160 px clip at stride 1 (0.8 px per stride); at stride 2 see the next
-    test (models/README.md, benchmarks/results/heldout.md, test_survey_seeds.md)."""
+    test (models/README.md, benchmarks/results/heldout.md, test_survey_seeds.md). The bundled weights,
+    fine-tuned beyond that recipe at the tile size, read this clip at 0.8 px per stride worse:
+    0.108 m/s, no better than LSPIV (model card: below about 1 px per stride they read low)."""
     pytest.importorskip("torch")
     from riverflow.models.inference import default_model_path, default_two_frame_model_path
 
@@ -690,6 +692,8 @@ def test_synthetic_survey_bundled_mfraft_beats_lspiv_and_the_two_frame_baseline(
     errors = {}
     for method in ("mf-raft", "raft", "lspiv"):
         kw = dict(piv_window=16, piv_search=8) if method == "lspiv" else {}
+        if method == "mf-raft":
+            kw = dict(model_path=C2_WEIGHTS)
         estimate_velocity(stack, method, str(tmp_path / f"{method}.tif"), frame_stride=1, mask=water,
                           device="cpu", **kw)
         errors[method] = median_epe_against_truth(str(tmp_path / f"{method}.tif"), truth)

@@ -15,7 +15,7 @@ from riverflow.engine.velocity.run import consensus_messages, consensus_ratio, e
 from riverflow.engine.velocity.windows import EXACT_MEDIAN_WINDOWS, WindowAccumulator, combine_windows
 import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT and RAFT with the engine)
 
-from velocity_fixtures import moving_frames, write_stack
+from velocity_fixtures import C2_WEIGHTS, moving_frames, write_stack
 
 
 # ---------------------------------------------------------------- every window, in bounded memory
@@ -333,12 +333,12 @@ def test_csv_and_netcdf_outputs_hold_the_same_velocities_as_the_raster(tmp_path,
 
 # ---------------------------------------------------------------- adaptation: the known answer
 
-def test_adaptation_corrects_the_bundled_networks_over_read_of_an_unseen_texture(tmp_path):
+def test_adaptation_corrects_a_networks_over_read_of_an_unseen_texture(tmp_path):
     """A fine-grained texture (a kind the training renders never made) moving a uniform 3 px per frame
-    (2.4 right, 1.8 down; 1.2 m/s at 0.02 m/px and 20 fps): the bundled MF-RAFT reads it 13 % fast
-    (measured 1.130 of the speed, median EPE 0.164 m/s). 60 steps of self-supervised adaptation on the
-    stack itself brought it to 1.040 and 0.080 m/s: less than half the speed bias and half the error,
-    with no reference at all."""
+    (2.4 right, 1.8 down; 1.2 m/s at 0.02 m/px and 20 fps), read by a network known to read fast (the
+    weights bundled before, C2_WEIGHTS): 1.130 of the speed, median EPE 0.164 m/s. 60 steps of
+    self-supervised adaptation on the stack itself brought it to 1.040 and 0.080 m/s: less than half
+    the speed bias and half the error, with no reference at all."""
     pytest.importorskip("torch")
     write_stack(tmp_path / "s.tif", moving_frames((160, 160), 8, 2.4, 1.8, seed=2), res=0.02, fps=20.0)
     true_u, true_v = 2.4 * 0.02 * 20, -1.8 * 0.02 * 20
@@ -346,7 +346,7 @@ def test_adaptation_corrects_the_bundled_networks_over_read_of_an_unseen_texture
     for steps in (0, 60):
         out = str(tmp_path / f"v{steps}.tif")
         estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", out, frame_stride=1, background="none",
-                          device="cpu", adaptation_steps=steps)
+                          device="cpu", adaptation_steps=steps, model_path=C2_WEIGHTS)
         vel = read_velocity_raster(out)
         ratio = float(np.nanmedian(np.hypot(vel.u, vel.v)) / np.hypot(true_u, true_v))
         epe = float(np.nanmedian(np.hypot(vel.u - true_u, vel.v - true_v)))
@@ -373,3 +373,52 @@ def test_a_weights_file_whose_configuration_asks_for_gigabytes_is_refused_before
     write_safetensors(str(tmp_path / "huge.safetensors"), tensors, metadata)
     with pytest.raises(RiverFlowError, match=r"asks for .* but the file holds 1,286,064 weights"):
         load_model(str(tmp_path / "huge.safetensors"))
+
+
+# ---------------------------------------------------------------- the bundled network on exact motion
+
+def _translated(texture, d, n, tile, angle_deg=17.0):
+    import cv2
+
+    dx, dy = d * np.cos(np.radians(angle_deg)), d * np.sin(np.radians(angle_deg))
+    c = (texture.shape[0] - tile) // 2
+    frames = []
+    for k in range(n):
+        m = np.float32([[1, 0, k * dx], [0, 1, k * dy]])
+        moved = cv2.warpAffine(texture, m, texture.shape[::-1], flags=cv2.INTER_CUBIC,
+                               borderMode=cv2.BORDER_REFLECT101)
+        frames.append(moved[c:c + tile, c:c + tile])
+    return np.clip(128.0 + 30.0 * np.array(frames), 0, 255).astype(np.float32)
+
+
+def test_the_bundled_network_reads_an_exact_translation_at_its_tile_size():
+    """Gaussian-spectrum noise (correlation length 4 px) and sparse Gaussian spots, textures no training
+    generator makes, moved by exactly 3 px per stride at 17 deg, read on one tile of the size the engine
+    gives the network (128 px) with the plugin's preprocessing and 4 orientation passes: measured 1.017
+    (spots) and 1.032 (noise) of the displacement, and 1.045 / 1.047 on a 192 px window. The weights
+    bundled before (C2_WEIGHTS, trained on 64 px crops) read the noise 1.136 at 128 px and
+    1.166 at 192 px (benchmarks/results/exact_motion.md: the same over more textures)."""
+    pytest.importorskip("torch")
+    from riverflow.engine.velocity import preprocess
+    from riverflow.models.flow_methods import NetworkFlow
+    from riverflow.models.inference import default_model_path
+
+    rng = np.random.default_rng(0)
+    size = 256
+    k = np.hypot(np.fft.fftfreq(size)[:, None], np.fft.fftfreq(size)[None])
+    noise = rng.standard_normal((size, size)) + 1j * rng.standard_normal((size, size))
+    spectral = np.fft.ifft2(noise * np.exp(-(k * 4.0) ** 2) * (k > 0)).real
+    yy, xx = np.mgrid[:size, :size]
+    spots = np.zeros((size, size))
+    for cy, cx in rng.uniform(0, size, (540, 2)):
+        spots += np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / 8.0)
+    net = NetworkFlow(default_model_path(), "cpu", 12, symmetries=4)
+    assert net.preferred_tile_size == 128
+    for texture in (spots, spectral):
+        texture = ((texture - texture.mean()) / texture.std()).astype(np.float32)
+        readings = {}
+        for tile in (128, 192):
+            flow = net(preprocess.prepare_window(_translated(texture, 3.0, net.sequence_length, tile), None, True))
+            readings[tile] = float(np.median(np.hypot(flow[0], flow[1]))) / 3.0
+        assert readings[128] == pytest.approx(1.0, abs=0.05), readings
+        assert readings[192] == pytest.approx(readings[128], abs=0.04), readings

@@ -22,6 +22,12 @@ import numpy as np
 
 from riverflow.engine.geotiff import FrameStack, FrameStackWriter, Grid, read_grid, read_velocity_raster
 
+#: MF-RAFT weights of stage c2, bundled until 2026-12-17 and kept for two known answers: the same recipe
+#: and budget as the two-frame baseline models/raft2_baseline.safetensors (the paper's ablation), and a
+#: network that reads fast (trained on 64 px crops, run on 128 px tiles: 1.09-1.13 of an exact
+#: translation there, benchmarks/results/exact_motion.md)
+C2_WEIGHTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "mfraft_c2.safetensors")
+
 
 def texture(shape, seed=0, grain=1.5):
     import cv2
