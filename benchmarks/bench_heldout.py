@@ -85,6 +85,9 @@ DEFAULT_METHODS = ("MF-RAFT (adapted)", "MF-RAFT", "DIS", "Farneback", "LSPIV")
 #: the velocity engine's network defaults changed (every window, orientations spread over the windows):
 #: outputs cached under the older key are not reused
 ENGINE_TAG = "w1"
+#: the rule of ADAPTATION_STEPS -1 changed (auto adapts only where the pattern travels 16 px or more over
+#: the stack, engine/velocity/run.py): adapted outputs cached before it are not reused
+ADAPTATION_TAG = "a2"
 
 
 def log(msg):
@@ -176,6 +179,8 @@ def run_method(label, name, sdir, stack, stack_digest, stride, mask):
             return None, None
         key += "_" + digest(weights) + f"_t{NETWORK_TILE}_p{passes}_{ENGINE_TAG}"
         key += "".join(f"_{k[:5]}{v}" for k, v in sorted(extra.items()))
+        if "adaptation_steps" in extra:
+            key += "_" + ADAPTATION_TAG
     out = os.path.join(WORK, "velocity", f"{name}_s{stride}_{key}.tif")
     seconds = None
     timing = out + ".json"

@@ -219,6 +219,29 @@ def test_too_little_water_to_learn_from_is_said_and_the_unadapted_weights_are_us
     assert gdal.Open(str(tmp_path / "v.tif")).GetMetadataItem("RIVERFLOW_ADAPTATION_STEPS") == "0"
 
 
+def test_auto_adaptation_is_not_run_where_the_loss_would_still_see_the_static_layer(tmp_path):
+    """12 frames moving 0.6 px per frame travel about 7 px over the stack: too little for a clean temporal
+    background, so a photometric loss would compare frames that still hold whatever does not move, and
+    such a loss is smallest at zero motion (held-out calm surveys: adapted 0.78 / 0.83 of the true speed,
+    unadapted 0.93 / 1.03). ADAPTATION_STEPS -1 (auto) says so and uses the weights as they are; a
+    positive step count still adapts."""
+    pytest.importorskip("torch")
+    from osgeo import gdal
+
+    path = str(tmp_path / "slow.tif")
+    write_stack(path, moving_frames((128, 128), 12, 0.5, 0.33, seed=3), res=0.02, fps=20.0)
+    logs = []
+    res = estimate_velocity(path, "mf-raft", str(tmp_path / "v.tif"), frame_stride=1, symmetries=1,
+                            adaptation_steps=-1, progress=Progress(info=logs.append))
+    assert res.adaptation is None
+    (line,) = [m for m in logs if m.startswith("Self-supervised adaptation not run")]
+    assert "travels about 7 px" in line and "ADAPTATION_STEPS > 0" in line
+    assert gdal.Open(str(tmp_path / "v.tif")).GetMetadataItem("RIVERFLOW_ADAPTATION_STEPS") == "0"
+    forced = estimate_velocity(path, "mf-raft", str(tmp_path / "w.tif"), frame_stride=1, symmetries=1,
+                               adaptation_steps=2, progress=Progress(info=logs.append))
+    assert forced.adaptation.adapted and forced.adaptation.steps == 2
+
+
 def test_adaptation_logs_the_loss_step_by_step_and_writes_reusable_weights(tmp_path, textured_stack):
     pytest.importorskip("torch")
     from riverflow.models.weights import load_model

@@ -514,9 +514,20 @@ def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress,
     per_frame = probe.per_frame if probe is not None else probe_displacement(stack, mask, nodata, _read_frames)
     travel = per_frame * (stack.frame_count - 1)
     loss_background = "median" if np.isfinite(travel) and travel >= ADAPTATION_MIN_TRAVEL_PX else "none"
+    if loss_background == "none" and options.adaptation_steps < 0:
+        # A photometric loss on frames that still hold the static bed is smallest at zero motion: on the
+        # held-out calm surveys it pulled the bundled weights from 0.93 / 1.03 to 0.78 / 0.83 of the true
+        # speed (benchmarks/results/heldout.md). Auto therefore adapts only where the bed can be removed.
+        progress.info(f"Self-supervised adaptation not run (ADAPTATION_STEPS -1, auto): the surface pattern "
+                      f"travels about {travel:.0f} px over the whole stack, too little for a clean temporal "
+                      "background, and a loss that still sees the static bed reads the motion low. The weights are "
+                      "used as they are; a longer clip adapts, or give ADAPTATION_STEPS > 0 to adapt anyway.")
+        estimator.metadata["RIVERFLOW_ADAPTATION_STEPS"] = 0
+        return None
     if loss_background == "none":
         progress.info(f"Adaptation: the surface pattern travels about {travel:.0f} px over the whole stack, too "
-                      "little for a clean temporal background; the loss compares the frames as they are.")
+                      "little for a clean temporal background; the loss compares the frames as they are, where a "
+                      "visible static bed pulls it towards zero motion.")
     # at least 4 frames a window for the loss: pairs 1-3 strides apart constrain the scale of the flow
     # (a two-frame network is fed the first two)
     sampler = StackCropSampler(stack, max(n, 4), options.frame_stride, mask, nodata, options.contrast,
