@@ -95,6 +95,7 @@ def main(argv=None):
     rank = int(os.environ.get("RANK", "0"))
     progress = printing_progress() if rank == 0 else Progress()
     from .training import train
+    from .training_recipe import TrainingRecipe
 
     config = args.config
     if config.lower().endswith(".json"):
@@ -103,13 +104,14 @@ def main(argv=None):
         with open(config, encoding="utf-8") as f:
             config = json.load(f)
     try:
-        result = train(args.train, args.val, args.output, log, args.epochs, args.batch_size, lr=args.lr,
-                       iterations=args.iterations, gamma=args.gamma, sequence_length=args.sequence_length,
-                       config=config, device=args.device, init_model=args.init_model, seed=args.seed,
-                       progress=progress, crop_size=args.crop_size, augment=not args.no_augment,
-                       steps_per_epoch=args.steps_per_epoch, resume=not args.no_resume, workers=args.workers,
-                       lr_schedule=args.lr_schedule, stream=stream_argument(args), precision=args.precision,
-                       time_limit=args.time_limit, checkpoint_format=args.checkpoint_format)
+        recipe = TrainingRecipe(
+            args.epochs, args.batch_size, lr=args.lr, iterations=args.iterations, gamma=args.gamma,
+            sequence_length=args.sequence_length, config=config, device=args.device, init_model=args.init_model,
+            seed=args.seed, crop_size=args.crop_size, augment=not args.no_augment,
+            steps_per_epoch=args.steps_per_epoch, resume=not args.no_resume, workers=args.workers,
+            lr_schedule=args.lr_schedule, stream=stream_argument(args), precision=args.precision,
+            time_limit=args.time_limit, checkpoint_format=args.checkpoint_format)
+        result = train(args.train, args.val, args.output, log, recipe=recipe, progress=progress)
     except (RiverFlowError, Cancelled) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -42,6 +42,7 @@ import numpy as np
 from ..engine.atomic import atomic_path
 from ..engine.errors import RiverFlowError
 from ..engine.progress import Progress
+from .training_recipe import CHECKPOINT_FORMATS, LR_SCHEDULES, PRECISIONS, TrainingRecipe  # noqa: F401 (re-exported)
 
 LOG_COLUMNS = ("epoch", "train_loss", "val_loss", "train_epe", "val_epe", "train_aae", "val_aae",
                "train_fl", "val_fl", "seconds")
@@ -50,8 +51,6 @@ LOG_COLUMNS = ("epoch", "train_loss", "val_loss", "train_epe", "val_epe", "train
 WEIGHT_DECAY = 1e-4
 #: global gradient-norm clip (section 3.1)
 GRAD_CLIP = 1.0
-#: learning-rate schedules: the paper's fixed rate, or a cosine decay over the run
-LR_SCHEDULES = ("constant", "cosine")
 #: the cosine schedule ends at this fraction of the initial learning rate
 COSINE_FINAL_FRACTION = 0.01
 
@@ -140,18 +139,18 @@ class _Distributed:
                 dist.destroy_process_group()
 
 
-def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr=1e-4, iterations=12, gamma=0.8,
-          sequence_length=10, config="small", device="auto", init_model=None, seed=0, progress=None,
-          crop_size=None, augment=True, steps_per_epoch=None, resume=True, workers=0, lr_schedule="constant",
-          stream=None, precision="fp32", time_limit=None, checkpoint_format="exact"):
+def train(train_dirs, val_dirs, output_model, output_log, *args, recipe=None, progress=None, **kwargs):
     """Train MF-RAFT on patch datasets or on the synthetic stream; returns dict(log rows, final metrics,
     output paths, digest, ``stopped``).
 
     ``train_dirs`` / ``val_dirs``: folders (comma separated string or list);
     ``val_dirs`` may be empty (the validation columns are then NaN).
-    ``config``: a name of ``mfraft.CONFIGS`` or a dict, ignored when
-    ``init_model`` (fine-tuning) gives the configuration. ``crop_size``: train
-    on random square crops of this many px (validation on centre crops).
+    ``recipe``: a :class:`~.training_recipe.TrainingRecipe`; without it the
+    remaining positional and keyword arguments build one (``epochs``,
+    ``batch_size``, ``lr``, ...: its fields). Its fields: ``config``, a name
+    of ``mfraft.CONFIGS`` or a dict, ignored when ``init_model``
+    (fine-tuning) gives the configuration. ``crop_size``: train on random
+    square crops of this many px (validation on centre crops).
     ``steps_per_epoch``: at most this many batches per epoch (a random
     subset), to fit a time budget. ``lr_schedule``: one of LR_SCHEDULES
     (:func:`learning_rate_at`; with ``init_model`` the schedule starts again
@@ -176,204 +175,66 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
     """
     import torch
 
-    from .dataset import PatchDataset
-    from .loss import add_sums, flow_error_sums, flow_metrics, masked_l1, sequence_loss
-    from .mfraft import build_mfraft, config_for, parameter_count
-    from .weights import check_state_matches, read_model_file, save_model
+    from .weights import check_state_matches, read_model_file
 
+    if recipe is None:
+        recipe = TrainingRecipe(*args, **kwargs)
+    elif args or kwargs:
+        raise TypeError("train: give either a TrainingRecipe or its fields, not both")
+    recipe.validate()
     progress = progress or Progress()
-    epochs, batch_size, iterations = int(epochs), int(batch_size), int(iterations)
-    for name, value, least in (("EPOCHS", epochs, 1), ("BATCH_SIZE", batch_size, 1), ("ITERATIONS", iterations, 1)):
-        if value < least:
-            raise RiverFlowError(f"{name} must be at least {least}, got {value}.")
-    if not lr > 0:
-        raise RiverFlowError(f"LEARNING_RATE must be positive, got {lr}.")
-    if lr_schedule not in LR_SCHEDULES:
-        raise RiverFlowError(f"LR_SCHEDULE '{lr_schedule}' is unknown; choose {' or '.join(LR_SCHEDULES)}.")
-    if not 0 < gamma <= 1:
-        raise RiverFlowError(f"GAMMA must lie in (0, 1], got {gamma} (the paper uses 0.8).")
-    if precision not in PRECISIONS:
-        raise RiverFlowError(f"PRECISION '{precision}' is unknown; choose {' or '.join(PRECISIONS)}.")
-    if checkpoint_format not in CHECKPOINT_FORMATS:
-        raise RiverFlowError(f"CHECKPOINT_FORMAT '{checkpoint_format}' is unknown; choose "
-                             f"{' or '.join(CHECKPOINT_FORMATS)}.")
-    if stream and not steps_per_epoch:
-        raise RiverFlowError("Training on the synthetic stream needs STEPS_PER_EPOCH (the stream has no end).")
     started = time.time()
 
-    dist = _Distributed(device)
+    dist = _Distributed(recipe.device)
     try:
-        _seed_everything(seed)
-        # --- the network
-        if init_model:
-            state, _, init_meta = read_model_file(init_model)
-            model = build_mfraft(init_meta["config"])
-            check_state_matches(model, state, f"INIT_MODEL {init_model}")
-            model.load_state_dict(state)
-            progress.info(f"Fine-tuning {init_model} (configuration {init_meta.get('config_name')}).")
-        else:
-            model = build_mfraft(config_for(config))
-        model.to(dist.device)
-        channels = model.config["in_channels"]
+        _seed_everything(recipe.seed)
+        model = _build_network(recipe, dist, progress)
+        data = _TrainingData(recipe, train_dirs, val_dirs, dist, model.config["in_channels"])
+        optimizer = torch.optim.AdamW(model.parameters(), lr=recipe.lr, weight_decay=WEIGHT_DECAY)
+        metadata = _recipe_metadata(recipe, dist, data)
 
-        # --- the data
-        has_val = bool(val_dirs.strip(" ,")) if isinstance(val_dirs, str) else bool(val_dirs)
-        val_set = PatchDataset(val_dirs, sequence_length, channels, crop_size, augment=False, seed=seed) \
-            if has_val else None
-        if stream:
-            loaders = _StreamLoaders(stream, sequence_length, crop_size, augment, seed, dist, steps_per_epoch,
-                                     workers, batch_size, channels, val_set)
-            train_set = loaders
-            sequence_length = loaders.sequence_length
-        else:
-            train_set = PatchDataset(train_dirs, sequence_length, channels, crop_size, augment=augment, seed=seed)
-            sequence_length = sequence_length or train_set.descriptions[0]["sequence_length"]
-            loaders = _Loaders(train_set, val_set, batch_size, seed, dist, steps_per_epoch, workers)
-
-        optimizer = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=WEIGHT_DECAY)
-        recipe = {"epochs": epochs, "batch_size": batch_size, "world_size": dist.world_size, "lr": lr,
-                  "lr_schedule": lr_schedule, "optimizer": "AdamW", "weight_decay": WEIGHT_DECAY,
-                  "grad_clip": GRAD_CLIP,
-                  "iterations": iterations, "gamma": gamma, "sequence_length": int(sequence_length),
-                  "crop_size": crop_size, "augment": bool(augment), "steps_per_epoch": steps_per_epoch,
-                  "seed": seed, "init_model": os.path.basename(init_model) if init_model else None,
-                  "device": dist.device.type, "torch": torch.__version__, "precision": precision,
-                  "checkpoint_format": checkpoint_format, "data": "stream" if stream else "patch datasets"}
-        training_data = {"train": train_set.descriptions,
-                         "validation": val_set.descriptions if val_set else
-                         (loaders.validation_descriptions if stream else [])}
-        if stream:  # the velocity step sizes its tiles from the patch size (flow_methods.preferred_tile_size)
-            training_data["patches"] = loaders.patches
-
-        # --- resume
         rows, start_epoch = [], 0
         ckpt = checkpoint_path(output_model)
-        if resume and os.path.isfile(ckpt):
-            rows, start_epoch = _resume(ckpt, model, optimizer, sequence_length, check_state_matches,
+        if recipe.resume and os.path.isfile(ckpt):
+            rows, start_epoch = _resume(ckpt, model, optimizer, data.sequence_length, check_state_matches,
                                         read_model_file, dist.device)
-            progress.info(f"Resuming from {ckpt} after epoch {start_epoch} of {epochs}.")
+            progress.info(f"Resuming from {ckpt} after epoch {start_epoch} of {recipe.epochs}.")
 
-        if dist.enabled:
-            from torch.nn.parallel import DistributedDataParallel
-
-            # N = 2 (two-frame RAFT) leaves the Fuse-GRU without gradients; DDP must be told so
-            net = DistributedDataParallel(model, device_ids=[dist.device] if dist.device.type == "cuda" else None,
-                                          find_unused_parameters=int(sequence_length) < 3)
-        else:
-            net = model
+        net = _parallel(model, dist, data.sequence_length)
         if dist.is_main:
-            what = (f"the synthetic stream ({loaders.per_world} instances per world, {workers} worker(s))"
-                    if stream else f"{len(train_set)} training instances")
-            progress.info(f"MF-RAFT {parameter_count(model):,} parameters, "
-                          f"{what}, {loaders.validation_count() if stream else (len(val_set) if val_set else 0)} "
-                          f"validation, {dist.world_size} process(es) on {dist.device}"
-                          f"{', bf16 autocast' if precision == 'bf16' else ''}.")
-        autocast = _autocast(precision, dist.device)
+            progress.info(f"MF-RAFT {_parameter_count(model):,} parameters, {data.describe()}, "
+                          f"{dist.world_size} process(es) on {dist.device}"
+                          f"{', bf16 autocast' if recipe.precision == 'bf16' else ''}.")
+        autocast = _autocast(recipe.precision, dist.device)
         stopped = False
 
-        todo = max(epochs - start_epoch, 1)
-        for epoch in range(start_epoch, epochs):
+        todo = max(recipe.epochs - start_epoch, 1)
+        for epoch in range(start_epoch, recipe.epochs):
             began = time.time()
             epoch_progress = progress.sub((epoch - start_epoch) / todo, (epoch - start_epoch + 1) / todo)
-            # train
-            net.train()
-            loss_sum, batches, sums = 0.0, 0, {}
-            batches_total = loaders.train_batches(epoch)
-            for b, batch in enumerate(loaders.train(epoch)):
-                step_lr = learning_rate_at(lr, lr_schedule, epoch * batches_total + b, epochs * batches_total)
-                for group in optimizer.param_groups:
-                    group["lr"] = step_lr
-                frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
-                with autocast():
-                    predictions = net(frames, iterations=iterations)
-                # the loss in float32 whatever the forward pass ran in
-                predictions = [p.float() for p in predictions]
-                loss = sequence_loss(predictions, flow, valid, gamma)
-                if not math.isfinite(float(loss)):
-                    raise RiverFlowError(f"The training loss became {float(loss)} in epoch {epoch + 1}. Lower "
-                                         "LEARNING_RATE, or check the dataset's flow targets.")
-                optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                torch.nn.utils.clip_grad_norm_(model.parameters(), GRAD_CLIP)
-                optimizer.step()
-                loss_sum += float(loss)
-                batches += 1
-                add_sums(sums, flow_error_sums(predictions[-1].detach(), flow, valid))
-                epoch_progress.update(0.9 * (b + 1) / max(batches_total, 1),
-                                      f"epoch {epoch + 1}/{epochs} batch {b + 1}/{batches_total}")
-            train_loss, train_count, *train_sums = dist.sum(
-                [loss_sum, batches, sums.get("count", 0.0), sums.get("epe", 0.0), sums.get("aae_deg", 0.0),
-                 sums.get("outliers", 0.0)])
-            train_metrics = flow_metrics(dict(zip(("count", "epe", "aae_deg", "outliers"), train_sums)))
-            train_loss = train_loss / max(train_count, 1)
-            # validate
-            val_loss, val_metrics = math.nan, {"epe": math.nan, "aae": math.nan, "fl": math.nan}
-            if val_set is not None or (stream and loaders.validation_count()):
-                net.eval()
-                vloss, vbatches, vsums = 0.0, 0, {}
-                with torch.no_grad():
-                    for batch in loaders.validation():
-                        frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
-                        with autocast():
-                            final = model(frames, iterations=iterations, all_iterations=False)[-1].float()
-                        vloss += float(masked_l1(final, flow, valid))
-                        vbatches += 1
-                        add_sums(vsums, flow_error_sums(final, flow, valid))
-                        epoch_progress.check_cancelled()
-                vloss, vbatches, *vs = dist.sum([vloss, vbatches, vsums.get("count", 0.0), vsums.get("epe", 0.0),
-                                                 vsums.get("aae_deg", 0.0), vsums.get("outliers", 0.0)])
-                val_loss = vloss / max(vbatches, 1)
-                val_metrics = flow_metrics(dict(zip(("count", "epe", "aae_deg", "outliers"), vs)))
+            train_loss, train_metrics = _train_epoch(net, model, optimizer, data, recipe, epoch, dist, autocast,
+                                                     epoch_progress)
+            val_loss, val_metrics = _validate(model, data, recipe, dist, autocast, epoch_progress)
             row = {"epoch": epoch + 1, "train_loss": train_loss, "val_loss": val_loss,
                    "train_epe": train_metrics["epe"], "val_epe": val_metrics["epe"],
                    "train_aae": train_metrics["aae"], "val_aae": val_metrics["aae"],
                    "train_fl": train_metrics["fl"], "val_fl": val_metrics["fl"],
                    "seconds": round(time.time() - began, 3)}
             rows.append(row)
-            compact = checkpoint_format == "compact"
-            if compact:
-                from .compact_state import round_training_state
-
-                round_training_state(model, optimizer)  # on every rank: the replicas stay identical
-            if dist.is_main:
-                _save_checkpoint(ckpt, model, optimizer, sequence_length, rows, save_model, recipe, training_data,
-                                 compact)
-                progress.info(f"epoch {epoch + 1}/{epochs}: train loss {train_loss:.4f} "
-                              f"EPE {train_metrics['epe']:.3f} px | validation loss {val_loss:.4f} "
-                              f"EPE {val_metrics['epe']:.3f} px "
-                              f"AAE {val_metrics['aae']:.2f} deg FL {val_metrics['fl']:.2f} % "
-                              f"({row['seconds']:.0f} s)")
+            _end_of_epoch(ckpt, model, optimizer, data, rows, metadata, recipe, dist, progress)
             dist.barrier()
             epoch_progress.update(1.0)
-            if time_limit and epoch + 1 < epochs:
-                # every rank decides on rank 0's clock, so that all stop after the same epoch
-                elapsed, last = dist.sum([time.time() - started if dist.is_main else 0.0,
-                                          row["seconds"] if dist.is_main else 0.0])
-                if elapsed + last > float(time_limit):
-                    stopped = True
-                    if dist.is_main:
-                        progress.info(f"Time limit {float(time_limit):.0f} s: stopped after epoch {epoch + 1} of "
-                                      f"{epochs} ({elapsed:.0f} s); the same command resumes from {ckpt}.")
-                    break
+            if recipe.time_limit and epoch + 1 < recipe.epochs and _past_time_limit(recipe, started, row, dist,
+                                                                                     progress, epoch, ckpt):
+                stopped = True
+                break
 
         digest = state_digest(model)
         final = rows[-1] if rows else {}
         metrics = {k: final[k] for k in LOG_COLUMNS if k in final}
         if dist.is_main and not stopped:
-            write_log(output_log, rows)
-            try:
-                plot_curves(curves_path(output_log), rows)
-            except ImportError:
-                progress.info("matplotlib is not installed: no PNG of the training curves (the CSV has them).")
-            compact_model = None
-            if checkpoint_format == "compact":
-                from .compact_state import encode_state
-
-                # the weights were rounded to 24 bits at the last epoch end: stored so, they are exact
-                compact_model = {k: v for k, v in encode_state(model, optimizer).items()
-                                 if k.startswith(("model24", "model."))}
-            save_model(output_model, model, sequence_length, training_data=training_data, recipe=recipe,
-                       metrics=metrics, compact_tensors=compact_model)
+            _write_outputs(output_model, output_log, model, optimizer, data, rows, metadata, metrics, recipe,
+                           progress)
         dist.barrier()
         progress.update(1.0)
         return {"rows": rows, "metrics": metrics, "output_model": os.path.abspath(output_model),
@@ -382,6 +243,223 @@ def train(train_dirs, val_dirs, output_model, output_log, epochs, batch_size, lr
                 "stopped": stopped}
     finally:
         dist.close()
+
+
+def _parameter_count(model):
+    from .mfraft import parameter_count
+
+    return parameter_count(model)
+
+
+def _build_network(recipe, dist, progress):
+    """A new MF-RAFT of ``recipe.config``, or the one of ``recipe.init_model`` with its weights (fine-tuning)."""
+    from .mfraft import build_mfraft, config_for
+    from .weights import check_state_matches, read_model_file
+
+    if recipe.init_model:
+        state, _, init_meta = read_model_file(recipe.init_model)
+        model = build_mfraft(init_meta["config"])
+        check_state_matches(model, state, f"INIT_MODEL {recipe.init_model}")
+        model.load_state_dict(state)
+        progress.info(f"Fine-tuning {recipe.init_model} (configuration {init_meta.get('config_name')}).")
+    else:
+        model = build_mfraft(config_for(recipe.config))
+    model.to(dist.device)
+    return model
+
+
+class _TrainingData:
+    """The training and validation batches of a run: patch datasets, or the synthetic stream."""
+
+    def __init__(self, recipe, train_dirs, val_dirs, dist, channels):
+        from .dataset import PatchDataset
+
+        self.stream = bool(recipe.stream)
+        has_val = bool(val_dirs.strip(" ,")) if isinstance(val_dirs, str) else bool(val_dirs)
+        self.val_set = PatchDataset(val_dirs, recipe.sequence_length, channels, recipe.crop_size, augment=False,
+                                    seed=recipe.seed) if has_val else None
+        if self.stream:
+            self.loaders = _StreamLoaders(recipe.stream, recipe.sequence_length, recipe.crop_size, recipe.augment,
+                                          recipe.seed, dist, recipe.steps_per_epoch, recipe.workers,
+                                          recipe.batch_size, channels, self.val_set)
+            self.train_set = self.loaders
+            self.sequence_length = self.loaders.sequence_length
+        else:
+            self.train_set = PatchDataset(train_dirs, recipe.sequence_length, channels, recipe.crop_size,
+                                          augment=recipe.augment, seed=recipe.seed)
+            self.sequence_length = recipe.sequence_length or self.train_set.descriptions[0]["sequence_length"]
+            self.loaders = _Loaders(self.train_set, self.val_set, recipe.batch_size, recipe.seed, dist,
+                                    recipe.steps_per_epoch, recipe.workers)
+        self.workers = recipe.workers
+
+    def descriptions(self):
+        """The ``training_data`` metadata of the output model."""
+        out = {"train": self.train_set.descriptions,
+               "validation": self.val_set.descriptions if self.val_set else
+               (self.loaders.validation_descriptions if self.stream else [])}
+        if self.stream:  # the velocity step sizes its tiles from the patch size (flow_methods.preferred_tile_size)
+            out["patches"] = self.loaders.patches
+        return out
+
+    def has_validation(self):
+        return self.val_set is not None or (self.stream and self.loaders.validation_count())
+
+    def describe(self):
+        what = (f"the synthetic stream ({self.loaders.per_world} instances per world, {self.workers} worker(s))"
+                if self.stream else f"{len(self.train_set)} training instances")
+        validation = self.loaders.validation_count() if self.stream else (len(self.val_set) if self.val_set else 0)
+        return f"{what}, {validation} validation"
+
+
+def _recipe_metadata(recipe, dist, data):
+    """The ``recipe`` and ``training_data`` stored with the checkpoint and the output model."""
+    import torch
+
+    return {"recipe": {"epochs": recipe.epochs, "batch_size": recipe.batch_size, "world_size": dist.world_size,
+                       "lr": recipe.lr, "lr_schedule": recipe.lr_schedule, "optimizer": "AdamW",
+                       "weight_decay": WEIGHT_DECAY, "grad_clip": GRAD_CLIP,
+                       "iterations": recipe.iterations, "gamma": recipe.gamma,
+                       "sequence_length": int(data.sequence_length), "crop_size": recipe.crop_size,
+                       "augment": bool(recipe.augment), "steps_per_epoch": recipe.steps_per_epoch,
+                       "seed": recipe.seed,
+                       "init_model": os.path.basename(recipe.init_model) if recipe.init_model else None,
+                       "device": dist.device.type, "torch": torch.__version__, "precision": recipe.precision,
+                       "checkpoint_format": recipe.checkpoint_format,
+                       "data": "stream" if recipe.stream else "patch datasets"},
+            "training_data": data.descriptions()}
+
+
+def _parallel(model, dist, sequence_length):
+    """The model as trained: wrapped in DistributedDataParallel under torchrun, itself otherwise."""
+    if not dist.enabled:
+        return model
+    from torch.nn.parallel import DistributedDataParallel
+
+    # N = 2 (two-frame RAFT) leaves the Fuse-GRU without gradients; DDP must be told so
+    return DistributedDataParallel(model, device_ids=[dist.device] if dist.device.type == "cuda" else None,
+                                   find_unused_parameters=int(sequence_length) < 3)
+
+
+#: the per-pixel error sums of loss.flow_error_sums, in the order the ranks reduce them
+_ERROR_SUMS = ("count", "epe", "aae_deg", "outliers")
+
+
+def _reduced(dist, loss_sum, batches, sums):
+    """Loss per batch and flow metrics summed over every rank (one all-reduce, for training and validation)."""
+    from .loss import flow_metrics
+
+    loss, count, *error_sums = dist.sum([loss_sum, batches] + [sums.get(k, 0.0) for k in _ERROR_SUMS])
+    return loss / max(count, 1), flow_metrics(dict(zip(_ERROR_SUMS, error_sums)))
+
+
+def _train_epoch(net, model, optimizer, data, recipe, epoch, dist, autocast, progress):
+    """One epoch of AdamW steps on the masked sequence loss; returns (loss, metrics) over every rank."""
+    import torch
+
+    from .loss import add_sums, flow_error_sums, sequence_loss
+
+    net.train()
+    loss_sum, batches, sums = 0.0, 0, {}
+    batches_total = data.loaders.train_batches(epoch)
+    for b, batch in enumerate(data.loaders.train(epoch)):
+        step_lr = learning_rate_at(recipe.lr, recipe.lr_schedule, epoch * batches_total + b,
+                                   recipe.epochs * batches_total)
+        for group in optimizer.param_groups:
+            group["lr"] = step_lr
+        frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
+        with autocast():
+            predictions = net(frames, iterations=recipe.iterations)
+        # the loss in float32 whatever the forward pass ran in
+        predictions = [p.float() for p in predictions]
+        loss = sequence_loss(predictions, flow, valid, recipe.gamma)
+        if not math.isfinite(float(loss)):
+            raise RiverFlowError(f"The training loss became {float(loss)} in epoch {epoch + 1}. Lower "
+                                 "LEARNING_RATE, or check the dataset's flow targets.")
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), GRAD_CLIP)
+        optimizer.step()
+        loss_sum += float(loss)
+        batches += 1
+        add_sums(sums, flow_error_sums(predictions[-1].detach(), flow, valid))
+        progress.update(0.9 * (b + 1) / max(batches_total, 1),
+                        f"epoch {epoch + 1}/{recipe.epochs} batch {b + 1}/{batches_total}")
+    return _reduced(dist, loss_sum, batches, sums)
+
+
+def _validate(model, data, recipe, dist, autocast, progress):
+    """Masked L1 and flow metrics of the final prediction on the validation batches (NaN without any)."""
+    import torch
+
+    from .loss import add_sums, flow_error_sums, masked_l1
+
+    if not data.has_validation():
+        return math.nan, {"epe": math.nan, "aae": math.nan, "fl": math.nan}
+    model.eval()
+    loss_sum, batches, sums = 0.0, 0, {}
+    with torch.no_grad():
+        for batch in data.loaders.validation():
+            frames, flow, valid = (batch[k].to(dist.device) for k in ("frames", "flow", "valid"))
+            with autocast():
+                final = model(frames, iterations=recipe.iterations, all_iterations=False)[-1].float()
+            loss_sum += float(masked_l1(final, flow, valid))
+            batches += 1
+            add_sums(sums, flow_error_sums(final, flow, valid))
+            progress.check_cancelled()
+    return _reduced(dist, loss_sum, batches, sums)
+
+
+def _end_of_epoch(ckpt, model, optimizer, data, rows, metadata, recipe, dist, progress):
+    """Round the state (compact checkpoints), write the checkpoint and log the epoch (rank 0)."""
+    from .weights import save_model
+
+    compact = recipe.checkpoint_format == "compact"
+    if compact:
+        from .compact_state import round_training_state
+
+        round_training_state(model, optimizer)  # on every rank: the replicas stay identical
+    if dist.is_main:
+        _save_checkpoint(ckpt, model, optimizer, data.sequence_length, rows, save_model, metadata["recipe"],
+                         metadata["training_data"], compact)
+        row = rows[-1]
+        progress.info(f"epoch {row['epoch']}/{recipe.epochs}: train loss {row['train_loss']:.4f} "
+                      f"EPE {row['train_epe']:.3f} px | validation loss {row['val_loss']:.4f} "
+                      f"EPE {row['val_epe']:.3f} px "
+                      f"AAE {row['val_aae']:.2f} deg FL {row['val_fl']:.2f} % "
+                      f"({row['seconds']:.0f} s)")
+
+
+def _past_time_limit(recipe, started, row, dist, progress, epoch, ckpt):
+    """Whether another epoch would end past ``time_limit``: every rank decides on rank 0's clock, so that
+    all stop after the same epoch."""
+    elapsed, last = dist.sum([time.time() - started if dist.is_main else 0.0,
+                              row["seconds"] if dist.is_main else 0.0])
+    if elapsed + last <= float(recipe.time_limit):
+        return False
+    if dist.is_main:
+        progress.info(f"Time limit {float(recipe.time_limit):.0f} s: stopped after epoch {epoch + 1} of "
+                      f"{recipe.epochs} ({elapsed:.0f} s); the same command resumes from {ckpt}.")
+    return True
+
+
+def _write_outputs(output_model, output_log, model, optimizer, data, rows, metadata, metrics, recipe, progress):
+    """The log CSV, its curves PNG and the output model (rank 0, after the last epoch)."""
+    from .weights import save_model
+
+    write_log(output_log, rows)
+    try:
+        plot_curves(curves_path(output_log), rows)
+    except ImportError:
+        progress.info("matplotlib is not installed: no PNG of the training curves (the CSV has them).")
+    compact_model = None
+    if recipe.checkpoint_format == "compact":
+        from .compact_state import encode_state
+
+        # the weights were rounded to 24 bits at the last epoch end: stored so, they are exact
+        compact_model = {k: v for k, v in encode_state(model, optimizer).items()
+                         if k.startswith(("model24", "model."))}
+    save_model(output_model, model, data.sequence_length, training_data=metadata["training_data"],
+               recipe=metadata["recipe"], metrics=metrics, compact_tensors=compact_model)
 
 
 class _Loaders:
@@ -487,12 +565,6 @@ class _StreamLoaders:
         if self._val is None:
             self._val = self.val_batches.validation(self.val_instances)
         return self._val
-
-
-#: checkpoint formats: float32 throughout, or compact (models/compact_state.py)
-CHECKPOINT_FORMATS = ("exact", "compact")
-#: numeric precision of the forward pass
-PRECISIONS = ("fp32", "bf16")
 
 
 def _autocast(precision, device):

@@ -15,11 +15,10 @@ from qgis.core import (
 )
 
 from ..engine.errors import RiverFlowError
-from ..models.training import LR_SCHEDULES  # torch-free at import: safe without PyTorch
+from ..models.training_recipe import LR_SCHEDULES, PRECISIONS, TrainingRecipe  # torch-free: safe without PyTorch
 from .base import RiverFlowAlgorithm
 
 DEVICES = ["auto", "cpu", "cuda"]
-PRECISIONS = ["fp32", "bf16"]
 CONFIG_NAMES = ["small", "full"]
 
 HELP = """<p>Trains the multi-frame RAFT network (MF-RAFT: a Fuse-GRU fuses the per-frame features of N frames before the correlation volume, paper section 2.3) on patch datasets written by riverflow:extractpatches, with the paper's recipe (section 3.1): masked RAFT sequence loss over the refinement iterations with weights GAMMA^(n-1-i), AdamW with a fixed learning rate, gradient clipping at a global norm of 1.0. Only valid pixels (water inside the reference and the footprint) count.</p>
@@ -103,7 +102,7 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterNumber(
             "WORKERS", "Data worker processes", integer, 0, minValue=0, optional=True))
         self.addParameter(QgsProcessingParameterEnum(
-            "PRECISION", "Precision", PRECISIONS, defaultValue=0, optional=True))
+            "PRECISION", "Precision", list(PRECISIONS), defaultValue=0, optional=True))
         self.addParameter(QgsProcessingParameterFileDestination(
             "OUTPUT_MODEL", "Trained model", "MF-RAFT weights (*.safetensors)"))
         self.addParameter(QgsProcessingParameterFileDestination(
@@ -128,10 +127,7 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
         if not stream and not train_data.strip(" ,"):
             raise RiverFlowError("No TRAIN_DATA given. Give patch dataset folders (riverflow:extractpatches), or "
                                  "set STREAM to train on the synthetic stream.")
-        result = train(
-            train_data,
-            self.parameterAsFile(parameters, "VALIDATION_DATA", context) or "",
-            output_model, output_log,
+        recipe = TrainingRecipe(
             epochs=self.parameterAsInt(parameters, "EPOCHS", context),
             batch_size=self.parameterAsInt(parameters, "BATCH_SIZE", context),
             lr=self.parameterAsDouble(parameters, "LEARNING_RATE", context),
@@ -150,8 +146,9 @@ class TrainModelAlgorithm(RiverFlowAlgorithm):
             stream={"patch_size": self.parameterAsInt(parameters, "STREAM_PATCH_SIZE", context) or 96}
             if stream else None,
             workers=self.parameterAsInt(parameters, "WORKERS", context),
-            precision=PRECISIONS[self.parameterAsEnum(parameters, "PRECISION", context)],
-            progress=self.progress(feedback))
+            precision=PRECISIONS[self.parameterAsEnum(parameters, "PRECISION", context)])
+        result = train(train_data, self.parameterAsFile(parameters, "VALIDATION_DATA", context) or "",
+                       output_model, output_log, recipe=recipe, progress=self.progress(feedback))
         m = result["metrics"]
         return {"OUTPUT_MODEL": result["output_model"], "OUTPUT_LOG": result["output_log"],
                 "OUTPUT_CURVES": result["curves"], "CHECKPOINT": result["checkpoint"],
