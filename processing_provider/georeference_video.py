@@ -129,6 +129,7 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
 
     def run_step(self, parameters, context, feedback):
         from ..engine.georeference import georeference_video
+        from ..engine.georeference.options import GeoreferenceOptions
         from ..engine.georeference.run import input_crs_text
 
         input_path = self.parameterAsFile(parameters, "INPUT", context)
@@ -164,8 +165,7 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
                 extent = (rect.xMinimum(), rect.yMinimum(), rect.xMaximum(), rect.yMaximum())
         water = self._polygons(parameters, "WATER_MASK", context, crs)
         aoi = self._polygons(parameters, "AOI", context, crs, as_wkt=True)
-        result = georeference_video(
-            input_path, gcps_path, self.parameterAsFileOutput(parameters, "OUTPUT", context),
+        options = GeoreferenceOptions(
             camera_path=camera_path, water_level=water_level, crs_wkt=crs_wkt, resolution=resolution,
             extent=extent, start_frame=self.parameterAsInt(parameters, "START_FRAME", context),
             end_frame=self.parameterAsInt(parameters, "END_FRAME", context),
@@ -174,8 +174,9 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
             grayscale=self.parameterAsBool(parameters, "GRAYSCALE", context),
             fps=fps, water_polygons=water, homography_path=homography_path, aoi_polygons=aoi,
             max_rmse_px=max_rmse if max_rmse > 0 else None,
-            size_limit=self.parameterAsDouble(parameters, "MAX_SIZE_GB", context) * 1024**3,
-            progress=self.progress(feedback))
+            size_limit=self.parameterAsDouble(parameters, "MAX_SIZE_GB", context) * 1024**3)
+        result = georeference_video(input_path, gcps_path, self.parameterAsFileOutput(parameters, "OUTPUT", context),
+                                    options, progress=self.progress(feedback))
 
         out_crs = crs_from_text(result.grid.crs_wkt)
         outputs = {"OUTPUT": result.output_path, "RMSE_PX": result.rmse_px, "RMSE_M": result.rmse_m,

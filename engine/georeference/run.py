@@ -8,7 +8,7 @@ import threading
 import numpy as np
 
 from ..errors import RiverFlowError
-from ..geotiff import DEFAULT_SIZE_LIMIT, FrameStackWriter, Grid
+from ..geotiff import FrameStackWriter, Grid
 from ..polygon_mask import PolygonMask
 from ..progress import NO_PROGRESS
 from ..video import open_video, to_gray
@@ -16,12 +16,13 @@ from .camera import Camera
 from .crs import crs_to_wkt, local_engineering_wkt
 from .gcps import GcpSet, check_inside_image, check_metric_crs, read_gcps
 from .homography import fit_homography, homography_from_matrix, image_footprint, read_homography
+from .options import GeoreferenceOptions
 from .orthorectify import build_ortho_map
 from .pose import fit_pose
 from .projection import rmse
 from .pyorc_config import crs_text as pyorc_crs_text
 from .pyorc_config import is_pyorc_config, read_pyorc_config
-from .quality import DEFAULT_MAX_RMSE_PX, check_gcp_fit, check_grid_size, check_image_share
+from .quality import check_gcp_fit, check_grid_size, check_image_share
 from .stabilize import FrameRegistration, stable_mask_from_polygons
 
 #: above this share of unregistered frames the stack is refused
@@ -57,13 +58,11 @@ class GeoreferenceResult:
     geometry: object = None
 
 
-def georeference_video(input_path, gcps_path, output_path, camera_path=None, water_level=None, crs_wkt=None,
-                       resolution=None, extent=None, start_frame=0, end_frame=-1, frame_step=1, stabilize=True,
-                       grayscale=False, fps=None, water_polygons=None, size_limit=DEFAULT_SIZE_LIMIT,
-                       progress=NO_PROGRESS, homography_path=None, aoi_polygons=None,
-                       max_rmse_px=DEFAULT_MAX_RMSE_PX, threads=None):
-    """Orthorectify ``input_path`` onto a north-up grid of ``resolution`` m/px, write the frame stack.
+def georeference_video(input_path, gcps_path, output_path, options=None, progress=NO_PROGRESS, **keywords):
+    """Orthorectify ``input_path`` onto a north-up grid of ``options.resolution`` m/px, write the frame stack.
 
+    Settings come as a :class:`~.options.GeoreferenceOptions` (``options``) or as its field names
+    (``resolution=0.02, stabilize=False, ...``), not both.
     The view comes from ``gcps_path`` (GCP file), from ``homography_path``
     (a pixel -> map matrix, instead of GCPs) or from a pyorc camera
     configuration as ``camera_path`` (its GCPs, CRS, water level z_0, bbox
@@ -78,90 +77,51 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
     in three threads of their own.
     Nothing is written at ``output_path`` unless every frame was processed.
     """
+    if options is None:
+        options = GeoreferenceOptions(**keywords)
+    elif keywords:
+        raise TypeError("give the settings either as options= or as keywords, not both")
+    o = options
     progress.update(0.0, "reading inputs")
-    with open_video(input_path, fps=fps) as video:
+    with open_video(input_path, fps=o.fps) as video:
         info = video.info
         for note in info.notes:
             progress.info(note)
-        inputs = _view_inputs(gcps_path, camera_path, homography_path, crs_wkt, water_level, progress)
+        inputs = _view_inputs(gcps_path, o.camera_path, o.homography_path, o.crs_wkt, o.water_level, progress)
         gcps, camera, crs = inputs.gcps, inputs.camera, inputs.crs_wkt
-        water_level = inputs.water_level
-        if resolution is None:
-            resolution = inputs.resolution or DEFAULT_RESOLUTION
+        resolution = o.resolution if o.resolution is not None else (inputs.resolution or DEFAULT_RESOLUTION)
+        aoi_polygons, extent = o.aoi_polygons, o.extent
         if aoi_polygons is None and extent is None and inputs.bbox_wkt:
             aoi_polygons = [inputs.bbox_wkt]
             progress.info("Area of interest: the bbox of the pyorc camera configuration.")
         if camera is not None:
             camera.check_image_size(info.width, info.height, info.name)
 
-        if homography_path:
-            geometry = homography_from_matrix(read_homography(homography_path), camera, info.width, info.height,
-                                              water_level, source=f"HOMOGRAPHY ({os.path.basename(homography_path)})")
-            progress.info(f"View from the homography in {os.path.basename(homography_path)}"
-                          + (" (it maps undistorted pixels: CAMERA's lens model is applied)"
-                             if camera is not None and camera.has_distortion else "") + ".")
-        else:
-            check_inside_image(gcps, info.width, info.height)
-            if water_level is not None and gcps.has_z:
-                geometry = fit_pose(gcps, camera, info.width, info.height, float(water_level))
-            else:
-                if water_level is not None:
-                    progress.info("GCPs carry no elevation z: a plane homography is used and the GCPs are taken "
-                                  "to lie on the water surface.")
-                geometry = fit_homography(gcps, camera, info.width, info.height, water_level)
+        geometry = _view_geometry(gcps, camera, info, inputs.water_level, o.homography_path, progress)
         if len(gcps):
             res_px, res_m = geometry.gcp_residuals(gcps)
             progress.info(f"{geometry.method}: GCP RMSE {rmse(res_px):.3f} px, {rmse(res_m):.4f} m over "
                           f"{len(gcps)} GCPs")
         else:
             res_px, res_m = np.zeros(0), np.zeros(0)
-        check_gcp_fit(gcps, res_px, res_m, geometry.method, max_rmse_px, progress)
+        check_gcp_fit(gcps, res_px, res_m, geometry.method, o.max_rmse_px, progress)
 
-        aoi_mask = None
-        if extent is None and aoi_polygons:
-            extent = _polygons_bounds(aoi_polygons)
-        if extent is None:
-            if len(gcps):
-                xmin, ymin = gcps.world[:, :2].min(axis=0)
-                xmax, ymax = gcps.world[:, :2].max(axis=0)
-            else:
-                xy, whole = image_footprint(geometry)
-                if not whole:
-                    raise RiverFlowError(
-                        "Part of the image lies beyond the horizon of the HOMOGRAPHY, so the image has no finite "
-                        "footprint to take as the extent. Give EXTENT or AOI (the river reach you measure).")
-                xmin, ymin = xy.min(axis=0)
-                xmax, ymax = xy.max(axis=0)
-            extent = (xmin, ymin, xmax, ymax)
-        grid = Grid.from_extent(*extent, resolution, crs)
+        grid = Grid.from_extent(*_stack_extent(extent, aoi_polygons, gcps, geometry), resolution, crs)
         check_grid_size(grid, gcps, _crs_name(crs))
-        indices = video.frame_indices(start_frame, end_frame, frame_step)
-        channels = 1 if grayscale else 3
-        stack_fps = info.fps / frame_step
-        if info.is_sequence or frame_step > 1:
+        indices = video.frame_indices(o.start_frame, o.end_frame, o.frame_step)
+        stack_fps = info.fps / o.frame_step
+        if info.is_sequence or o.frame_step > 1:
             progress.info(f"Stack frame rate {stack_fps:g} frames/s = FPS {info.recording_fps:g} of the recording"
                           + (f" / numbering step {info.numbering_step}" if info.numbering_step > 1 else "")
-                          + f" / FRAME_STEP {frame_step}.")
-        metadata = {"RIVERFLOW_RESOLUTION": repr(float(grid.res)), "RIVERFLOW_GEOREFERENCE": geometry.method,
-                    "RIVERFLOW_RMSE_PX": f"{rmse(res_px):.4f}", "RIVERFLOW_RMSE_M": f"{rmse(res_m):.5f}",
-                    "RIVERFLOW_START_FRAME": str(indices[0]), "RIVERFLOW_FRAME_STEP": str(frame_step),
-                    "RIVERFLOW_SOURCE_FPS": repr(float(info.recording_fps)),
-                    "RIVERFLOW_WATER_LEVEL": "" if water_level is None else repr(float(water_level))}
-        if info.is_sequence:
-            metadata["RIVERFLOW_NUMBERING_STEP"] = str(info.numbering_step)
-            if info.missing_numbers:
-                metadata["RIVERFLOW_MISSING_NUMBERS"] = ",".join(map(str, info.missing_numbers[:1000]))
+                          + f" / FRAME_STEP {o.frame_step}.")
         writer = FrameStackWriter(
-            output_path, grid, len(indices), stack_fps, channels=channels, source=info.name,
-            size_limit=size_limit, nodata=0, extra_metadata=metadata, threads=threads)
-        if grid.width * grid.height > MAX_ORTHO_CELLS:
-            raise RiverFlowError(
-                f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
-                f"million; the ortho step alone needs ~{grid.width * grid.height * ORTHO_BYTES_PER_CELL / 1024**3:.1f} GiB of memory), over "
-                f"the limit of {MAX_ORTHO_CELLS / 1e6:.0f} million. Use a coarser RESOLUTION or a smaller EXTENT "
-                "(the river reach you measure).")
-        if aoi_polygons:
-            aoi_mask = PolygonMask(grid, aoi_polygons, what="AOI").block(0, grid.height)
+            output_path, grid, len(indices), stack_fps, channels=1 if o.grayscale else 3, source=info.name,
+            size_limit=o.size_limit, nodata=0,
+            extra_metadata=_stack_metadata(grid, geometry, res_px, res_m, indices, o.frame_step, info,
+                                           inputs.water_level),
+            threads=o.threads)
+        _check_ortho_cells(grid)
+        aoi_mask = PolygonMask(grid, aoi_polygons, what="AOI").block(0, grid.height) if aoi_polygons else None
         ortho = build_ortho_map(geometry, grid, progress.sub(0.0, 0.05), keep=aoi_mask)
         share = check_image_share(ortho, info.width, info.height)
         progress.info(f"ortho grid {grid.width} x {grid.height} cells at {grid.res} m/px, "
@@ -174,8 +134,8 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
         with writer:
             writes = _BackgroundWrites(writer)
             try:
-                written_sources = _rectify_frames(video, indices, info, ortho, geometry, writes, stabilize,
-                                                  grayscale, water_polygons, unregistered, loop, progress)
+                written_sources = _rectify_frames(video, indices, info, ortho, geometry, writes, o.stabilize,
+                                                  o.grayscale, o.water_polygons, unregistered, loop, progress)
                 writes.finish()
             finally:
                 writes.stop()
@@ -191,6 +151,69 @@ def georeference_video(input_path, gcps_path, output_path, camera_path=None, wat
         frames=len(written_sources), fps=stack_fps, gcps=gcps, residual_px=res_px, residual_m=res_m,
         footprint=ortho.footprint(), valid_fraction=ortho.valid_fraction, unregistered=unregistered,
         source_frames=written_sources, geometry=geometry)
+
+
+def _view_geometry(gcps, camera, info, water_level, homography_path, progress):
+    """The camera's view of the water surface: from the homography file, a full pose (GCPs with z and a
+    water level), or a plane homography fitted to the GCPs."""
+    if homography_path:
+        geometry = homography_from_matrix(read_homography(homography_path), camera, info.width, info.height,
+                                          water_level, source=f"HOMOGRAPHY ({os.path.basename(homography_path)})")
+        progress.info(f"View from the homography in {os.path.basename(homography_path)}"
+                      + (" (it maps undistorted pixels: CAMERA's lens model is applied)"
+                         if camera is not None and camera.has_distortion else "") + ".")
+        return geometry
+    check_inside_image(gcps, info.width, info.height)
+    if water_level is not None and gcps.has_z:
+        return fit_pose(gcps, camera, info.width, info.height, float(water_level))
+    if water_level is not None:
+        progress.info("GCPs carry no elevation z: a plane homography is used and the GCPs are taken "
+                      "to lie on the water surface.")
+    return fit_homography(gcps, camera, info.width, info.height, water_level)
+
+
+def _stack_extent(extent, aoi_polygons, gcps, geometry):
+    """(xmin, ymin, xmax, ymax): EXTENT, else the AOI's bounding box, else the GCPs', else the image's
+    footprint on the water surface (a homography without GCPs)."""
+    if extent is None and aoi_polygons:
+        extent = _polygons_bounds(aoi_polygons)
+    if extent is not None:
+        return extent
+    if len(gcps):
+        xmin, ymin = gcps.world[:, :2].min(axis=0)
+        xmax, ymax = gcps.world[:, :2].max(axis=0)
+    else:
+        xy, whole = image_footprint(geometry)
+        if not whole:
+            raise RiverFlowError(
+                "Part of the image lies beyond the horizon of the HOMOGRAPHY, so the image has no finite "
+                "footprint to take as the extent. Give EXTENT or AOI (the river reach you measure).")
+        xmin, ymin = xy.min(axis=0)
+        xmax, ymax = xy.max(axis=0)
+    return (xmin, ymin, xmax, ymax)
+
+
+def _stack_metadata(grid, geometry, res_px, res_m, indices, frame_step, info, water_level):
+    """The stack's RIVERFLOW_* metadata: what later steps (velocity, validation) read back."""
+    metadata = {"RIVERFLOW_RESOLUTION": repr(float(grid.res)), "RIVERFLOW_GEOREFERENCE": geometry.method,
+                "RIVERFLOW_RMSE_PX": f"{rmse(res_px):.4f}", "RIVERFLOW_RMSE_M": f"{rmse(res_m):.5f}",
+                "RIVERFLOW_START_FRAME": str(indices[0]), "RIVERFLOW_FRAME_STEP": str(frame_step),
+                "RIVERFLOW_SOURCE_FPS": repr(float(info.recording_fps)),
+                "RIVERFLOW_WATER_LEVEL": "" if water_level is None else repr(float(water_level))}
+    if info.is_sequence:
+        metadata["RIVERFLOW_NUMBERING_STEP"] = str(info.numbering_step)
+        if info.missing_numbers:
+            metadata["RIVERFLOW_MISSING_NUMBERS"] = ",".join(map(str, info.missing_numbers[:1000]))
+    return metadata
+
+
+def _check_ortho_cells(grid):
+    if grid.width * grid.height > MAX_ORTHO_CELLS:
+        raise RiverFlowError(
+            f"The ortho grid would be {grid.width} x {grid.height} cells ({grid.width * grid.height / 1e6:.0f} "
+            f"million; the ortho step alone needs ~{grid.width * grid.height * ORTHO_BYTES_PER_CELL / 1024**3:.1f} "
+            f"GiB of memory), over the limit of {MAX_ORTHO_CELLS / 1e6:.0f} million. Use a coarser RESOLUTION or a "
+            "smaller EXTENT (the river reach you measure).")
 
 
 @dataclasses.dataclass
