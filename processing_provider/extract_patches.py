@@ -82,7 +82,7 @@ class ExtractPatchesAlgorithm(RiverFlowAlgorithm):
         self.addOutput(QgsProcessingOutputNumber("COUNT", "Instances written"))
 
     def run_step(self, parameters, context, feedback):
-        from ..engine.patches.extract import extract_patches
+        from ..engine.patches.extract import PatchOptions, extract_patches
 
         frames = self.parameterAsRasterLayer(parameters, "FRAMES", context)
         reference = self.parameterAsRasterLayer(parameters, "REFERENCE_FLOW", context)
@@ -98,8 +98,7 @@ class ExtractPatchesAlgorithm(RiverFlowAlgorithm):
         survey_id = (self.parameterAsString(parameters, "SURVEY_ID", context) or "").strip() or \
             os.path.splitext(os.path.basename(frames_path))[0]
         output_dir = self.parameterAsFileOutput(parameters, "OUTPUT_DIR", context)
-        result = extract_patches(
-            frames_path, _file_of(reference), zone, exclude or None,
+        options = PatchOptions(
             points=self.parameterAsInt(parameters, "POINTS", context),
             resolutions=self.parameterAsString(parameters, "RESOLUTIONS", context),
             strides=self.parameterAsString(parameters, "STRIDES", context),
@@ -107,10 +106,11 @@ class ExtractPatchesAlgorithm(RiverFlowAlgorithm):
             patch_size=self.parameterAsInt(parameters, "PATCH_SIZE", context),
             rotate=self.parameterAsBool(parameters, "ROTATE", context),
             seed=self.parameterAsInt(parameters, "SEED", context),
-            survey_id=survey_id, output_dir=output_dir,
+            survey_id=survey_id,
             fps=self.parameterAsDouble(parameters, "FPS", context) or None,
-            compress=self.parameterAsBool(parameters, "COMPRESS", context),
-            progress=self.progress(feedback).sub(0.0, 0.97))
+            compress=self.parameterAsBool(parameters, "COMPRESS", context))
+        result = extract_patches(frames_path, _file_of(reference), zone, exclude or None, options,
+                                 output_dir=output_dir, progress=self.progress(feedback).sub(0.0, 0.97))
         outputs = {"OUTPUT_DIR": output_dir, "COUNT": len(result.rows)}
         # The sink is created only now: a failed extraction leaves no layer behind.
         fields = point_fields([("id", INT), ("file", STRING), ("survey_id", STRING), ("resolution", DOUBLE),

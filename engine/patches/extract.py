@@ -326,47 +326,81 @@ class ExtractionResult:
     metadata: dict
 
 
-def extract_patches(frame_stack_path, reference_path, zone, exclude=None, points=180,
-                    resolutions=PAPER_RESOLUTIONS, strides=PAPER_STRIDES, sequence_length=10,
-                    patch_size=512, rotate=True, seed=0, survey_id="", output_dir=None,
-                    progress=None, fps=None, compress=False):
+@dataclasses.dataclass(frozen=True)
+class PatchOptions:
+    """The settings of one patch extraction (toolbox names in the comments; Eq. 8: POINTS x |RESOLUTIONS| x
+    |STRIDES| instances). :meth:`normalised` parses the lists and checks every value."""
+
+    #: POINTS: target points p_k drawn in the zone
+    points: int = 180
+    #: RESOLUTIONS: ground resolutions of the patches (m/px), a list or comma-separated text
+    resolutions: object = PAPER_RESOLUTIONS
+    #: STRIDES: frame strides (stack frames), a list or comma-separated text
+    strides: object = PAPER_STRIDES
+    #: SEQUENCE_LENGTH: frames per instance (2 = two-frame RAFT)
+    sequence_length: int = 10
+    #: PATCH_SIZE (px)
+    patch_size: int = 512
+    #: ROTATE: a random content rotation per instance, the vectors rotated with it (Eq. 5)
+    rotate: bool = True
+    seed: int = 0
+    #: SURVEY_ID: recorded with every instance; empty: the stack's file name
+    survey_id: str = ""
+    #: FPS: overrides the stack's RIVERFLOW_FPS
+    fps: object = None
+    #: COMPRESS: numpy.savez_compressed instances (same loader)
+    compress: bool = False
+
+    def normalised(self):
+        """The options with the lists parsed and the counts as integers; RiverFlowError on a bad value."""
+        o = dataclasses.replace(self, resolutions=parse_number_list(self.resolutions, float, "RESOLUTIONS"),
+                                strides=parse_number_list(self.strides, int, "STRIDES"), points=int(self.points),
+                                sequence_length=int(self.sequence_length), patch_size=int(self.patch_size))
+        if o.sequence_length < 2:
+            raise RiverFlowError(f"SEQUENCE_LENGTH must be at least 2 frames (2 = two-frame RAFT), got "
+                                 f"{o.sequence_length}.")
+        if o.patch_size < MIN_PATCH_SIZE:
+            raise RiverFlowError(f"PATCH_SIZE must be at least {MIN_PATCH_SIZE} px, got {o.patch_size}.")
+        if o.points < 1:
+            raise RiverFlowError(f"POINTS must be at least 1, got {o.points}.")
+        return o
+
+
+def extract_patches(frame_stack_path, reference_path, zone, exclude=None, options=None, output_dir=None,
+                    progress=None, **keywords):
     """Write a patch dataset (dataset_format) to ``output_dir``; returns :class:`ExtractionResult`.
 
-    ``zone`` / ``exclude``: polygon WKT (string or list, in the frame stack's
-    CRS) or boolean masks on the stack grid. ``resolutions`` m/px,
-    ``strides`` frames, ``patch_size`` px. ``fps`` overrides the stack's
-    RIVERFLOW_FPS. ``compress``: numpy.savez_compressed instances (same
-    loader). The folder appears only when every instance is written.
+    Settings come as a :class:`PatchOptions` (``options``) or as its field names (``points=12,
+    resolutions="0.01,0.02", ...``), not both. ``zone`` / ``exclude``: polygon WKT (string or list,
+    in the frame stack's CRS) or boolean masks on the stack grid. The folder appears only when every
+    instance is written.
     """
     progress = progress or NO_PROGRESS
+    if options is None:
+        options = PatchOptions(**keywords)
+    elif keywords:
+        raise TypeError("give the settings either as options= or as keywords, not both")
     if output_dir is None:
         raise RiverFlowError("No OUTPUT_DIR given for the patch dataset.")
-    resolutions = parse_number_list(resolutions, float, "RESOLUTIONS")
-    strides = parse_number_list(strides, int, "STRIDES")
-    points, sequence_length, patch_size = int(points), int(sequence_length), int(patch_size)
-    if sequence_length < 2:
-        raise RiverFlowError(f"SEQUENCE_LENGTH must be at least 2 frames (2 = two-frame RAFT), got "
-                             f"{sequence_length}.")
-    if patch_size < MIN_PATCH_SIZE:
-        raise RiverFlowError(f"PATCH_SIZE must be at least {MIN_PATCH_SIZE} px, got {patch_size}.")
-    if points < 1:
-        raise RiverFlowError(f"POINTS must be at least 1, got {points}.")
+    options = options.normalised()
     _check_destination(output_dir)
 
     stack = FrameStack(frame_stack_path)
     try:
-        return _extract(stack, reference_path, zone, exclude, points, resolutions, strides, sequence_length,
-                        patch_size, rotate, seed, survey_id, output_dir, progress, fps, compress)
+        return _extract(stack, reference_path, zone, exclude, options, output_dir, progress)
     finally:
         stack.close()
 
 
-def _extract(stack, reference_path, zone, exclude, points, resolutions, strides, sequence_length, patch_size,
-             rotate, seed, survey_id, output_dir, progress, fps, compress):
+def _extract(stack, reference_path, zone, exclude, options, output_dir, progress):
+    points, resolutions, strides = options.points, options.resolutions, options.strides
+    sequence_length, patch_size, rotate, seed = (options.sequence_length, options.patch_size, options.rotate,
+                                                 options.seed)
+    compress = options.compress
     frame_stack_path = stack.path
     grid = stack.grid
-    survey_id = str(survey_id or "").strip() or os.path.splitext(os.path.basename(frame_stack_path))[0]
-    fps = float(fps) if fps else stack.fps
+    survey_id = str(options.survey_id or "").strip() or os.path.splitext(os.path.basename(frame_stack_path))[0]
+    fps = float(options.fps) if options.fps else stack.fps
     if not fps or fps <= 0:
         raise RiverFlowError(f"{frame_stack_path} has no RIVERFLOW_FPS metadata; give the frame rate (FPS) "
                              "of the stack so that dt = stride / fps (Eq. 7) is known.")
