@@ -256,46 +256,11 @@ def _estimate(stack, output_path, options, mask, progress):
     if estimator.is_network and options.consensus_check:
         # the consensus check: DIS on the same windows, after its own pre-processing (median background)
         referee = flow_method("dis").open(options, progress)
-        referee_blender = TileBlender(grid.shape, ("dx", "dy"), tile_overlap)
         if bg_frames is None:
             bg_frames = preprocess.background_frames(stack.frame_count)
 
-    blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
-    total = max(1, len(tiles) * (len(windows) + (1 if bg_frames is not None else 0)))
-    done = 0
-    for t, tile in enumerate(tiles):
-        tile_mask = mask[tile.slices] if mask is not None else None
-        bg = referee_bg = None
-        if bg_frames is not None:
-            frames, _ = _read_frames(stack, bg_frames, tile, None)
-            if background != "none":
-                bg = preprocess.temporal_background(frames, background)
-            if referee is not None:
-                referee_bg = bg if background == "median" else preprocess.temporal_background(frames, "median")
-            del frames
-            done += 1
-            progress.update(done / total, "temporal background")
-        fields = WindowAccumulator(len(windows), (tile.rows, tile.cols), cycle=estimator.window_cycle(len(windows)))
-        referee_fields = WindowAccumulator(len(windows), (tile.rows, tile.cols)) if referee is not None else None
-        for i, frames_idx in enumerate(windows):
-            frames, invalid = _read_frames(stack, frames_idx, tile, nodata)
-            invalid_or_none = invalid if invalid.any() else None
-            prepared = preprocess.prepare_window(frames, bg, options.contrast, invalid_or_none)
-            fields.add(_window_flow(estimator, prepared, (i, len(windows)), tile, invalid, tile_mask, method.label))
-            if referee is not None:
-                prepared = preprocess.prepare_window(frames, referee_bg, options.contrast, invalid_or_none)
-                referee_fields.add(_window_flow(referee, prepared, (i, len(windows)), tile, invalid, tile_mask,
-                                                "DIS"))
-            done += 1
-            progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
-        dx, dy, std, valid = fields.result()
-        del fields
-        blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
-        if referee is not None:
-            rdx, rdy, _, _ = referee_fields.result()
-            referee_blender.add(tile, {"dx": rdx, "dy": rdy})
-            del referee_fields
-
+    blender, referee_blender = _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask, nodata,
+                                                background, bg_frames, options.contrast, method.label, progress)
     dx, dy = blender.result("dx"), blender.result("dy")
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
     where = "the water" if mask is not None else "the whole stack (no MASK)"
@@ -326,22 +291,9 @@ def _estimate(stack, output_path, options, mask, progress):
     v[~water] = np.nan
     speed_std[~water] = np.nan
     valid_fraction = np.where(water, valid_fraction, np.nan)
-    metadata = {"RIVERFLOW_METHOD": method.label, "RIVERFLOW_FRAME_STRIDE": stride,
-                "RIVERFLOW_SEQUENCE_LENGTH": n, "RIVERFLOW_WINDOWS": len(windows), "RIVERFLOW_FPS": repr(float(fps)),
-                "RIVERFLOW_DT": repr(float(dt)), "RIVERFLOW_RESOLUTION": repr(float(grid.res)),
-                "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(options.contrast)),
-                "RIVERFLOW_FRAMES_SOURCE": stack.path}
-    metadata.update(estimator.metadata)
-    if referee is not None:
-        metadata["RIVERFLOW_CONSENSUS_RATIO"] = f"{consensus:.4f}"
-        if np.isfinite(translation):
-            metadata["RIVERFLOW_TRANSLATION_CHECK"] = f"{translation:.4f}"
-    metadata["RIVERFLOW_FRAME_STRIDE_REASON"] = stride_reason
-    if probe is not None:
-        metadata["RIVERFLOW_MOTION_PROBE"] = probe.describe()
-        metadata["RIVERFLOW_MOTION_RATIO"] = f"{motion:.4f}"
-    # the batch summary's quality flags: every warning of the run, one per line
-    metadata["RIVERFLOW_WARNINGS"] = "\n".join(warnings)
+    metadata = _velocity_metadata(method.label, stride, stride_reason, n, windows, fps, dt, grid, background, options,
+                                  stack.path, estimator.metadata, referee is not None, consensus, translation,
+                                  probe, motion, warnings)
     progress.update(1.0, "writing")
     write_velocity_raster(output_path, grid, u, v,
                           extra_bands={"speed_std": speed_std, "valid_fraction": valid_fraction},
@@ -351,6 +303,73 @@ def _estimate(stack, output_path, options, mask, progress):
     return VelocityResult(output_path, method.name, len(windows), n, stride, float(fps), dt, grid.res, len(tiles),
                           int(water.sum()), float(np.nanmedian(speed)) if water.any() else math.nan, vectors,
                           grid.crs_wkt, adaptation, consensus, motion, stride_reason, tuple(warnings))
+
+
+def _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask, nodata, background, bg_frames,
+                     contrast, label, progress):
+    """Every window of every tile through the method (and the DIS referee of the consensus check), the
+    windows aggregated per tile (median and spread), the tiles blended; returns the blender of the method's
+    ``dx, dy, std, valid`` and that of the referee's ``dx, dy`` (None without a referee)."""
+    grid = stack.grid
+    referee_blender = TileBlender(grid.shape, ("dx", "dy"), tile_overlap) if referee is not None else None
+    blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
+    total = max(1, len(tiles) * (len(windows) + (1 if bg_frames is not None else 0)))
+    done = 0
+    for t, tile in enumerate(tiles):
+        tile_mask = mask[tile.slices] if mask is not None else None
+        bg = referee_bg = None
+        if bg_frames is not None:
+            frames, _ = _read_frames(stack, bg_frames, tile, None)
+            if background != "none":
+                bg = preprocess.temporal_background(frames, background)
+            if referee is not None:
+                referee_bg = bg if background == "median" else preprocess.temporal_background(frames, "median")
+            del frames
+            done += 1
+            progress.update(done / total, "temporal background")
+        fields = WindowAccumulator(len(windows), (tile.rows, tile.cols), cycle=estimator.window_cycle(len(windows)))
+        referee_fields = WindowAccumulator(len(windows), (tile.rows, tile.cols)) if referee is not None else None
+        for i, frames_idx in enumerate(windows):
+            frames, invalid = _read_frames(stack, frames_idx, tile, nodata)
+            invalid_or_none = invalid if invalid.any() else None
+            prepared = preprocess.prepare_window(frames, bg, contrast, invalid_or_none)
+            fields.add(_window_flow(estimator, prepared, (i, len(windows)), tile, invalid, tile_mask, label))
+            if referee is not None:
+                prepared = preprocess.prepare_window(frames, referee_bg, contrast, invalid_or_none)
+                referee_fields.add(_window_flow(referee, prepared, (i, len(windows)), tile, invalid, tile_mask,
+                                                "DIS"))
+            done += 1
+            progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
+        dx, dy, std, valid = fields.result()
+        del fields
+        blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
+        if referee is not None:
+            rdx, rdy, _, _ = referee_fields.result()
+            referee_blender.add(tile, {"dx": rdx, "dy": rdy})
+            del referee_fields
+    return blender, referee_blender
+
+
+def _velocity_metadata(label, stride, stride_reason, n, windows, fps, dt, grid, background, options, source,
+                       estimator_metadata, has_referee, consensus, translation, probe, motion, warnings):
+    """The RIVERFLOW_* metadata of the velocity raster: how it was made, and every warning of the run."""
+    metadata = {"RIVERFLOW_METHOD": label, "RIVERFLOW_FRAME_STRIDE": stride,
+                "RIVERFLOW_SEQUENCE_LENGTH": n, "RIVERFLOW_WINDOWS": len(windows), "RIVERFLOW_FPS": repr(float(fps)),
+                "RIVERFLOW_DT": repr(float(dt)), "RIVERFLOW_RESOLUTION": repr(float(grid.res)),
+                "RIVERFLOW_BACKGROUND": background, "RIVERFLOW_CONTRAST": str(bool(options.contrast)),
+                "RIVERFLOW_FRAMES_SOURCE": source}
+    metadata.update(estimator_metadata)
+    if has_referee:
+        metadata["RIVERFLOW_CONSENSUS_RATIO"] = f"{consensus:.4f}"
+        if np.isfinite(translation):
+            metadata["RIVERFLOW_TRANSLATION_CHECK"] = f"{translation:.4f}"
+    metadata["RIVERFLOW_FRAME_STRIDE_REASON"] = stride_reason
+    if probe is not None:
+        metadata["RIVERFLOW_MOTION_PROBE"] = probe.describe()
+        metadata["RIVERFLOW_MOTION_RATIO"] = f"{motion:.4f}"
+    # the batch summary's quality flags: every warning of the run, one per line
+    metadata["RIVERFLOW_WARNINGS"] = "\n".join(warnings)
+    return metadata
 
 
 def _translation_check(stack, estimator, referee, mask, nodata, tile_size, n, options, dx, dy, inside, label,
