@@ -107,11 +107,22 @@ def digest(path):
     return h.hexdigest()[:12]
 
 
+#: --duration: clip length of the big presets (s); the small preset's is scaled by the same factor
+DURATION = {"value": HELDOUT_DURATION}
+
+
 def overrides(preset):
+    scale = DURATION["value"] / HELDOUT_DURATION
     if preset == "small":
-        return {"duration": SMALL_DURATION}
+        return {"duration": SMALL_DURATION * scale}
     return {"image_width": recipe.CLIP["image_width"], "image_height": recipe.CLIP["image_height"],
-            "duration": HELDOUT_DURATION, "gsd": HELDOUT_GSD}
+            "duration": DURATION["value"], "gsd": HELDOUT_GSD}
+
+
+def survey_name(preset, seed):
+    """Clips of another length are other surveys (their own folders and cached outputs)."""
+    suffix = "" if DURATION["value"] == HELDOUT_DURATION else f"_d{DURATION['value']:g}"
+    return f"heldout_{preset}_{seed}{suffix}"
 
 
 def water_mask(survey_dir, grid):
@@ -122,7 +133,7 @@ def water_mask(survey_dir, grid):
 
 
 def prepare(preset, seed):
-    name = f"heldout_{preset}_{seed}"
+    name = survey_name(preset, seed)
     sdir = os.path.join(WORK, "surveys", name)
     stack = os.path.join(WORK, "stacks", name + ".tif")
     fem = os.path.join(WORK, "fem", name + ".tif")
@@ -242,7 +253,11 @@ def main(argv=None):
     p.add_argument("--weights", default=None, help="MF-RAFT weights to evaluate instead of the bundled ones")
     p.add_argument("--two-frame-weights", default=None, help="two-frame weights instead of the bundled baseline")
     p.add_argument("--output", default=RESULT, help="the markdown table to write (default %(default)s)")
+    p.add_argument("--duration", type=float, default=HELDOUT_DURATION,
+                   help="clip length of the 30 fps presets in seconds (the small preset's scaled alike); longer "
+                        "clips give the temporal background more of the moving pattern to average out")
     args = p.parse_args(argv)
+    DURATION["value"] = args.duration
     for bundled, given in ((BUNDLED, args.weights), (RAFT2, args.two_frame_weights)):
         if given:
             if not os.path.isfile(given):
@@ -277,6 +292,8 @@ def main(argv=None):
                                  "fem": compare(pred, fem)})
     # the bundled weights' results.json is never overwritten by a run on other weights
     results = f"results_{digest(args.weights or args.two_frame_weights)}.json" if WEIGHTS_IN_USE else "results.json"
+    if args.duration != HELDOUT_DURATION:
+        results = results.replace(".json", f"_d{args.duration:g}.json")
     with open(os.path.join(WORK, results), "w", encoding="utf-8") as f:
         json.dump(rows, f, indent=1)
     write_markdown(rows, seeds, strides, labels, args.output)
@@ -294,15 +311,16 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT):
              "Command: `/usr/bin/python3 benchmarks/bench_heldout.py"
              + "".join(f" {flag} {os.path.relpath(WEIGHTS_IN_USE[path], REPO)}"
                        for flag, path in (("--weights", BUNDLED), ("--two-frame-weights", RAFT2))
-                       if path in WEIGHTS_IN_USE) + "` "
+                       if path in WEIGHTS_IN_USE)
+             + (f" --duration {DURATION['value']:g}" if DURATION["value"] != HELDOUT_DURATION else "") + "` "
              f"(seeds {', '.join(map(str, seeds))}; strides {', '.join(map(str, strides))} at 30 fps, "
              "x0.6 for the 10 fps `small` preset).", "",
              f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores (shared), no GPU. "
              f"Weights: " + ", ".join(f"`{k}` tensors sha256 {v}..." for k, v in weights.items()) + ".", "",
              "Surveys: `engine.synthetic` presets at their own look (no domain randomisation), seeds never used in "
              f"training (train 101-106, validation 201), {recipe.CLIP['image_width']} x "
-             f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {HELDOUT_DURATION} s at 30 fps "
-             f"(`small`: 256 x 160 px, {SMALL_DURATION} s at 10 fps); georeferenced with "
+             f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {DURATION['value']:g} s at 30 fps "
+             f"(`small`: 256 x 160 px, {SMALL_DURATION * DURATION['value'] / HELDOUT_DURATION:g} s at 10 fps); georeferenced with "
              "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
              "`engine.velocity.run.estimate_velocity` (networks on 128 px tiles with 32 px overlap, the others on "
              "one tile; MF-RAFT: 6-frame windows starting one stride apart, each run in one of its 4 mirror "

@@ -156,6 +156,63 @@ def run_method(label, stack, key):
         return out, json.load(f)["seconds"]
 
 
+class PeerField:
+    """A peer's velocity on the stack grid (m/s, u east, v north), like the engine's velocity raster."""
+
+    def __init__(self, u, v):
+        self.u, self.v = u, v
+        self.speed = np.hypot(u, v)
+
+
+def run_peers(python, stack, key, grid):
+    """OpenPIV, pyorc and RIVeR on the stack's pairs at STRIDE (real_footage_peers.py, in their own venv).
+
+    Their vectors, on their grids of window centres, are interpolated bilinearly onto the stack's cells
+    (cells outside the outermost centres: nodata), so that every statistic below is taken as for the
+    plugin's methods. Returns label -> (field, seconds).
+    """
+    import subprocess
+
+    import cv2
+    from osgeo import gdal
+
+    out_dir = os.path.join(WORK, f"peers_{key}")
+    script = os.path.join(HERE, "real_footage_peers.py")
+    names = ("OpenPIV", "pyorc", "RIVeR")
+    if not all(os.path.exists(os.path.join(out_dir, f"{n}.npz")) for n in names):
+        os.makedirs(out_dir, exist_ok=True)
+        frames_path = os.path.join(out_dir, "frames.npy")
+        ds = gdal.Open(stack)
+        np.save(frames_path, ds.ReadAsArray())
+        ds = None
+        began = time.time()
+        # an argument list, never a shell string: the paths are the user's
+        subprocess.run([python, script, frames_path, str(STRIDE), out_dir], check=True)
+        os.remove(frames_path)
+        log(f"peers: {time.time() - began:.0f} s")
+    dt = STRIDE / 25.0
+    res = grid.res
+    out = {}
+    for name in names:
+        path = os.path.join(out_dir, f"{name}.npz")
+        if not os.path.exists(path):
+            continue
+        d = np.load(path)
+        cx, cy = d["cx"], d["cy"]
+        # fractional index of every cell centre in the peer's grid (its centres are evenly spaced)
+        cols = (np.arange(grid.width, dtype=np.float32) - cx[0]) / (cx[1] - cx[0])
+        rows = (np.arange(grid.height, dtype=np.float32) - cy[0]) / (cy[1] - cy[0])
+        map_x, map_y = np.meshgrid(cols, rows)
+
+        def on_cells(a):
+            return cv2.remap(a.astype(np.float32), map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                             borderValue=float("nan"))
+
+        dx, dy = on_cells(d["dx"]), on_cells(d["dy"])
+        out[f"{name} (peer)"] = (PeerField(dx * res / dt, -dy * res / dt), float(d["seconds"]))
+    return out
+
+
 def mean_direction_deg(u, v):
     """Direction of the mean unit vector, degrees clockwise from image up (= nominal north), towards."""
     s = np.hypot(u, v)
@@ -170,6 +227,9 @@ def main(argv=None):
     p.add_argument("--gsd", type=float, default=0.025, help="assumed ground sampling distance of the video, m/px")
     p.add_argument("--resolution", type=float, default=0.05, help="frame-stack resolution, m/px")
     p.add_argument("--methods", default=",".join(METHODS))
+    p.add_argument("--peers-python", default=None, metavar="PYTHON",
+                   help="the Python of a throwaway venv with OpenPIV, pyorc and RIVeR (benchmarks/README.md): "
+                        "their LSPIV on the same stack and pairs, side by side (real_footage_peers.py)")
     args = p.parse_args(argv)
     if not os.path.isfile(args.video):
         sys.exit(f"{args.video} not found: this benchmark needs the real clip of ../shared/data/real/ "
@@ -188,9 +248,13 @@ def main(argv=None):
               for name, cols, rows in STATIC]
     labels = [m.strip() for m in args.methods.split(",") if m.strip()]
     fields, rows = {}, []
-    for label in labels:
-        out, seconds = run_method(label, stack, key)
-        vel = read_velocity_raster(out)
+    peers = run_peers(args.peers_python, stack, key, grid) if args.peers_python else {}
+    for label in labels + list(peers):
+        if label in peers:
+            vel, seconds = peers[label]
+        else:
+            out, seconds = run_method(label, stack, key)
+            vel = read_velocity_raster(out)
         fields[label] = vel
         ok = water & np.isfinite(vel.u)
         sp = vel.speed[ok]
@@ -214,6 +278,7 @@ def main(argv=None):
                         for k in range(0, NETWORK_TILE_STEP, 8)]
             row["ratio"] = float(np.nanmedian(ratio[fast]))
             row["phase_range"] = (float(np.nanmin(by_phase)), float(np.nanmax(by_phase)))
+    labels = labels + list(peers)
     pairs = {}
     for a in labels:
         for b in labels:
@@ -228,7 +293,9 @@ def main(argv=None):
 def write_markdown(args, rows, pairs, labels, grid, size):
     lines = ["# Real footage: every method on the Navizence clip (no ground truth)", "",
              f"Command: `OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', '')} /usr/bin/python3 "
-             f"benchmarks/bench_real_footage.py --gsd {args.gsd:g} --resolution {args.resolution:g}`  ",
+             f"benchmarks/bench_real_footage.py --gsd {args.gsd:g} --resolution {args.resolution:g}"
+             f" --methods {','.join(m for m in labels if not m.endswith('(peer)'))}"
+             + (" --peers-python VENV/bin/python" if any(m.endswith("(peer)") for m in labels) else "") + "`  ",
              f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores (shared), no GPU.", "",
              f"Clip: `{os.path.relpath(args.video, REPO)}`, {size[0]} x {size[1]} px, 100 frames at 25 fps, nadir "
              f"from about 30 m, no GCPs. Georeferenced through four pseudo-GCPs at the frame corners at an "
@@ -238,6 +305,12 @@ def write_markdown(args, rows, pairs, labels, grid, size):
              f"Velocity with `estimate_velocity` at the plugin's defaults, FRAME_STRIDE {STRIDE} "
              f"(dT = {STRIDE / 25:.2f} s); the networks on one window every {WINDOW_STEP} frames (9 windows of "
              "6 frames for MF-RAFT, 10 pairs for RAFT), the classical methods on every pair (50 windows).", "",
+             *((["Peers (rows '(peer)', `benchmarks/real_footage_peers.py` in a throwaway venv: OpenPIV 0.26, "
+                 "pyorc 0.9 with its `Frames.normalize`, RIVeR 3.7's multipass FFT correlation with its CLAHE "
+                 "filter): the same stack and the same 50 pairs, each tool's own typical settings at 32 px "
+                 "windows (RIVeR: 64 then 32 px), their vectors on 16 px window centres interpolated "
+                 "bilinearly onto the cells; OpenPIV drops vectors below a peak-to-peak ratio of 1.2, hence "
+                 "its coverage.", ""]) if any(m.endswith("(peer)") for m in labels) else []),
              "## Speeds over the water, and over ground that does not move", "",
              "Direction: of the mean unit vector, degrees clockwise from image up, towards. Static: median "
              "speed read where the truth is 0.", "",

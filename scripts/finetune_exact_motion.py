@@ -34,6 +34,10 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=1200)
     p.add_argument("--batch", type=int, default=4)
     p.add_argument("--crop", type=int, default=64)
+    p.add_argument("--crops", default=None, metavar="A,B,...",
+                   help="exact-motion batches cycle through these window sizes (px) instead of --crop, so that "
+                        "the reading does not depend on the window (the tile edge, and the seams it makes); "
+                        "the stream batches keep --crop")
     p.add_argument("--lr", type=float, default=1e-4)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=1)
@@ -63,10 +67,16 @@ def main(argv=None):
     init = args.init or BUNDLED_WEIGHTS
     model, metadata = load_model(init, device="cpu")
     n = int(metadata["sequence_length"])
-    data = exact_motion.ExactMotionDataset(args.steps * args.batch, size=args.crop, sequence_length=n,
-                                           channels=model.config["in_channels"], seed=args.seed)
-    loader = torch.utils.data.DataLoader(data, batch_size=args.batch, shuffle=False, collate_fn=collate,
-                                         num_workers=args.workers)
+    crops = [int(c) for c in args.crops.split(",")] if args.crops else [args.crop]
+
+    def exact_batches(crop, index):
+        # one loader per window size, each with its own seed (instances differ between sizes)
+        data = exact_motion.ExactMotionDataset(args.steps * args.batch, size=crop, sequence_length=n,
+                                               channels=model.config["in_channels"], seed=args.seed + 1000 * index)
+        return iter(torch.utils.data.DataLoader(data, batch_size=args.batch, shuffle=False, collate_fn=collate,
+                                                num_workers=args.workers))
+
+    loaders = [exact_batches(c, i) for i, c in enumerate(crops)]
     stream = None
     if args.stream_every > 0:
         from riverflow.models.stream import StreamBatches, WorldChunks, stream_options
@@ -86,14 +96,17 @@ def main(argv=None):
                    extra={"finetuned_from": os.path.basename(init), "finetune": "exact motion (models/exact_motion.py)",
                           "finetune_steps": step, "finetune_lr": args.lr, "finetune_seed": args.seed,
                           "finetune_loss": "relative" if args.relative else "sequence L1",
-                          "finetune_crop": args.crop, "finetune_stream_every": args.stream_every,
+                          "finetune_crop": args.crops or args.crop, "finetune_stream_every": args.stream_every,
                           "finetune_loss_last100": sum(losses[-100:]) / max(1, len(losses[-100:]))})
         model.train()
 
-    sums = {}
-    for step, batch in enumerate(loader, start=1):
+    sums, exact_count = {}, 0
+    for step in range(1, args.steps + 1):
         if stream is not None and step % args.stream_every == 0:
-            batch = next(stream)  # the exact-motion batch of this step is skipped (it costs little)
+            batch = next(stream)
+        else:
+            batch = next(loaders[exact_count % len(loaders)])
+            exact_count += 1
         lr = args.lr * 0.5 * (1 + math.cos(math.pi * (step - 1) / args.steps))
         for group in optimizer.param_groups:
             group["lr"] = lr
