@@ -61,7 +61,10 @@ WEIGHTS_IN_USE = {}
 #: label -> (engine method, weights, preprocessing (background, contrast), orientation-averaging passes,
 #: other engine settings)
 METHODS = {
-    # the networks with the plugin's defaults for them: raw frames (as trained), contrast normalisation,
+    # the networks with the plugin's defaults for them: raw frames (as trained; SUBTRACT_BACKGROUND auto
+    # picks raw frames on these clips, whose pattern travels under 48 px; on --duration 4 clips it removes
+    # the median weighted by the local motion, which the "(median background)" row, the median removed
+    # everywhere, approximates), contrast normalisation,
     # every window one stride apart with the 4 orientations spread over the windows, and the toolbox's
     # default self-supervised adaptation (ADAPTATION_STEPS -1) or none
     "MF-RAFT (adapted)": ("mf-raft", BUNDLED, ("none", True), 4, {"adaptation_steps": -1}),

@@ -22,7 +22,7 @@ import os
 import numpy as np
 
 from ..engine.errors import MissingDependencyError, RiverFlowError
-from ..engine.velocity import methods
+from ..engine.velocity import methods, preprocess
 from ..engine.velocity.options import ORIENTATION_PASSES
 
 #: orientation-averaging choices: passes -> (mirror x, mirror y, transpose) of each pass
@@ -85,7 +85,11 @@ def flow_back(flow, mirror_x, mirror_y, transpose):
 class NetworkFlow(methods.WindowFlow):
     """A loaded network, called on one window of frames."""
 
-    background = "none"  # the networks learnt from raw frames, static bed and glare included (README.md)
+    # the networks learnt from raw frames, static bed and glare included (README.md), and read them right
+    # where the bed is faint; where the stack is long enough for a clean temporal median, removing it
+    # takes the bed's pull off their reading (engine/velocity/preprocess.py)
+    background = "median"
+    background_min_travel_px = preprocess.NETWORK_BACKGROUND_MIN_TRAVEL_PX
     is_network = True
     #: spread the orientation passes over the windows when there are enough of them (see __call__)
     rotate_orientations = True

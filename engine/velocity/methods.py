@@ -30,7 +30,9 @@ class WindowFlow:
 
     * ``sequence_length``: frames per window when SEQUENCE_LENGTH is not given;
     * ``tile_size`` and :meth:`tile_overlap_for`: tiling when TILE_SIZE / TILE_OVERLAP are not given;
-    * ``background``: SUBTRACT_BACKGROUND when ``auto``;
+    * ``background``: SUBTRACT_BACKGROUND when ``auto``; ``background_min_travel_px``: if set, that
+      background only where the surface pattern travels at least this far over the stack (the motion
+      check's probe), else none (the median of a short clip still holds the moving pattern);
     * ``window_step_strides``: strides between window starts when WINDOW_STEP is 0
       (None: ``N-1``, windows that share only their end frame);
     * ``trained_displacement``: ``(low, high, target)`` px per stride the method is
@@ -43,6 +45,7 @@ class WindowFlow:
     sequence_length = 2
     tile_size = DEFAULT_TILE_SIZE
     background = "median"
+    background_min_travel_px = None
     window_step_strides = None
     trained_displacement = None
     #: dense optical flow reads a few px per stride best: sub-pixel steps lose relative precision,

@@ -20,6 +20,15 @@ BACKGROUNDS = ("none", "mean", "median")
 #: frames sampled (evenly over the stack) for the temporal background
 BACKGROUND_FRAMES = 60
 
+#: the networks remove the temporal median only where the surface pattern travels at least this far over
+#: the stack (px). The median is then the static layer alone (bed, fixed glare, standing waves), which
+#: otherwise pulls a network's reading towards zero (Navizence: 0.86 of the classical methods on raw
+#: frames, 0.94 with the median removed, weighted cell by cell by the local motion,
+#: run._background_weight). On shorter clips the median still holds a blurred copy of the moving
+#: pattern, and frames minus that copy are a pattern the networks never saw: on the held-out 1 s clips
+#: (6-29 px of travel) MF-RAFT read 1.0-2.5 x the truth, on 4 s clips (60 and 115 px) 0.99
+#: (benchmarks/results/heldout_long.md).
+NETWORK_BACKGROUND_MIN_TRAVEL_PX = 48.0
 #: below this many stack frames the background still contains the moving pattern (warned about)
 BACKGROUND_MIN_FRAMES = 30
 

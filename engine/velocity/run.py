@@ -227,7 +227,7 @@ def _estimate(stack, output_path, options, mask, progress):
             for message in pull_messages(probe, stride, _largest_displacement(estimator)):
                 progress.info(message)
     dt = time_step(stride, fps)
-    background = estimator.background if options.background == "auto" else options.background
+    background = _background(options, estimator, stack, probe, progress)
     window_step = options.window_step or (estimator.window_step_strides or 0) * stride
     windows = time_windows(stack.frame_count, n, stride, window_step)
     progress.info(f"{len(windows)} window(s) of {n} frames, stride {stride} ({frames_needed(n, stride)} stack "
@@ -250,7 +250,7 @@ def _estimate(stack, output_path, options, mask, progress):
     adaptation = None
     if estimator.is_network and options.adaptation_steps != 0:
         adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles), len(windows),
-                            progress.sub(0.0, ADAPTATION_SHARE), probe)
+                            progress.sub(0.0, ADAPTATION_SHARE), probe, background)
         progress = progress.sub(ADAPTATION_SHARE, 1.0)
     referee = None
     if estimator.is_network and options.consensus_check:
@@ -259,8 +259,13 @@ def _estimate(stack, output_path, options, mask, progress):
         if bg_frames is None:
             bg_frames = preprocess.background_frames(stack.frame_count)
 
+    # SUBTRACT_BACKGROUND auto for a network: the median is removed only where the pattern travels far
+    # enough, cell by cell (slow water and the banks keep their raw frames)
+    local_travel = (estimator.background_min_travel_px
+                    if options.background == "auto" and background != "none" and options.contrast else None)
     blender, referee_blender = _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask, nodata,
-                                                background, bg_frames, options.contrast, method.label, progress)
+                                                background, bg_frames, options.contrast, method.label, progress,
+                                                local_travel, stride)
     dx, dy = blender.result("dx"), blender.result("dy")
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
     where = "the water" if mask is not None else "the whole stack (no MASK)"
@@ -306,7 +311,7 @@ def _estimate(stack, output_path, options, mask, progress):
 
 
 def _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask, nodata, background, bg_frames,
-                     contrast, label, progress):
+                     contrast, label, progress, local_travel=None, stride=1):
     """Every window of every tile through the method (and the DIS referee of the consensus check), the
     windows aggregated per tile (median and spread), the tiles blended; returns the blender of the method's
     ``dx, dy, std, valid`` and that of the referee's ``dx, dy`` (None without a referee)."""
@@ -325,6 +330,8 @@ def _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, ma
             if referee is not None:
                 referee_bg = bg if background == "median" else preprocess.temporal_background(frames, "median")
             del frames
+            if bg is not None and local_travel is not None:
+                bg = bg * _background_weight(stack, windows[0], tile, nodata, bg, stride, local_travel)
             done += 1
             progress.update(done / total, "temporal background")
         fields = WindowAccumulator(len(windows), (tile.rows, tile.cols), cycle=estimator.window_cycle(len(windows)))
@@ -348,6 +355,25 @@ def _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, ma
             referee_blender.add(tile, {"dx": rdx, "dy": rdy})
             del referee_fields
     return blender, referee_blender
+
+
+def _background_weight(stack, frames_idx, tile, nodata, bg, stride, least):
+    """Per cell, 0..1: the share of the temporal background removed from a network's input.
+
+    The median is the static layer only where the surface pattern travels far over the stack: 1 where it
+    travels ``least`` px or more, 0 below half of that (slow water, eddies, the banks: there the median
+    still holds the pattern, and frames minus it read as spurious motion: on Navizence 0.67 m/s where
+    the classical methods read 0.22), a linear ramp between. The travel is DIS's mean over the
+    consecutive frames of the run's first window (``stride`` apart), smoothed over about 4 cells."""
+    import cv2
+
+    from .classical import dis_window
+
+    frames, invalid = _read_frames(stack, frames_idx, tile, nodata)
+    flow = dis_window(preprocess.prepare_window(frames, bg, True, invalid if invalid.any() else None))
+    travel = np.hypot(flow[0], flow[1]) / max(int(stride), 1) * (stack.frame_count - 1)
+    travel = cv2.GaussianBlur(np.nan_to_num(travel).astype(np.float32), (0, 0), 4.0)
+    return np.clip(2.0 * travel / float(least) - 1.0, 0.0, 1.0).astype(np.float32)
 
 
 def _velocity_metadata(label, stride, stride_reason, n, windows, fps, dt, grid, background, options, source,
@@ -398,6 +424,28 @@ def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
     if tile_mask is not None:
         flow[:, ~tile_mask] = np.nan
     return flow
+
+
+def _background(options, estimator, stack, probe, progress):
+    """SUBTRACT_BACKGROUND as run: the user's choice, else the method's own (the networks': by how far the
+    surface pattern travels over the stack, ``WindowFlow.background_min_travel_px``)."""
+    if options.background != "auto":
+        return options.background
+    least = estimator.background_min_travel_px
+    if least is None or estimator.background == "none":
+        return estimator.background
+    travel = probe.per_frame * (stack.frame_count - 1) if probe is not None else math.nan
+    if np.isfinite(travel) and travel >= least:
+        progress.info(f"Background (SUBTRACT_BACKGROUND auto): the temporal {estimator.background} is removed before "
+                      f"the network. The surface pattern travels about {travel:.0f} px over the stack, so it holds "
+                      "only what does not move (bed, fixed glare, standing waves), which would pull the reading down.")
+        return estimator.background
+    what = f"only about {travel:.0f} px" if np.isfinite(travel) else "an unknown distance (no motion check)"
+    progress.info(f"Background (SUBTRACT_BACKGROUND auto): the network sees the frames as they are. The surface "
+                  f"pattern travels {what} over the stack (under {least:.0f} px), so its temporal "
+                  f"{estimator.background} would still hold the moving pattern. A visible static bed then pulls the "
+                  "reading down; a longer clip lets the plugin remove it.")
+    return "none"
 
 
 def _probe(stack, mask, progress):
@@ -519,7 +567,7 @@ ADAPTATION_MIN_TRAVEL_PX = 16.0
 ADAPTATION_SHARE = 0.5
 
 
-def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress, probe=None):
+def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress, probe=None, background="none"):
     """Adapt the network to this stack before inference; log the loss; save OUTPUT_MODEL if asked."""
     from .adaptation_sampler import StackCropSampler
 
@@ -552,7 +600,7 @@ def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress,
     sampler = StackCropSampler(stack, max(n, 4), options.frame_stride, mask, nodata, options.contrast,
                                loss_background,
                                _read_frames, crop, seed=options.seed,
-                               input_background=options.background not in ("auto", "none"), input_frames=n)
+                               input_background=background != "none", input_frames=n)
     report = estimator.adapt(sampler, options, tiles, windows, progress)
     if not report.adapted:
         progress.info(f"Warning: no self-supervised adaptation: {report.skipped_reason}. The unadapted weights are "
