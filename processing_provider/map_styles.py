@@ -63,10 +63,13 @@ def fit_speed_ramp(layer, path=None):
     renderer.setClassificationMax(high)
     # fixed limits: the style's own "cumulative cut of the visible area" would redraw the ramp from whatever
     # part of the river is on screen (and a project saved before any canvas drew it keeps 0-2 m/s)
-    from qgis.core import QgsRasterMinMaxOrigin
+    from qgis.core import Qgis, QgsRasterMinMaxOrigin
 
     origin = renderer.minMaxOrigin()
-    origin.setLimits(QgsRasterMinMaxOrigin.None_)
+    # newer QGIS has the enum as Qgis.RasterRangeLimit (NotSet); on 3.44 the old name None_ resolves to
+    # another enum's member and setLimits refuses it. 3.22 has only the old name.
+    range_limit = getattr(Qgis, "RasterRangeLimit", None)
+    origin.setLimits(range_limit.NotSet if range_limit is not None else QgsRasterMinMaxOrigin.None_)
     renderer.setMinMaxOrigin(origin)
     layer.triggerRepaint()
     return low, high
