@@ -213,33 +213,54 @@ class NetworkFlow(methods.WindowFlow):
             return 512
         return int(max(64, -(-int(round(4 * float(patch) / 3)) // 32) * 32))
 
-    def __call__(self, frames, window=0, windows=1):
-        """The window's flow. With at least as many windows as orientation passes, each window is run
-        in one orientation, in turn (window k in pass k mod passes): the median over the windows then
-        averages the orientations at the cost of one pass per window. Fewer windows: every window
-        is run in every orientation and the flows are averaged."""
-        frames = np.asarray(frames, dtype=np.float32)
-        if len(self.passes) == 1:
-            return self._flow(frames)
-        if self.rotate_orientations and windows >= len(self.passes):
-            orientation = self.passes[window % len(self.passes)]
-            return flow_back(self._flow(transform_frames(frames, *orientation)), *orientation).astype(np.float32)
-        total = None
-        for orientation in self.passes:
-            flow = flow_back(self._flow(transform_frames(frames, *orientation)), *orientation)
-            total = flow if total is None else total + flow
-        return (total / len(self.passes)).astype(np.float32)
+    def orientations_of(self, window, windows):
+        """The orientation passes window ``window`` of ``windows`` runs in. With at least as many windows as
+        passes, each window is run in one orientation, in turn (window k in pass k mod passes): the median
+        over the windows then averages the orientations at the cost of one pass per window. Fewer
+        windows: every window runs in every orientation and the flows are averaged."""
+        if len(self.passes) > 1 and self.rotate_orientations and windows >= len(self.passes):
+            return (self.passes[window % len(self.passes)],)
+        return self.passes
 
-    def _flow(self, frames):
-        if not self.pairwise:
-            return np.asarray(self.inference.predict_flow(self.model, frames, self.iterations, self.device),
-                              dtype=np.float32)
-        acc = None
-        for k in range(len(frames) - 1):
-            flow = np.asarray(self.inference.predict_flow(self.model, frames[k:k + 2], self.iterations,
-                                                          self.device), dtype=np.float32)
-            acc = flow if acc is None else acc + flow
-        return acc / (len(frames) - 1)
+    def window_batch(self, rows, cols):
+        """Windows of a ``rows`` x ``cols`` tile the engine hands to :meth:`flows` at once: as many as fill
+        one forward pass of the network (``inference.batch_size``), counting every orientation and pair."""
+        per_window = (1 if self.rotate_orientations else len(self.passes)) * (
+            max(1, self.sequence_length - 1) if self.pairwise else 1)
+        return max(1, int(self.inference.batch_size(rows, cols)) // per_window)
+
+    def __call__(self, frames, window=0, windows=1):
+        """The flow of one window (see :meth:`orientations_of`)."""
+        return self.flows([frames], window, windows)[0]
+
+    def flows(self, windows_frames, first=0, windows=1):
+        """The flows of consecutive windows ``first``, ``first + 1``, ... of the run's ``windows``, each
+        mapped back from its orientation(s) and averaged over them (and, pairwise, over its pairs).
+        Every network input of the call goes through ``inference.predict_flows`` together (batched)."""
+        inputs, owners = [], []
+        for j, frames in enumerate(windows_frames):
+            frames = np.asarray(frames, dtype=np.float32)
+            for orientation in self.orientations_of(first + j, windows):
+                seen = transform_frames(frames, *orientation) if any(orientation) else frames
+                parts = [seen[k:k + 2] for k in range(len(seen) - 1)] if self.pairwise else [seen]
+                for part in parts:
+                    inputs.append(part)
+                    owners.append((j, orientation))
+        results = self._network_flows(inputs)
+        total = [None] * len(windows_frames)
+        counts = [0] * len(windows_frames)
+        for (j, orientation), flow in zip(owners, results):
+            flow = np.asarray(flow, dtype=np.float32)
+            if any(orientation):
+                flow = flow_back(flow, *orientation)
+            total[j] = flow if total[j] is None else total[j] + flow
+            counts[j] += 1
+        return [(t / c).astype(np.float32) if c > 1 else np.ascontiguousarray(t, dtype=np.float32)
+                for t, c in zip(total, counts)]
+
+    def _network_flows(self, inputs):
+        """The network on each input (N, h, w), batched: a list of flows (2, h, w) in px per step."""
+        return self.inference.predict_flows(self.model, inputs, self.iterations, self.device)
 
 
 class _NetworkMethod(methods.FlowMethod):

@@ -92,6 +92,20 @@ def correlation_bytes(height, width):
     return int(4 * cells * cells * 4 / 3)
 
 
+#: most windows predict_flows runs through the network in one forward pass. On the CPU a batch of one
+#: window takes PyTorch's slow convolution path for part of the update block (bundled weights, 6 frames
+#: of 128 x 128 px, 2 cores, PyTorch 1.13: 224 ms a window alone, 101 ms in a batch of 2, 83 in one of 8;
+#: benchmarks/results/mfraft_speed.md); beyond 8 the activations outgrow the caches and it slows again
+MAX_BATCH = 8
+#: correlation memory (float32 bytes) one forward pass may hold over its whole batch
+BATCH_CORRELATION_BYTES = 512 * 2 ** 20
+
+
+def batch_size(height, width):
+    """How many windows of H x W px :func:`predict_flows` runs at once (1 to :data:`MAX_BATCH`)."""
+    return int(max(1, min(MAX_BATCH, BATCH_CORRELATION_BYTES // max(1, correlation_bytes(height, width)))))
+
+
 def predict_flow(model, frames, iterations=12, device=None, flow_init=None):
     """Flow of one window: numpy float32 (2, H, W) = [dx, dy], px per frame step, dx right, dy down.
 
@@ -102,25 +116,49 @@ def predict_flow(model, frames, iterations=12, device=None, flow_init=None):
     all-pairs correlation, :func:`correlation_bytes`): about 70 MB at 512 x 512 px,
     1.1 GB at 1024 x 1024; larger windows are refused, tile them.
     """
+    init = None if flow_init is None else [flow_init]
+    return predict_flows(model, [frames], iterations, device, init)[0]
+
+
+def predict_flows(model, windows, iterations=12, device=None, flow_inits=None):
+    """:func:`predict_flow` of several windows, run in batches of up to :func:`batch_size` windows of the
+    same shape (one forward pass each); the flows in the order of ``windows``.
+
+    The network treats the windows of a batch independently (instance norm per window, no batch norm
+    at inference), so a window's flow is the one it gets alone, to float32 rounding (< 1e-4 px).
+    """
     import torch
 
-    x = frames_to_tensor(frames)
-    height, width = x.shape[-2:]
-    need = correlation_bytes(height, width)
-    if need > MAX_CORRELATION_BYTES:
-        raise RiverFlowError(f"A window of {height} x {width} px needs about {need / 2 ** 30:.1f} GiB for the "
-                             "all-pairs correlation volume of MF-RAFT. Split the frames into tiles of at most "
-                             "about 768 x 768 px (the velocity engine tiles large stacks).")
+    tensors = [frames_to_tensor(frames) for frames in windows]
+    for x in tensors:
+        height, width = x.shape[-2:]
+        need = correlation_bytes(height, width)
+        if need > MAX_CORRELATION_BYTES:
+            raise RiverFlowError(f"A window of {height} x {width} px needs about {need / 2 ** 30:.1f} GiB for the "
+                                 "all-pairs correlation volume of MF-RAFT. Split the frames into tiles of at most "
+                                 "about 768 x 768 px (the velocity engine tiles large stacks).")
     if device is None:
         device = next(model.parameters()).device
     elif not isinstance(device, torch.device):
         device = select_device(device)
     model.to(device)
     model.eval()
-    x = x.to(device)
-    init = None
-    if flow_init is not None:
-        init = torch.from_numpy(np.asarray(flow_init, dtype=np.float32)).unsqueeze(0).to(device)
-    with torch.no_grad():
-        flow = model(x, iterations=int(iterations), flow_init=init, all_iterations=False)[-1]
-    return flow[0].cpu().numpy().astype(np.float32)
+    groups = {}  # windows of one shape go through the network together
+    for i, x in enumerate(tensors):
+        groups.setdefault(tuple(x.shape[1:]), []).append(i)
+    out = [None] * len(tensors)
+    for shape, members in groups.items():
+        step = batch_size(shape[-2], shape[-1])
+        for start in range(0, len(members), step):
+            part = members[start:start + step]
+            x = torch.cat([tensors[i] for i in part]).to(device)
+            init = None
+            if flow_inits is not None:
+                init = torch.from_numpy(np.stack([np.asarray(flow_inits[i], dtype=np.float32) for i in part]))
+                init = init.to(device)
+            with torch.no_grad():
+                flow = model(x, iterations=int(iterations), flow_init=init, all_iterations=False)[-1]
+            flow = flow.cpu().numpy().astype(np.float32)
+            for j, i in enumerate(part):
+                out[i] = flow[j]
+    return out

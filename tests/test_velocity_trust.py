@@ -4,6 +4,8 @@ adaptation to the stack, seamless tiles, and the CSV / NetCDF exports."""
 
 import os
 
+import types
+
 import numpy as np
 import pytest
 
@@ -186,10 +188,11 @@ def stub_network(monkeypatch):
             self.tile_size, self.pairwise, self.path = 128, False, "stub"
             self.trained_displacement = None
             self.metadata = {"RIVERFLOW_SYMMETRY_PASSES": len(self.passes)}
+            self.inference = types.SimpleNamespace(batch_size=lambda height, width: 8)
 
-        def _flow(self, frames):
-            calls.append(frames.shape)
-            return classical.dis_window(frames)
+        def _network_flows(self, inputs):
+            calls.extend(frames.shape for frames in inputs)
+            return [classical.dis_window(frames) for frames in inputs]
 
     monkeypatch.setattr(flow_methods, "NetworkFlow", Stub)
     return calls

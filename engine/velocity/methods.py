@@ -40,6 +40,9 @@ class WindowFlow:
     * ``target_displacement``: px per stride FRAME_STRIDE 0 (auto) aims at;
     * ``largest_displacement``: px per stride beyond which the method stops reading well;
     * ``metadata``: extra ``RIVERFLOW_*`` items for the velocity raster.
+
+    The engine calls :meth:`flows` on :meth:`window_batch` consecutive windows at a time (a network
+    runs them in one forward pass); a classical method answers them one by one.
     """
 
     sequence_length = 2
@@ -62,6 +65,14 @@ class WindowFlow:
 
     def __call__(self, frames, window=0, windows=1):
         return self._flow_of(frames)
+
+    def flows(self, windows_frames, first=0, windows=1):
+        """The flows of consecutive windows ``first``, ``first + 1``, ... (a network runs them in one batch)."""
+        return [self(frames, first + j, windows) for j, frames in enumerate(windows_frames)]
+
+    def window_batch(self, rows, cols):
+        """How many windows of a ``rows`` x ``cols`` tile the engine hands to :meth:`flows` at once."""
+        return 1
 
     def window_cycle(self, windows):
         """How many consecutive windows form a cycle of systematically different runs (1: none)."""

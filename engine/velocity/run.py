@@ -142,16 +142,48 @@ def single_window_warning(frame_count, sequence_length, stride, window_step=0):
 
 def _read_frames(stack, frames, tile, nodata):
     """Gray frames (N, h, w) of ``tile`` and the pixels that are nodata in any of them."""
+    out, nodata_each = _read_gray_frames(stack, frames, tile, nodata)
+    invalid = nodata_each.any(axis=0) if nodata_each is not None else np.zeros((tile.rows, tile.cols), dtype=bool)
+    return out, invalid
+
+
+def _read_gray_frames(stack, frames, tile, nodata):
+    """Gray frames (N, h, w) of ``tile`` and, per frame, its nodata pixels (None without ``nodata``)."""
     out = np.empty((len(frames), tile.rows, tile.cols), dtype=np.float32)
-    invalid = np.zeros((tile.rows, tile.cols), dtype=bool)
+    nodata_each = np.zeros(out.shape, dtype=bool) if nodata is not None else None
     for i, k in enumerate(frames):
         raw = stack.read_frame(int(k), tile.window)
         if nodata is not None:
-            invalid |= np.all(raw == nodata, axis=-1) if raw.ndim == 3 else (raw == nodata)
+            nodata_each[i] = np.all(raw == nodata, axis=-1) if raw.ndim == 3 else (raw == nodata)
         if raw.ndim == 3:
             raw = 0.299 * raw[..., 0] + 0.587 * raw[..., 1] + 0.114 * raw[..., 2]
         out[i] = raw
-    return out, invalid
+    return out, nodata_each
+
+
+class _BatchFrames:
+    """The stack frames of a batch of consecutive windows of one tile, each read once (windows one
+    stride apart share most of their frames), and the windows' frames prepared for a method.
+
+    Preparing is per frame (background, contrast), so where no frame of the batch has nodata a shared
+    frame is prepared once for all of its windows; otherwise window by window, as nodata anywhere in
+    a window greys those pixels in all of its frames (``preprocess.prepare_window``)."""
+
+    def __init__(self, stack, tile, nodata, windows):
+        frames = sorted({int(k) for window in windows for k in window})
+        self.gray, self.nodata_each = _read_gray_frames(stack, frames, tile, nodata)
+        self.rows = [[frames.index(int(k)) for k in window] for window in windows]
+        self.clean = self.nodata_each is None or not self.nodata_each.any()
+        self.invalid = [np.zeros((tile.rows, tile.cols), dtype=bool) if self.clean
+                        else self.nodata_each[rows].any(axis=0) for rows in self.rows]
+
+    def prepared(self, background, contrast):
+        """Every window's frames (N, h, w) ready for a method, in the batch's order."""
+        if self.clean:
+            ready = preprocess.prepare_window(self.gray, background, contrast, None)
+            return [ready[rows] for rows in self.rows]
+        return [preprocess.prepare_window(self.gray[rows], background, contrast, invalid if invalid.any() else None)
+                for rows, invalid in zip(self.rows, self.invalid)]
 
 
 def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, progress=NO_PROGRESS, mask=None,
@@ -336,17 +368,23 @@ def _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, ma
             progress.update(done / total, "temporal background")
         fields = WindowAccumulator(len(windows), (tile.rows, tile.cols), cycle=estimator.window_cycle(len(windows)))
         referee_fields = WindowAccumulator(len(windows), (tile.rows, tile.cols)) if referee is not None else None
-        for i, frames_idx in enumerate(windows):
-            frames, invalid = _read_frames(stack, frames_idx, tile, nodata)
-            invalid_or_none = invalid if invalid.any() else None
-            prepared = preprocess.prepare_window(frames, bg, contrast, invalid_or_none)
-            fields.add(_window_flow(estimator, prepared, (i, len(windows)), tile, invalid, tile_mask, label))
-            if referee is not None:
-                prepared = preprocess.prepare_window(frames, referee_bg, contrast, invalid_or_none)
-                referee_fields.add(_window_flow(referee, prepared, (i, len(windows)), tile, invalid, tile_mask,
-                                                "DIS"))
-            done += 1
-            progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
+        batch = max(1, int(estimator.window_batch(tile.rows, tile.cols)))
+        batch = -(-len(windows) // -(-len(windows) // batch))  # even batches: 9 windows as 5 + 4, not 8 + 1
+        for first in range(0, len(windows), batch):
+            # a batch of consecutive windows: a network runs them in one forward pass; they share
+            # most of their frames (windows start one stride apart), each frame is read once
+            chunk = windows[first:first + batch]
+            frames = _BatchFrames(stack, tile, nodata, chunk)
+            flows = estimator.flows(frames.prepared(bg, contrast), first, len(windows))
+            ready = frames.prepared(referee_bg, contrast) if referee is not None else None
+            for j, (flow, invalid) in enumerate(zip(flows, frames.invalid)):
+                i = first + j
+                fields.add(_window_field(flow, label, tile, invalid, tile_mask))
+                if referee is not None:
+                    referee_fields.add(_window_flow(referee, ready[j], (i, len(windows)), tile, invalid, tile_mask,
+                                                    "DIS"))
+                done += 1
+                progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
         dx, dy, std, valid = fields.result()
         del fields
         blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
@@ -416,7 +454,12 @@ def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
     """One window's field (2, h, w) from an estimator, NaN where the data or the water end.
 
     ``which``: (index, count) of the window in the run."""
-    flow = np.asarray(estimator(prepared, *which), dtype=np.float32)
+    return _window_field(estimator(prepared, *which), label, tile, invalid, tile_mask)
+
+
+def _window_field(flow, label, tile, invalid, tile_mask):
+    """A window's flow as the engine keeps it: checked, NaN where the data or the water end."""
+    flow = np.array(flow, dtype=np.float32)
     if flow.shape != (2, tile.rows, tile.cols):
         raise RiverFlowError(f"The {label} flow has shape {flow.shape}, expected (2, {tile.rows}, "
                              f"{tile.cols}); the model does not fit this RiverFlow version.")

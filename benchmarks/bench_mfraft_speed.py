@@ -1,0 +1,168 @@
+"""MF-RAFT's CPU time on the real-footage benchmark's stack, where it goes, and old against new (issue 22).
+
+    /usr/bin/python3 benchmarks/bench_mfraft_speed.py [--baseline REV] [--settings window10,every]
+
+The stack is the Navizence clip georeferenced as ``bench_real_footage.py`` does
+(960 x 540 cells at 0.05 m/px, 100 frames; made by that script's ``prepare`` when
+missing, which needs the clip under ``../shared/data/real/``). Each run is a fresh
+Python process calling ``estimate_velocity`` with METHOD MF-RAFT at the real-footage
+benchmark's settings (FRAME_STRIDE 2, the plugin's defaults otherwise: 4 orientations
+in turn, the background rule, the consensus and known-answer checks with DIS; no
+adaptation), with a timer around each of these, so the table says where the time goes:
+
+* network: ``models.inference.predict_flow(s)`` (the forward passes);
+* DIS referee: the consensus check's DIS on the same windows, the background weight's
+  DIS pass and the known-answer check (``classical.dis_window``);
+* pre-processing: ``preprocess.prepare_window`` (background, contrast);
+* reading: ``FrameStack.read_frame``.
+
+Settings: ``window10`` = one window every 10 frames (the real-footage table's MF-RAFT
+row, 9 windows), ``every`` = every window one stride apart (the toolbox's default,
+45 windows). ``--baseline REV`` runs commit REV's code on the same stack in the same
+run (``git archive``, ``package_roots.py``), and the table gives the largest
+difference of the two velocity rasters in px per stride. Writes
+``benchmarks/results/mfraft_speed.md``; outputs under ``benchmarks/_work/mfraft_speed/``.
+"""
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+WORK = os.path.join(REPO, "benchmarks", "_work", "mfraft_speed")
+RESULT = os.path.join(REPO, "benchmarks", "results", "mfraft_speed.md")
+
+SETTINGS = {"window10": {"window_step": 10}, "every": {}}
+
+#: time summed into each column: (module, attribute) wrapped by a timer (the outermost call counts)
+PARTS = {
+    "network": [("riverflow.models.inference", "predict_flows"), ("riverflow.models.inference", "predict_flow")],
+    "DIS referee": [("riverflow.engine.velocity.classical", "dis_window")],
+    "pre-processing": [("riverflow.engine.velocity.preprocess", "prepare_window")],
+    "reading": [("riverflow.engine.geotiff", "FrameStack.read_frame")],
+}
+
+RUN = r"""
+import functools, importlib, json, sys, time
+sys.path.insert(0, {root!r})
+from riverflow.engine.velocity.run import estimate_velocity
+import riverflow.models.flow_methods  # noqa: F401
+parts = {{}}
+for name, wanted in {parts!r}.items():
+    parts[name] = 0.0
+    depth = [0]
+    for module_name, attribute in wanted:
+        owner = importlib.import_module(module_name)
+        *path, leaf = attribute.split(".")
+        for step in path:
+            owner = getattr(owner, step)
+        if not hasattr(owner, leaf):
+            continue  # an older code without that function
+        def timed(*args, _f=getattr(owner, leaf), _name=name, _depth=depth, **kw):
+            _depth[0] += 1
+            began = time.perf_counter()
+            try:
+                return _f(*args, **kw)
+            finally:
+                _depth[0] -= 1
+                if _depth[0] == 0:
+                    parts[_name] += time.perf_counter() - began
+        setattr(owner, leaf, functools.wraps(getattr(owner, leaf))(timed))
+began = time.perf_counter()
+estimate_velocity({stack!r}, "mf-raft", {out!r}, frame_stride=2, device="cpu", adaptation_steps=0, **{kw!r})
+print(json.dumps({{"wall": time.perf_counter() - began, "parts": parts}}))
+"""
+
+
+def run_once(root, stack, out, kw):
+    code = RUN.format(root=root, stack=stack, out=out, kw=kw, parts=PARTS)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SystemExit(f"run failed ({root}):\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def displacement_px(path):
+    """(dx, dy) in px per stride from a velocity raster (Eq. 10 inverted)."""
+    from riverflow.engine.geotiff import read_velocity_raster
+
+    vel = read_velocity_raster(path)
+    from osgeo import gdal
+
+    meta = gdal.Open(path).GetMetadata()
+    scale = float(meta["RIVERFLOW_DT"]) / float(meta["RIVERFLOW_RESOLUTION"])
+    return vel.u * scale, -vel.v * scale
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--baseline", metavar="REV", help="also run commit REV on the same stack")
+    p.add_argument("--settings", default="window10,every", help="comma separated: " + ", ".join(SETTINGS))
+    args = p.parse_args(argv)
+    from package_roots import baseline_root, package_root
+
+    sys.path.insert(0, package_root())
+    import bench_real_footage
+
+    stack, _, _, _ = bench_real_footage.prepare(bench_real_footage.VIDEO, 0.025, 0.05)
+    os.makedirs(WORK, exist_ok=True)
+    codes = [("this checkout", package_root())]
+    if args.baseline:
+        root, label = baseline_root(args.baseline)
+        codes.insert(0, (f"before ({label})", root))
+    rows = []
+    for setting in args.settings.split(","):
+        outputs = {}
+        for label, root in codes:
+            out = os.path.join(WORK, f"velocity_{setting}_{'before' if label.startswith('before') else 'now'}.tif")
+            result = run_once(root, stack, out, SETTINGS[setting])
+            outputs[label] = out
+            print(f"{setting} {label}: {result['wall']:.1f} s {result['parts']}", flush=True)
+            rows.append((setting, label, result))
+        if len(outputs) == 2:
+            (a, b) = [displacement_px(path) for path in outputs.values()]
+            diff = np.nanmax(np.hypot(a[0] - b[0], a[1] - b[1]))
+            rows[-1][2]["diff_px"] = float(diff)
+    write_markdown(args, rows)
+
+
+def write_markdown(args, rows):
+    lines = ["# MF-RAFT's CPU time on the real-footage stack, and where it goes", "",
+             f"Command: `/usr/bin/python3 benchmarks/bench_mfraft_speed.py --settings {args.settings}"
+             f"{' --baseline ' + args.baseline if args.baseline else ''}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})",
+             "",
+             f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores, no GPU; load average "
+             f"at the end {os.getloadavg()[0]:.1f}.", "",
+             "Stack: the Navizence clip as `bench_real_footage.py` georeferences it (960 x 540 cells, 100 frames). "
+             "MF-RAFT at FRAME_STRIDE 2 with the plugin's defaults but ADAPTATION_STEPS 0: 128 px tiles, 4 "
+             "orientations in turn, the background rule, the consensus and known-answer checks with DIS. "
+             "Columns: seconds inside each function (a timer around it, the outermost call counted); the rest "
+             "of the wall time is the motion probe, tiling, the window median, blending and writing. 'max "
+             "difference': between the two codes' velocity rasters, in px per stride, over every cell.", "",
+             "| windows | code | wall (s) | network (s) | DIS referee (s) | pre-processing (s) | reading (s) | "
+             "speed-up | max difference (px) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    first = {}
+    for setting, label, result in rows:
+        first.setdefault(setting, result["wall"])
+        parts = result["parts"]
+        speedup = first[setting] / result["wall"]
+        diff = f"{result['diff_px']:.2e}" if "diff_px" in result else ""
+        lines.append(f"| {setting} | {label} | {result['wall']:.1f} | {parts['network']:.1f} | "
+                     f"{parts['DIS referee']:.1f} | {parts['pre-processing']:.1f} | {parts['reading']:.1f} | "
+                     f"{speedup:.2f}x | {diff} |")
+    with open(RESULT, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    print("wrote", RESULT)
+
+
+if __name__ == "__main__":
+    main()
