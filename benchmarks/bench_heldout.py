@@ -191,7 +191,8 @@ def run_method(label, name, sdir, stack, stack_digest, stride, mask):
     if weights:
         if not os.path.exists(weights):
             return None, None
-        key += "_" + digest(weights) + f"_t{NETWORK_TILE}_p{passes}_{ENGINE_TAG}"
+        key += "_" + digest(weights) + f"_t{NETWORK_TILE}{'' if NETWORK_OVERLAP == 32 else f'o{NETWORK_OVERLAP}'}"
+        key += f"_p{passes}_{ENGINE_TAG}"
         key += "".join(f"_{k[:5]}{v}" for k, v in sorted(extra.items()))
         if "adaptation_steps" in extra:
             key += "_" + ADAPTATION_TAG
@@ -259,8 +260,14 @@ def main(argv=None):
     p.add_argument("--duration", type=float, default=HELDOUT_DURATION,
                    help="clip length of the 30 fps presets in seconds (the small preset's scaled alike); longer "
                         "clips give the temporal background more of the moving pattern to average out")
+    p.add_argument("--network-tile", default=None, metavar="SIZE/OVERLAP",
+                   help=f"the networks' TILE_SIZE and TILE_OVERLAP in px (default {NETWORK_TILE}/{NETWORK_OVERLAP}, "
+                        "the plugin's for the bundled weights)")
     args = p.parse_args(argv)
     DURATION["value"] = args.duration
+    if args.network_tile:
+        global NETWORK_TILE, NETWORK_OVERLAP
+        NETWORK_TILE, NETWORK_OVERLAP = (int(v) for v in args.network_tile.split("/"))
     for bundled, given in ((BUNDLED, args.weights), (RAFT2, args.two_frame_weights)):
         if given:
             if not os.path.isfile(given):

@@ -19,9 +19,11 @@ adaptation), with a timer around each of these, so the table says where the time
 Settings: ``window10`` = one window every 10 frames (the real-footage table's MF-RAFT
 row, 9 windows), ``every`` = every window one stride apart (the toolbox's default,
 45 windows). ``--baseline REV`` runs commit REV's code on the same stack in the same
-run (``git archive``, ``package_roots.py``), and the table gives the largest
-difference of the two velocity rasters in px per stride. Writes
+run (``git archive``, ``package_roots.py``; repeat it for several), and the table gives the
+largest difference of each velocity raster from the first one's, in px per stride. Writes
 ``benchmarks/results/mfraft_speed.md``; outputs under ``benchmarks/_work/mfraft_speed/``.
+The code of a ``--baseline`` commit does not change, so its timing is measured once and
+reused by later runs (the table gives when and at what load each row was measured).
 """
 
 import argparse
@@ -104,7 +106,10 @@ def displacement_px(path):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--baseline", metavar="REV", help="also run commit REV on the same stack")
+    p.add_argument("--baseline", metavar="REV", action="append", default=[],
+                   help="also run commit REV on the same stack (repeat for several); a commit's timing is kept "
+                        "under benchmarks/_work/mfraft_speed/ and reused by later runs (its code does not change), "
+                        "the table says when it was measured")
     p.add_argument("--settings", default="window10,every", help="comma separated: " + ", ".join(SETTINGS))
     args = p.parse_args(argv)
     from package_roots import baseline_root, package_root
@@ -114,30 +119,41 @@ def main(argv=None):
 
     stack, _, _, _ = bench_real_footage.prepare(bench_real_footage.VIDEO, 0.025, 0.05)
     os.makedirs(WORK, exist_ok=True)
-    codes = [("this checkout", package_root())]
-    if args.baseline:
-        root, label = baseline_root(args.baseline)
-        codes.insert(0, (f"before ({label})", root))
+    codes = []
+    for rev in args.baseline:
+        root, label = baseline_root(rev)
+        codes.append((f"commit {label}", root, label))
+    codes.append(("this checkout", package_root(), None))
     rows = []
     for setting in args.settings.split(","):
-        outputs = {}
-        for label, root in codes:
-            out = os.path.join(WORK, f"velocity_{setting}_{'before' if label.startswith('before') else 'now'}.tif")
-            result = run_once(root, stack, out, SETTINGS[setting])
-            outputs[label] = out
+        outputs = []
+        for label, root, commit in codes:
+            out = os.path.join(WORK, f"velocity_{setting}_{commit or 'now'}.tif")
+            kept = os.path.join(WORK, f"timing_{setting}_{commit}.json") if commit else None
+            if kept and os.path.exists(kept) and os.path.exists(out):
+                with open(kept, encoding="utf-8") as f:
+                    result = json.load(f)
+            else:
+                result = run_once(root, stack, out, SETTINGS[setting])
+                result["measured"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+                result["load"] = os.getloadavg()[0]
+                if kept:
+                    with open(kept, "w", encoding="utf-8") as f:
+                        json.dump(result, f)
+            outputs.append(out)
             print(f"{setting} {label}: {result['wall']:.1f} s {result['parts']}", flush=True)
+            if len(outputs) > 1:
+                a, b = displacement_px(outputs[0]), displacement_px(out)
+                result = dict(result, diff_px=float(np.nanmax(np.hypot(a[0] - b[0], a[1] - b[1]))))
             rows.append((setting, label, result))
-        if len(outputs) == 2:
-            (a, b) = [displacement_px(path) for path in outputs.values()]
-            diff = np.nanmax(np.hypot(a[0] - b[0], a[1] - b[1]))
-            rows[-1][2]["diff_px"] = float(diff)
     write_markdown(args, rows)
 
 
 def write_markdown(args, rows):
     lines = ["# MF-RAFT's CPU time on the real-footage stack, and where it goes", "",
              f"Command: `/usr/bin/python3 benchmarks/bench_mfraft_speed.py --settings {args.settings}"
-             f"{' --baseline ' + args.baseline if args.baseline else ''}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})",
+             f"{''.join(' --baseline ' + rev for rev in args.baseline)}` "
+             f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})",
              "",
              f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores, no GPU; load average "
              f"at the end {os.getloadavg()[0]:.1f}.", "",
@@ -147,16 +163,19 @@ def write_markdown(args, rows):
              "Columns: seconds inside each function (a timer around it, the outermost call counted); the rest "
              "of the wall time is the motion probe, tiling, the window median, blending and writing. 'max "
              "difference': between the two codes' velocity rasters, in px per stride, over every cell.", "",
-             "| windows | code | wall (s) | network (s) | DIS referee (s) | pre-processing (s) | reading (s) | "
-             "speed-up | max difference (px) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "'speed-up': against the first row of the setting; 'max difference': against the first row's raster.", "",
+             "| windows | code | measured (load) | wall (s) | network (s) | DIS referee (s) | pre-processing (s) | "
+             "reading (s) | speed-up | max difference (px) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     first = {}
     for setting, label, result in rows:
         first.setdefault(setting, result["wall"])
         parts = result["parts"]
         speedup = first[setting] / result["wall"]
         diff = f"{result['diff_px']:.2e}" if "diff_px" in result else ""
-        lines.append(f"| {setting} | {label} | {result['wall']:.1f} | {parts['network']:.1f} | "
+        load = f" ({result['load']:.1f})" if "load" in result else ""
+        lines.append(f"| {setting} | {label} | {result.get('measured', '')}{load} | "
+                     f"{result['wall']:.1f} | {parts['network']:.1f} | "
                      f"{parts['DIS referee']:.1f} | {parts['pre-processing']:.1f} | {parts['reading']:.1f} | "
                      f"{speedup:.2f}x | {diff} |")
     with open(RESULT, "w", encoding="utf-8") as f:

@@ -97,6 +97,9 @@ class NetworkFlow(methods.WindowFlow):
     #: (overlapping when N > 2), so the median and the speed spread are over all of the stack
     window_step_strides = 1
 
+    #: the frames' encodings of this run (made on first use, see _network_flows)
+    encodings = None
+
     def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1):
         super().__init__(None)
         if int(symmetries) not in SYMMETRY_PASSES:
@@ -172,6 +175,7 @@ class NetworkFlow(methods.WindowFlow):
                                           device=self.device)
         if report.adapted:
             self.model = model
+            self.encodings = None  # the adapted weights encode frames differently
             first, last = report.loss_change()
             self.metadata.update({"RIVERFLOW_ADAPTATION_STEPS": report.steps,
                                   "RIVERFLOW_ADAPTATION_LOSS": f"{first:.5f} -> {last:.5f}"})
@@ -259,8 +263,13 @@ class NetworkFlow(methods.WindowFlow):
                 for t, c in zip(total, counts)]
 
     def _network_flows(self, inputs):
-        """The network on each input (N, h, w), batched: a list of flows (2, h, w) in px per step."""
-        return self.inference.predict_flows(self.model, inputs, self.iterations, self.device)
+        """The network on each input (N, h, w), batched: a list of flows (2, h, w) in px per step. The
+        frames' encodings are kept over the run (``inference.EncodingCache``): windows one stride apart
+        share most of their frames."""
+        if self.encodings is None:
+            self.encodings = self.inference.EncodingCache()
+        return self.inference.predict_flows(self.model, inputs, self.iterations, self.device,
+                                            cache=self.encodings)
 
 
 class _NetworkMethod(methods.FlowMethod):

@@ -1,5 +1,7 @@
 """MF-RAFT on numpy frames: what the velocity engine calls for one window of frames."""
 
+import collections
+import hashlib
 import os
 
 import numpy as np
@@ -120,12 +122,57 @@ def predict_flow(model, frames, iterations=12, device=None, flow_init=None):
     return predict_flows(model, [frames], iterations, device, init)[0]
 
 
-def predict_flows(model, windows, iterations=12, device=None, flow_inits=None):
+class EncodingCache:
+    """Per-frame encodings of the network (a frame's features, and the context of a window's first
+    frame), keyed by the frame's content and kept while they fit in ``max_bytes``, the least recently
+    used dropped first.
+
+    Windows that start one stride apart share all but one of their frames, and with the orientations
+    run in turn a frame comes back in the same orientation in every fourth window: its encoding is
+    then computed once, not once per window. The feature encoder normalises each frame on its own
+    (instance norm) and the context encoder has no norm across a batch at inference, so an encoding
+    does not depend on the window or the batch it was computed in."""
+
+    def __init__(self, max_bytes=256 * 2 ** 20):
+        self.max_bytes = int(max_bytes)
+        self._items = collections.OrderedDict()
+        self._bytes = 0
+        self.hits = self.misses = 0
+
+    @staticmethod
+    def key(kind, frame):
+        """The key of a frame's encoding of ``kind`` ('features' or 'context'): a digest of its pixels."""
+        digest = hashlib.blake2b(np.ascontiguousarray(frame).tobytes(), digest_size=16)
+        digest.update(repr(tuple(frame.shape)).encode())
+        return kind, digest.hexdigest()
+
+    def get(self, key):
+        value = self._items.get(key)
+        if value is None:
+            self.misses += 1
+            return None
+        self.hits += 1
+        self._items.move_to_end(key)
+        return value
+
+    def put(self, key, value):
+        if key in self._items:
+            return
+        self._items[key] = value
+        self._bytes += value.numel() * value.element_size()
+        while self._bytes > self.max_bytes and len(self._items) > 1:
+            _, old = self._items.popitem(last=False)
+            self._bytes -= old.numel() * old.element_size()
+
+
+def predict_flows(model, windows, iterations=12, device=None, flow_inits=None, cache=None):
     """:func:`predict_flow` of several windows, run in batches of up to :func:`batch_size` windows of the
     same shape (one forward pass each); the flows in the order of ``windows``.
 
-    The network treats the windows of a batch independently (instance norm per window, no batch norm
-    at inference), so a window's flow is the one it gets alone, to float32 rounding (< 1e-4 px).
+    The network treats the windows of a batch independently (instance norm per frame, no norm across
+    the batch at inference), so a window's flow is the one it gets alone, to float32 rounding
+    (< 1e-4 px). ``cache``: an :class:`EncodingCache` (a network's own, kept over the run) reuses
+    the encodings of frames seen before instead of computing them again.
     """
     import torch
 
@@ -157,8 +204,58 @@ def predict_flows(model, windows, iterations=12, device=None, flow_inits=None):
                 init = torch.from_numpy(np.stack([np.asarray(flow_inits[i], dtype=np.float32) for i in part]))
                 init = init.to(device)
             with torch.no_grad():
-                flow = model(x, iterations=int(iterations), flow_init=init, all_iterations=False)[-1]
+                if cache is None:
+                    flow = model(x, iterations=int(iterations), flow_init=init, all_iterations=False)[-1]
+                else:
+                    flow = _flow_with_cache(model, x, [tensors[i][0] for i in part], iterations, init, cache)
             flow = flow.cpu().numpy().astype(np.float32)
             for j, i in enumerate(part):
                 out[i] = flow[j]
     return out
+
+
+def _flow_with_cache(model, x, frames, iterations, init, cache):
+    """The network's forward pass on the batch ``x`` (B, N, C, H, W), each frame's features and each
+    window's first-frame context taken from ``cache`` where it has them (``frames``: the windows'
+    frames as given, (N, C, H, W) each, for the keys)."""
+    import torch
+
+    images, pad = model.prepare(x)
+    batch, n, _, hp, wp = images.shape
+    keys = [[cache.key("features", frames[b][k].numpy()) for k in range(n)] for b in range(batch)]
+    context_keys = [cache.key("context", frames[b][0].numpy()) for b in range(batch)]
+    features = {}
+    missing = {}
+    for b in range(batch):
+        for k in range(n):
+            key = keys[b][k]
+            if key in features or key in missing:
+                continue
+            value = cache.get(key)
+            if value is None:
+                missing[key] = images[b, k]
+            else:
+                features[key] = value
+    if missing:
+        encoded = model.encode_features(torch.stack(list(missing.values())))
+        for key, value in zip(missing, encoded):
+            features[key] = value
+            cache.put(key, value.clone())  # a view would keep the whole batch's tensor alive
+    contexts = {}
+    missing = {}
+    for b, key in enumerate(context_keys):
+        if key not in contexts and key not in missing:
+            value = cache.get(key)
+            if value is None:
+                missing[key] = images[b, 0]
+            else:
+                contexts[key] = value
+    if missing:
+        encoded = model.encode_context(torch.stack(list(missing.values())))
+        for key, value in zip(missing, encoded):
+            contexts[key] = value
+            cache.put(key, value.clone())
+    stacked = torch.stack([torch.stack([features[key] for key in row]) for row in keys])
+    context = torch.stack([contexts[key] for key in context_keys])
+    return model.flow_from_encoding(stacked, context, pad, (x.shape[-2], x.shape[-1]), int(iterations), init,
+                                    all_iterations=False)[-1]

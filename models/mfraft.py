@@ -142,18 +142,40 @@ class MFRAFT(nn.Module):
         ``all_iterations=False`` only the final flow is upsampled and returned
         (a list of one), which saves time and memory at inference.
         """
-        frames = self._check_frames(frames)
-        batch, n, _, height, width = frames.shape
-        images, pad = self._pad(2.0 * (frames / 255.0) - 1.0)
-        hp, wp = images.shape[-2:]
-        h8, w8 = hp // 8, wp // 8
+        images, pad = self.prepare(frames)
+        batch, n, _, hp, wp = images.shape
+        features = self.encode_features(images.flatten(0, 1)).view(batch, n, -1, hp // 8, wp // 8)
+        return self.flow_from_encoding(features, self.encode_context(images[:, 0]), pad, frames.shape[-2:],
+                                       iterations, flow_init, all_iterations)
 
-        features = self.feature_encoder(images.flatten(0, 1)).view(batch, n, -1, h8, w8)
+    def prepare(self, frames):
+        """Frames (B, N, C, H, W) in 0..255 -> the network's padded images in -1..1 and the padding."""
+        frames = self._check_frames(frames)
+        images, pad = self._pad(2.0 * (frames / 255.0) - 1.0)
+        return images, pad
+
+    def encode_features(self, images):
+        """Padded images (K, C, Hp, Wp) -> per-frame features (K, D, Hp/8, Wp/8). Each image is encoded
+        on its own (instance norm per image), so a frame's features do not depend on its window."""
+        return self.feature_encoder(images)
+
+    def encode_context(self, images):
+        """Padded reference images (B, C, Hp, Wp) -> the context encoder's raw output (no norm across the
+        batch at inference), split by :meth:`flow_from_encoding`."""
+        return self.context_encoder(images)
+
+    def flow_from_encoding(self, features, context, pad, size, iterations=12, flow_init=None,
+                           all_iterations=True):
+        """The flows of windows from their frames' features (B, N, D, h8, w8) and the raw context of
+        their first frames (B, hidden + context, h8, w8): the Fuse-GRU, the correlation pyramid and the
+        recurrent updates of :meth:`forward`, which calls it."""
+        batch, _, _, h8, w8 = features.shape
+        height, width = int(size[0]), int(size[1])
         fmap_ref, fmap_tgt = self.fuse_gru(features)
         corr = CorrelationPyramid(fmap_ref, fmap_tgt, self.config["corr_levels"], self.config["corr_radius"])
-        net, context = split_context(self.context_encoder(images[:, 0]), self.hidden_dim)
+        net, context = split_context(context, self.hidden_dim)
 
-        coords0 = _pixel_grid(batch, h8, w8, images.device, images.dtype)
+        coords0 = _pixel_grid(batch, h8, w8, features.device, features.dtype)
         flow = torch.zeros_like(coords0)
         if flow_init is not None:
             flow = self._coarse_flow(flow_init, pad, batch, height, width)

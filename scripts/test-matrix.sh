@@ -185,7 +185,11 @@ for release in "${releases[@]}"; do
     bash /opt/riverflow/riverflow/scripts/run-tests.sh --junitxml=/tmp/riverflow-matrix.xml "${pytest_args[@]}" \
     > "$cache/$release.log" 2>&1 || rc=$?
   t2=$(date +%s)
-  tail -3 "$cache/$release.log"
+  if [ "$rc" -ne 0 ]; then
+    tail -60 "$cache/$release.log"  # the failures' summary, for a CI log
+  else
+    tail -3 "$cache/$release.log"
+  fi
   versions="$(chroot "$root" /usr/bin/env -i "${envs[@]}" QT_QPA_PLATFORM=offscreen \
     /opt/riverflow/riverflow/.venv/bin/python -c "$VERSIONS_PY" 2>/dev/null | tail -1)" || versions=""
   unmount_all

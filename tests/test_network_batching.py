@@ -91,3 +91,29 @@ def test_a_velocity_run_gives_the_same_raster_with_batches_of_eight_and_of_one(t
     assert np.isfinite(a.u).mean() > 0.9
     # 0.05 m/px, dT 0.1 s: 1e-3 px per stride is 5e-4 m/s
     assert np.nanmax(np.abs(a.u - b.u)) < 5e-4 and np.nanmax(np.abs(a.v - b.v)) < 5e-4
+
+
+def test_cached_frame_encodings_give_the_flows_computed_afresh(small):
+    """Windows one frame apart share all but one frame: with the encoding cache each frame is encoded
+    once (5 windows of 4 frames in two batches: 8 frames, not 20; within a batch a shared frame is
+    encoded once anyway), and the flows are those computed without it."""
+    frames = textured((64, 64), (1, 1), 8)
+    windows = [frames[s:s + 4] for s in range(5)]
+    cache = inference.EncodingCache()
+    cached = inference.predict_flows(small, windows[:3], iterations=3, cache=cache)
+    cached += inference.predict_flows(small, windows[3:], iterations=3, cache=cache)  # a second batch reuses
+    fresh = inference.predict_flows(small, windows, iterations=3)
+    for a, b in zip(cached, fresh):
+        assert np.abs(a - b).max() < 1e-4
+    feature_misses = 8  # every frame once
+    context_misses = 5  # every window's first frame once
+    assert cache.misses == feature_misses + context_misses
+    assert cache.hits == 3  # frames 3, 4, 5 of the second batch were encoded in the first
+
+
+def test_the_encoding_cache_keeps_to_its_memory_bound():
+    cache = inference.EncodingCache(max_bytes=10 * 4 * 100)
+    for k in range(25):
+        cache.put(("features", str(k)), torch.zeros(100))
+    assert cache.get(("features", "24")) is not None and cache.get(("features", "0")) is None
+    assert sum(v.numel() * 4 for v in cache._items.values()) <= 10 * 4 * 100

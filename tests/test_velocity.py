@@ -377,8 +377,9 @@ def stub_inference(monkeypatch):
 
     mod.load_model = load_model
     mod.predict_flow = predict_flow
-    mod.predict_flows = lambda model, windows, iterations=12, device="cpu": [
+    mod.predict_flows = lambda model, windows, iterations=12, device="cpu", cache=None: [
         predict_flow(model, frames, iterations, device) for frames in windows]
+    mod.EncodingCache = lambda: None
     mod.batch_size = lambda height, width: 8
     mod.default_model_path = lambda: ""
     mod.select_device = lambda name="auto": "cpu"
@@ -447,8 +448,9 @@ def test_orientation_averaging_keeps_the_answer_of_an_orientation_free_matcher(t
         dx, dy = min(cost, key=cost.get)
         return np.stack([np.full(a.shape, dx), np.full(a.shape, dy)]).astype(np.float32)
 
-    monkeypatch.setattr(inference, "predict_flows", lambda model, windows, iterations=12, device="cpu": [
-        best_shift(model, frames) for frames in windows])
+    monkeypatch.setattr(inference, "predict_flows",
+                        lambda model, windows, iterations=12, device="cpu", cache=None: [
+                            best_shift(model, frames) for frames in windows])
     torch.save({"metadata": {"sequence_length": 3}, "state_dict": {}}, tmp_path / "m.pt")
     write_stack(tmp_path / "s.tif", moving_frames((64, 96), 7, 2.0, -1.0), res=0.02, fps=20.0)
     estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"), model_path=str(tmp_path / "m.pt"),

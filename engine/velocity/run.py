@@ -6,6 +6,7 @@ tile. Per tile the windows are combined by their median (``windows``), the
 tiles are blended (``tiling``), and pixels become m/s by Eq. 10.
 """
 
+import contextlib
 import dataclasses
 import math
 
@@ -16,7 +17,7 @@ from ..geotiff import FrameStack, write_velocity_raster
 from ..progress import NO_PROGRESS
 from . import preprocess
 from .methods import flow_method
-from .options import VelocityOptions, method_label
+from .options import VelocityOptions
 from .tiling import TileBlender, plan_tiles
 from .vectors import vector_points
 from .water_mask import check_overlap
@@ -210,6 +211,25 @@ def estimate_velocity(frame_stack_path, method="mf-raft", output_path=None, prog
         stack.close()
 
 
+@contextlib.contextmanager
+def _opencv_single_threaded(active):
+    """OpenCV on one thread while a network runs: between the network's forward passes the engine
+    blurs and resamples with OpenCV, whose thread pool then competes with PyTorch's for the same cores
+    (Navizence crop, 2 cores: 92 ms per network window with both pools, 83 with OpenCV on one thread).
+    The pre-processing it slows is small next to the network; the setting is restored afterwards."""
+    if not active:
+        yield
+        return
+    import cv2
+
+    before = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        yield
+    finally:
+        cv2.setNumThreads(before)
+
+
 def _frame_rate(stack, fps, progress):
     if fps is not None:
         if stack.fps and abs(stack.fps - fps) > 1e-6 * fps:
@@ -281,8 +301,9 @@ def _estimate(stack, output_path, options, mask, progress):
 
     adaptation = None
     if estimator.is_network and options.adaptation_steps != 0:
-        adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles), len(windows),
-                            progress.sub(0.0, ADAPTATION_SHARE), probe, background)
+        with _opencv_single_threaded(estimator.is_network):
+            adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles), len(windows),
+                                progress.sub(0.0, ADAPTATION_SHARE), probe, background)
         progress = progress.sub(ADAPTATION_SHARE, 1.0)
     referee = None
     if estimator.is_network and options.consensus_check:
@@ -295,9 +316,10 @@ def _estimate(stack, output_path, options, mask, progress):
     # enough, cell by cell (slow water and the banks keep their raw frames)
     local_travel = (estimator.background_min_travel_px
                     if options.background == "auto" and background != "none" and options.contrast else None)
-    blender, referee_blender = _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask, nodata,
-                                                background, bg_frames, options.contrast, method.label, progress,
-                                                local_travel, stride)
+    with _opencv_single_threaded(estimator.is_network):
+        blender, referee_blender = _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask,
+                                                    nodata, background, bg_frames, options.contrast, method.label,
+                                                    progress, local_travel, stride)
     dx, dy = blender.result("dx"), blender.result("dy")
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
     where = "the water" if mask is not None else "the whole stack (no MASK)"

@@ -1,0 +1,162 @@
+"""Tile seams of the networks on real footage, measured against themselves (issue 16, item 3).
+
+    /usr/bin/python3 benchmarks/bench_tile_seams.py [--tiles 128/32,192/64,256/64]
+
+A network runs on tiles; if its reading depends on where a cell lies in its tile,
+the velocity map has seams along the tile grid. Comparing with another method
+mixes that with real differences between methods that vary along the river, so
+this benchmark compares MF-RAFT with itself: the Navizence stack of
+``bench_real_footage.py`` and a copy of it cropped by 48 columns (the tile grid
+then falls 48 px further along the river) go through the same call, and the ratio
+of the two speeds on the same ground cell, binned by the cell's column phase in
+the first run's tile step, shows the seam with the river's own variation divided
+out. A seam-free method gives 1.000 in every bin. Over the fast water (mean of DIS
+and Farneback above 1.5 m/s), MF-RAFT at FRAME_STRIDE 2, one window every 10
+frames (the real-footage table's MF-RAFT row), the plugin's defaults otherwise.
+
+For each tile size the table also gives MF-RAFT's reading of an exact translation
+at that window size (``bench_exact_motion.py``'s spectral and Navizence textures,
+1.5 / 3 / 6 px per stride: the known answer is 1.000), because a larger tile also
+changes what the network reads everywhere, and the median speed / mean(DIS,
+Farneback) over the fast water. Writes ``benchmarks/results/tile_seams.md``;
+outputs under ``benchmarks/_work/seams/`` (reused while the stack is the same).
+"""
+
+import argparse
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+WORK = os.path.join(REPO, "benchmarks", "_work", "seams")
+RESULT = os.path.join(REPO, "benchmarks", "results", "tile_seams.md")
+#: columns the second run's stack is cropped by: half the default tile step (96 px)
+SHIFT = 48
+FAST = 1.5
+PHASE_BIN = 8
+
+
+def shifted_stack(stack):
+    from osgeo import gdal
+
+    out = os.path.join(WORK, f"shifted{SHIFT}_" + os.path.basename(stack))
+    if not os.path.exists(out):
+        ds = gdal.Open(stack)
+        gdal.Translate(out, ds, srcWin=[SHIFT, 0, ds.RasterXSize - SHIFT, ds.RasterYSize],
+                       creationOptions=["COMPRESS=DEFLATE", "TILED=YES"])
+    return out
+
+
+def network_speed(stack, key, tile, overlap):
+    from riverflow.engine.geotiff import read_velocity_raster
+    from riverflow.engine.velocity.run import estimate_velocity
+    import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT with the engine)
+
+    import bench_real_footage
+
+    out = os.path.join(WORK, f"mfraft_{key}_t{tile}o{overlap}.tif")
+    if not os.path.exists(out):
+        began = time.time()
+        estimate_velocity(stack, "mf-raft", out, frame_stride=bench_real_footage.STRIDE, device="cpu",
+                          window_step=bench_real_footage.WINDOW_STEP, tile_size=tile, tile_overlap=overlap)
+        print(f"MF-RAFT tile {tile}/{overlap} on {os.path.basename(stack)}: {time.time() - began:.0f} s", flush=True)
+    return read_velocity_raster(out).speed
+
+
+def phase_of_columns(width, tile, overlap):
+    """Each column's phase in the tile step (-1 on the last tile, which is moved inwards)."""
+    step = tile - overlap
+    phase = np.full(width, -1)
+    for start in range(0, width - tile, step):
+        phase[start:start + step] = np.arange(step)
+    return phase
+
+
+def exact_motion_reading(tile):
+    """(lowest, highest) median reading of an exact translation by MF-RAFT on a ``tile`` px window."""
+    import bench_exact_motion as exact
+
+    exact.WINDOWS = tuple(sorted(set(exact.WINDOWS) | {tile}))
+    images, _ = exact.scenes()
+    run, n = exact.methods([])["MF-RAFT (bundled)"]
+    readings = []
+    for scene in exact.WINDOW_SCENES:
+        if scene not in images:
+            continue
+        for d in exact.WINDOW_DISPLACEMENTS:
+            flow = run(exact.to_grey(exact.move(images[scene], d, n, tile)), None)
+            readings.append(float(np.median(np.hypot(flow[0], flow[1]) / d)))
+    return min(readings), max(readings)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--tiles", default="128/32,192/64,256/64", help="TILE_SIZE/TILE_OVERLAP pairs, comma separated")
+    args = p.parse_args(argv)
+    from package_roots import package_root
+
+    sys.path.insert(0, package_root())
+    import bench_real_footage
+
+    stack, key, _, _ = bench_real_footage.prepare(bench_real_footage.VIDEO, 0.025, 0.05)
+    os.makedirs(WORK, exist_ok=True)
+    from riverflow.engine.geotiff import read_velocity_raster
+
+    reference = np.mean([read_velocity_raster(bench_real_footage.run_method(label, stack, key)[0]).speed
+                         for label in ("DIS", "Farneback")], axis=0)
+    fast = np.isfinite(reference) & (reference > FAST)
+    moved = shifted_stack(stack)
+    rows = []
+    for spec in args.tiles.split(","):
+        tile, overlap = (int(v) for v in spec.split("/"))
+        first = network_speed(stack, key, tile, overlap)
+        second = network_speed(moved, key + f"_shift{SHIFT}", tile, overlap)
+        ratio = first[:, SHIFT:] / second
+        keep = fast[:, SHIFT:] & np.isfinite(ratio)
+        phase = phase_of_columns(first.shape[1], tile, overlap)[SHIFT:]
+        bins = []
+        for k in range(0, tile - overlap, PHASE_BIN):
+            cells = keep & ((phase >= k) & (phase < k + PHASE_BIN))[None, :]
+            bins.append(float(np.median(ratio[cells])))
+        low, high = exact_motion_reading(tile)
+        rows.append({"tile": tile, "overlap": overlap, "bins": bins,
+                     "difference": float(np.median(np.abs(ratio[keep] - 1.0))),
+                     "consensus": float(np.nanmedian(first[fast] / reference[fast])), "exact": (low, high)})
+        print(rows[-1], flush=True)
+    write_markdown(rows, args)
+
+
+def write_markdown(rows, args):
+    lines = ["# Tile seams of MF-RAFT on real footage, against itself", "",
+             f"Command: `/usr/bin/python3 benchmarks/bench_tile_seams.py --tiles {args.tiles}` "
+             f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); machine: {platform.machine()}, "
+             f"{os.cpu_count()} CPU cores, no GPU.", "",
+             f"The Navizence stack and the same stack cropped by {SHIFT} columns (the tile grid {SHIFT} px further "
+             "along the river), MF-RAFT on both at the real-footage benchmark's settings; per ground cell the ratio "
+             "of the two speeds over the fast water, by the cell's column phase in the first run's tile step "
+             f"(bins of {PHASE_BIN} px; the tile overlap is phases 0 to the overlap). A seam-free method reads 1.000 "
+             "in every bin. 'Exact translation': the reading of a known uniform motion on a window of the tile "
+             "size (spectral and Navizence textures, 1.5 / 3 / 6 px per stride; 1.000 is right).", "",
+             "| tile / overlap (px) | ratio by phase: lowest-highest | median \\|difference\\| | speed / mean(DIS, "
+             "Farneback) | exact translation read | cost per cell (tile area / step area) |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        cost = r["tile"] ** 2 / float((r["tile"] - r["overlap"]) ** 2)
+        lines.append(f"| {r['tile']} / {r['overlap']} | {min(r['bins']):.3f}-{max(r['bins']):.3f} | "
+                     f"{100 * r['difference']:.1f} % | {r['consensus']:.3f} | {r['exact'][0]:.3f}-{r['exact'][1]:.3f} "
+                     f"| {cost:.2f} |")
+    lines += ["", "Ratio by phase, every bin:", ""]
+    for r in rows:
+        lines.append(f"- {r['tile']} / {r['overlap']}: " + ", ".join(f"{b:.3f}" for b in r["bins"]))
+    with open(RESULT, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    print("wrote", RESULT)
+
+
+if __name__ == "__main__":
+    main()
