@@ -248,6 +248,7 @@ def fmt(x, d=3):
 
 
 def main(argv=None):
+    global NETWORK_TILE, NETWORK_OVERLAP
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--seeds", default=",".join(map(str, HELDOUT_SEEDS)))
     p.add_argument("--strides", default="3,5", help="frame strides of the 30 fps presets (small: x0.6)")
@@ -266,7 +267,6 @@ def main(argv=None):
     args = p.parse_args(argv)
     DURATION["value"] = args.duration
     if args.network_tile:
-        global NETWORK_TILE, NETWORK_OVERLAP
         NETWORK_TILE, NETWORK_OVERLAP = (int(v) for v in args.network_tile.split("/"))
     for bundled, given in ((BUNDLED, args.weights), (RAFT2, args.two_frame_weights)):
         if given:
