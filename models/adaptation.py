@@ -61,9 +61,10 @@ MIN_CANDIDATES = 4
 #: 13 % over-read in place (30 steps at half the rate: 1.130 -> 1.078 of the true speed; 60: 1.040)
 AUTO_STEPS_RANGE = (60, 150)
 #: one adaptation step (BATCH crops of CROP px, forward and backward at ITERATIONS) costs about this many
-#: inference forward passes of one 128 px tile at 12 iterations: 1.3 s against 0.24 s on the 2-core CPU
-#: (held-out `fast` survey, 640 x 480 px stack)
-STEP_COST_IN_FORWARDS = 5.5
+#: inference forward passes of one 128 px tile at 12 iterations: 1.3 s against about 0.09 s on the 2-core
+#: CPU since the inference runs windows in batches of 8 (0.24 s one at a time, when this was 5.5; held-out
+#: `fast` survey, 640 x 480 px stack, and benchmarks/results/mfraft_speed.md)
+STEP_COST_IN_FORWARDS = 14.0
 
 
 def auto_steps(forwards):

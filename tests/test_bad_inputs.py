@@ -225,9 +225,12 @@ def _start_long_survey(env, folder, cwd):
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.time() + 120
     # wait for the partial survey folder to hold its first file (the run is then mid-way, whatever the
-    # machine's speed: waiting for one particular file lost the race on a quiet machine)
+    # machine's speed: waiting for one particular file lost the race on a quiet machine). Only this
+    # process's own partial folder counts: a caller's decoy '.survey.partial-notmine' may come first in
+    # the listing (directory order is the file system's; taking the first match failed on QGIS 3.40)
+    mine = f".{folder.name}.partial-{proc.pid}-"
     while time.time() < deadline and proc.poll() is None:
-        partial = [p for p in os.listdir(folder.parent) if p.startswith(f".{folder.name}.partial-")]
+        partial = [p for p in os.listdir(folder.parent) if p.startswith(mine)]
         try:
             if partial and os.listdir(folder.parent / partial[0]):
                 return proc
