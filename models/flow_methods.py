@@ -241,6 +241,10 @@ class NetworkFlow(methods.WindowFlow):
         """The flows of consecutive windows ``first``, ``first + 1``, ... of the run's ``windows``, each
         mapped back from its orientation(s) and averaged over them (and, pairwise, over its pairs).
         Every network input of the call goes through ``inference.predict_flows`` together (batched)."""
+        if first == 0:
+            # the engine starts every tile at window 0: the previous tile's encodings (other pixels) cannot
+            # come back, so they are dropped and the cache holds one tile's frames at most
+            self.encodings = None
         inputs, owners = [], []
         for j, frames in enumerate(windows_frames):
             frames = np.asarray(frames, dtype=np.float32)

@@ -140,11 +140,12 @@ class EncodingCache:
         self.hits = self.misses = 0
 
     @staticmethod
-    def key(kind, frame):
-        """The key of a frame's encoding of ``kind`` ('features' or 'context'): a digest of its pixels."""
+    def digest(frame):
+        """A frame's identity for the cache: a digest of its pixels and shape (keys are (kind, digest),
+        kind 'features' or 'context')."""
         digest = hashlib.blake2b(np.ascontiguousarray(frame).tobytes(), digest_size=16)
         digest.update(repr(tuple(frame.shape)).encode())
-        return kind, digest.hexdigest()
+        return digest.hexdigest()
 
     def get(self, key):
         value = self._items.get(key)
@@ -221,41 +222,34 @@ def _flow_with_cache(model, x, frames, iterations, init, cache):
     import torch
 
     images, pad = model.prepare(x)
-    batch, n, _, hp, wp = images.shape
-    keys = [[cache.key("features", frames[b][k].numpy()) for k in range(n)] for b in range(batch)]
-    context_keys = [cache.key("context", frames[b][0].numpy()) for b in range(batch)]
-    features = {}
-    missing = {}
-    for b in range(batch):
-        for k in range(n):
-            key = keys[b][k]
-            if key in features or key in missing:
-                continue
-            value = cache.get(key)
-            if value is None:
-                missing[key] = images[b, k]
-            else:
-                features[key] = value
-    if missing:
-        encoded = model.encode_features(torch.stack(list(missing.values())))
-        for key, value in zip(missing, encoded):
-            features[key] = value
-            cache.put(key, value.clone())  # a view would keep the whole batch's tensor alive
-    contexts = {}
-    missing = {}
-    for b, key in enumerate(context_keys):
-        if key not in contexts and key not in missing:
-            value = cache.get(key)
-            if value is None:
-                missing[key] = images[b, 0]
-            else:
-                contexts[key] = value
-    if missing:
-        encoded = model.encode_context(torch.stack(list(missing.values())))
-        for key, value in zip(missing, encoded):
-            contexts[key] = value
-            cache.put(key, value.clone())
-    stacked = torch.stack([torch.stack([features[key] for key in row]) for row in keys])
-    context = torch.stack([contexts[key] for key in context_keys])
+    batch, n = images.shape[:2]
+    digests = [[cache.digest(frames[b][k].numpy()) for k in range(n)] for b in range(batch)]
+    features = _encodings(cache, "features", model.encode_features,
+                          [(digests[b][k], images[b, k]) for b in range(batch) for k in range(n)])
+    contexts = _encodings(cache, "context", model.encode_context,
+                          [(digests[b][0], images[b, 0]) for b in range(batch)])
+    stacked = torch.stack([torch.stack([features[digest] for digest in row]) for row in digests])
+    context = torch.stack([contexts[row[0]] for row in digests])
     return model.flow_from_encoding(stacked, context, pad, (x.shape[-2], x.shape[-1]), int(iterations), init,
                                     all_iterations=False)[-1]
+
+
+def _encodings(cache, kind, encode, frames):
+    """``{digest: encoding}`` for ``(digest, image)`` pairs: from the cache where it has them, the others
+    encoded together in one call of ``encode`` and kept in the cache."""
+    import torch
+
+    found, missing = {}, {}
+    for digest, image in frames:
+        if digest in found or digest in missing:
+            continue
+        value = cache.get((kind, digest))
+        if value is None:
+            missing[digest] = image
+        else:
+            found[digest] = value
+    if missing:
+        for digest, value in zip(missing, encode(torch.stack(list(missing.values())))):
+            found[digest] = value
+            cache.put((kind, digest), value.clone())  # a view would keep the whole batch's tensor alive
+    return found
