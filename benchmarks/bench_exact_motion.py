@@ -32,13 +32,13 @@ import argparse
 import math
 import os
 import sys
-import tempfile
 import time
 
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 RESULT = os.path.join(HERE, "results", "exact_motion.md")
 CLIP = os.path.join(os.path.dirname(REPO), "shared", "data", "real", "navizence", "navizence_uav_30m.mp4")
 DISPLACEMENTS = (0.5, 1.5, 3.0, 6.0)
@@ -49,12 +49,6 @@ RING = 16
 WINDOWS = (64, 96, 128, 192)
 WINDOW_SCENES = ("spectral", "navizence")
 WINDOW_DISPLACEMENTS = (1.5, 3.0, 6.0)
-
-
-def _package():
-    root = tempfile.mkdtemp(prefix="riverflow-bench-exact-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
 
 
 def spectral(rng, size, length=4.0):
@@ -162,7 +156,9 @@ def main(argv=None):
                    help="more MF-RAFT weights to judge beside the bundled ones (repeatable)")
     p.add_argument("--output", default=RESULT)
     args = p.parse_args(argv)
-    _package()
+    from package_link import import_checkout
+
+    import_checkout(REPO)
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # NetworkFlow's device selection reads it
     weights = [tuple(w.split("=", 1)) if "=" in w else (f"MF-RAFT ({os.path.basename(w)})", w) for w in args.weights]

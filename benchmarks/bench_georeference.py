@@ -26,13 +26,13 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 RESULTS = os.path.join(HERE, "results", "georeference.md")
 
 
 def _package_root():
     """``riverflow`` importable: this checkout, or the baseline commit a child run was given."""
-    sys.path.insert(0, HERE)
-    from package_roots import package_root
+    from package_link import package_root
 
     root = os.environ.get("RIVERFLOW_BENCH_ROOT") or package_root()
     for p in (root, os.path.join(REPO, "tests")):
@@ -263,7 +263,7 @@ def main():
         return run_case(args)
     before = None
     if args.baseline:
-        from package_roots import baseline_root
+        from package_link import baseline_root
 
         before = baseline_root(args.baseline)
     counts = [int(c) for c in args.frames.split(",")]

@@ -24,6 +24,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 WORK = os.path.join(REPO, "benchmarks", "_work", "memory")
 RESULT = os.path.join(REPO, "benchmarks", "results", "memory.md")
 SHAPES = {"dis": (414, 544), "mf-raft": (128, 128)}
@@ -49,15 +50,6 @@ print(json.dumps({"windows": res.windows, "seconds": time.time() - t,
 """
 
 
-def package_root():
-    root = os.path.join(WORK, "pkgroot")
-    os.makedirs(root, exist_ok=True)
-    link = os.path.join(root, "riverflow")
-    if not os.path.islink(link):
-        os.symlink(REPO, link)
-    return root
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--frames", default="30,120,400,1600")
@@ -65,6 +57,8 @@ def main(argv=None):
     p.add_argument("--output", default=RESULT)
     args = p.parse_args(argv)
     os.makedirs(WORK, exist_ok=True)
+    from package_link import package_root
+
     root = package_root()
     rows = []
     for method in args.methods.split(","):

@@ -19,7 +19,7 @@ adaptation), with a timer around each of these, so the table says where the time
 Settings: ``window10`` = one window every 10 frames (the real-footage table's MF-RAFT
 row, 9 windows), ``every`` = every window one stride apart (the toolbox's default,
 45 windows). ``--baseline REV`` runs commit REV's code on the same stack in the same
-run (``git archive``, ``package_roots.py``; repeat it for several), and the table gives the
+run (``git archive``, ``scripts/package_link.py``; repeat it for several), and the table gives the
 largest difference of each velocity raster from the first one's, in px per stride. Writes
 ``benchmarks/results/mfraft_speed.md``; outputs under ``benchmarks/_work/mfraft_speed/``.
 The code of a ``--baseline`` commit does not change, so its timing is measured once and
@@ -38,6 +38,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 sys.path.insert(0, HERE)
 WORK = os.path.join(REPO, "benchmarks", "_work", "mfraft_speed")
 RESULT = os.path.join(REPO, "benchmarks", "results", "mfraft_speed.md")
@@ -112,7 +113,7 @@ def main(argv=None):
                         "the table says when it was measured")
     p.add_argument("--settings", default="window10,every", help="comma separated: " + ", ".join(SETTINGS))
     args = p.parse_args(argv)
-    from package_roots import baseline_root, package_root
+    from package_link import baseline_root, package_root
 
     sys.path.insert(0, package_root())
     import bench_real_footage

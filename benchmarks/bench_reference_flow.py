@@ -30,12 +30,12 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 
 
 def _package():
     """``riverflow`` importable: this checkout, or the baseline commit a ``riverflow-before`` worker was given."""
-    sys.path.insert(0, HERE)
-    from package_roots import package_root
+    from package_link import package_root
 
     sys.path.insert(0, os.environ.get("RIVERFLOW_BENCH_ROOT") or package_root())
 
@@ -163,8 +163,7 @@ def main():
     methods = args.methods.split(",")
     env_before = {}
     if args.baseline:
-        sys.path.insert(0, HERE)
-        from package_roots import baseline_root
+        from package_link import baseline_root
 
         before_root, before_label = baseline_root(args.baseline)
         env_before = {"RIVERFLOW_BENCH_ROOT": before_root}

@@ -17,13 +17,13 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 
 
 def _import_package():
-    root = tempfile.mkdtemp(prefix="riverflow-bench-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
-    return root
+    from package_link import import_checkout
+
+    return import_checkout(REPO)
 
 
 def main():

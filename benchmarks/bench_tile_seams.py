@@ -32,6 +32,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 sys.path.insert(0, HERE)
 WORK = os.path.join(REPO, "benchmarks", "_work", "seams")
 RESULT = os.path.join(REPO, "benchmarks", "results", "tile_seams.md")
@@ -98,7 +99,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--tiles", default="128/32,192/64,256/64", help="TILE_SIZE/TILE_OVERLAP pairs, comma separated")
     args = p.parse_args(argv)
-    from package_roots import package_root
+    from package_link import package_root
 
     sys.path.insert(0, package_root())
     import bench_real_footage

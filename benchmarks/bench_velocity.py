@@ -28,6 +28,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 SHAPE = (384, 512)
 FRAMES = 61
 STRIDE = 2
@@ -37,7 +38,7 @@ PEAK, BASE, ANGLE = 2.0, 0.3, 20.0  # px per stack frame; x STRIDE = up to 4 px 
 
 
 def _pkgroot():
-    from package_roots import package_root
+    from package_link import package_root
 
     return package_root()
 
@@ -199,7 +200,7 @@ def main():
     root = _pkgroot()
     baseline = None
     if args.baseline:
-        from package_roots import baseline_root
+        from package_link import baseline_root
 
         baseline = baseline_root(args.baseline)
     tests = os.path.join(REPO, "tests")

@@ -14,12 +14,13 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 
 
 def _import_as_riverflow():
-    root = tempfile.mkdtemp(prefix="riverflow-bench-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
+    from package_link import import_checkout
+
+    import_checkout(REPO)
     sys.path.insert(0, os.path.join(REPO, "tests"))
 
 

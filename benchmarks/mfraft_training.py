@@ -15,17 +15,17 @@ import os
 import platform
 import statistics
 import sys
-import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 
 
 def import_package():
-    root = tempfile.mkdtemp(prefix="riverflow-bench-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
+    from package_link import import_checkout
+
+    import_checkout(REPO)
 
 
 def median_seconds(fn, repeats):

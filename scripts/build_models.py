@@ -11,7 +11,8 @@ refuses to write a model whose child parameters do not exist).
 
 import os
 import sys
-import tempfile
+
+from package_link import import_checkout
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT_DIR = os.path.join(REPO, "resources", "models")
@@ -31,16 +32,8 @@ def main():
     from processing.core.Processing import Processing
 
     Processing.initialize()
-    # a private package link: the models must be built from this checkout, and a shared link in /tmp
-    # would be re-pointed under the feet of another checkout building at the same time
-    pkgroot = tempfile.mkdtemp(prefix="riverflow-build-models-")
-    link = os.path.join(pkgroot, "riverflow")
-    os.symlink(REPO, link)
-    sys.path.insert(0, pkgroot)
+    import_checkout(REPO)  # the models must be built from this checkout's algorithms, no other
     from riverflow.processing_provider.provider import RiverFlowProvider
-
-    if os.path.realpath(os.path.dirname(sys.modules["riverflow"].__file__)) != os.path.realpath(REPO):
-        raise SystemExit(f"riverflow was imported from {sys.modules['riverflow'].__file__}, not from {REPO}")
 
     provider = RiverFlowProvider()
     provider.loadAlgorithms = lambda: None  # algorithms only, not the models being rebuilt

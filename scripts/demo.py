@@ -292,11 +292,10 @@ def write_project(path, survey, files, meta, method, others=()):
 def _plugin_module(name):
     """A module of this checkout's processing_provider, imported as the plugin package 'riverflow'."""
     import importlib
-    import tempfile
 
-    root = tempfile.mkdtemp(prefix="riverflow-demo-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
+    from package_link import import_checkout
+
+    import_checkout(REPO)
     return importlib.import_module(f"riverflow.processing_provider.{name}")
 
 

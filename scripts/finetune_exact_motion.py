@@ -14,17 +14,11 @@ replaces the bundled weights is decided by ``benchmarks/bench_heldout.py --weigh
 
 import argparse
 import os
-import sys
-import tempfile
 import time
 
+from package_link import import_checkout
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def _package():
-    root = tempfile.mkdtemp(prefix="riverflow-finetune-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
 
 
 def main(argv=None):
@@ -51,7 +45,7 @@ def main(argv=None):
                    help="weigh each pixel's error by 1 / (|target| + 0.5 px): a scale error costs as much at "
                         "1 px as at 8 px (the plain L1 is dominated by the large displacements)")
     args = p.parse_args(argv)
-    _package()
+    import_checkout(REPO)
     import math
 
     import torch

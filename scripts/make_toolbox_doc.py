@@ -9,7 +9,8 @@ import os
 import re
 from html import escape
 import sys
-import tempfile
+
+from package_link import import_checkout
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 INTERFACE = os.path.join(os.path.dirname(REPO), "shared", "INTERFACE.md")
@@ -24,9 +25,7 @@ def main():
     from processing.core.Processing import Processing
 
     Processing.initialize()
-    root = tempfile.mkdtemp(prefix="riverflow-doc-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
+    import_checkout(REPO)
     from riverflow.processing_provider.provider import register_provider
 
     provider = register_provider()

@@ -5,12 +5,8 @@
 #   bash scripts/riverflow.sh train --help
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-# one link folder per checkout (keyed by its path): two checkouts on one machine (a worktree, a
-# second clone) never import each other's code through a shared link
-key="$(printf '%s' "$here" | sha1sum | cut -c1-10)"
-root="${XDG_CACHE_HOME:-$HOME/.cache}/riverflow-pkgroot/$key"
-mkdir -p "$root"
-ln -sfn "$here" "$root/riverflow"
+# the folder that links this checkout as 'riverflow' (one per checkout: scripts/package_link.py)
+root="$(/usr/bin/python3 "$here/scripts/package_link.py")"
 cmd="${1:-}"
 shift || true
 case "$cmd" in

@@ -57,10 +57,8 @@ Generated data goes to ``models/training_runs/bundled/`` (git-ignored).
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -110,10 +108,9 @@ REFINE_LR = 1e-4
 
 def import_package():
     """Import the plugin folder as ``riverflow`` whatever the checkout is called."""
-    root = tempfile.mkdtemp(prefix="riverflow-recipe-")
-    os.symlink(REPO, os.path.join(root, "riverflow"))
-    sys.path.insert(0, root)
-    return root
+    from package_link import import_checkout
+
+    return import_checkout(REPO)
 
 
 def randomisation(preset, seed):

@@ -13,8 +13,8 @@
 set -euo pipefail
 RUN=models/training_runs/gpu
 OUT=${OUT:-$RUN/out}
-mkdir -p "$RUN" "$OUT" /tmp/riverflow-pkg
-ln -sfn "$PWD" /tmp/riverflow-pkg/riverflow
+mkdir -p "$RUN" "$OUT"
+PKGROOT="$(${PYTHON:-python3} scripts/package_link.py)"  # this checkout as the package 'riverflow'
 if compgen -G "$RUN/full.checkpoint.part-*" > /dev/null; then
     cat "$RUN"/full.checkpoint.part-* > "$RUN/full.checkpoint.safetensors"
     rm "$RUN"/full.checkpoint.part-*
@@ -23,7 +23,7 @@ nvidia-smi --query-gpu=name,memory.total --format=csv,noheader || true
 WORKERS=$(( $(nproc) > 2 ? $(nproc) - 1 : 1 ))
 set +e
 # the settings below are the documented ones; the variables exist for a smoke test on a CPU
-PYTHONPATH=/tmp/riverflow-pkg OMP_NUM_THREADS=1 PYTHONUNBUFFERED=1 ${PYTHON:-python3} -m riverflow.models.train \
+PYTHONPATH="$PKGROOT" OMP_NUM_THREADS=1 PYTHONUNBUFFERED=1 ${PYTHON:-python3} -m riverflow.models.train \
     --stream --config "${CONFIG:-full}" --sequence-length "${SEQUENCE_LENGTH:-10}" \
     --stream-patch-size "${PATCH:-192}" --crop-size "${CROP:-160}" --batch-size "${BATCH:-8}" \
     --stream-val-instances "${VAL:-48}" --lr 1e-4 --lr-schedule constant --epochs 100000 \

@@ -7,32 +7,20 @@ a private folder and put that on ``sys.path`` (and on ``QGIS_PLUGINPATH`` for
 """
 
 import gc
-import hashlib
 import json
 import os
 import subprocess
 import sys
-import tempfile
 
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PKGROOT = os.path.join(tempfile.gettempdir(),
-                       f"riverflow-pkgroot-{os.getuid()}-{hashlib.sha1(REPO.encode()).hexdigest()[:10]}")
 
+sys.path.insert(0, os.path.join(REPO, "scripts"))
+import package_link  # noqa: E402  (scripts/package_link.py: the one place that links the checkout)
 
-def _link_package():
-    os.makedirs(PKGROOT, exist_ok=True)
-    link = os.path.join(PKGROOT, "riverflow")
-    if os.path.islink(link) and os.readlink(link) != REPO:
-        os.remove(link)
-    if not os.path.lexists(link):
-        os.symlink(REPO, link)
-    if PKGROOT not in sys.path:
-        sys.path.insert(0, PKGROOT)
-
-
-_link_package()
+sys.path.remove(os.path.join(REPO, "scripts"))
+PKGROOT = package_link.import_checkout(REPO)
 
 # pyproj (the reference of some tests) looks for PROJ's data under sys.prefix, which in the venv is
 # .venv; Debian 12's pyproj 3.4 finds /usr/share/proj by itself, Debian 13's 3.7 does not.
@@ -78,10 +66,8 @@ def run_alg(riverflow_provider):
 def qgis_process_env(tmp_path_factory):
     """Environment in which ``qgis_process.bin`` sees this checkout as plugin 'riverflow'."""
     home = tmp_path_factory.mktemp("qgis_process_home")
-    plugins = home / "plugins"
-    plugins.mkdir()
-    os.symlink(REPO, plugins / "riverflow")
-    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", QGIS_PLUGINPATH=str(plugins),
+    # the package folder holds the plugin and nothing else: a plugin folder as QGIS expects one
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", QGIS_PLUGINPATH=PKGROOT,
                QGIS_CUSTOM_CONFIG_PATH=str(home / "profile"))
     subprocess.run(["qgis_process.bin", "plugins", "enable", "riverflow"], env=env, cwd=str(home),
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120, check=False)

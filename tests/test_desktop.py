@@ -12,7 +12,7 @@ import textwrap
 
 import pytest
 
-from conftest import REPO
+from conftest import PKGROOT
 
 pytestmark = pytest.mark.desktop
 
@@ -57,15 +57,12 @@ STARTUP = textwrap.dedent("""
 def test_desktop_opens_georeference_dialog(tmp_path):
     out = os.environ.get("RIVERFLOW_SCREENSHOT_DIR", str(tmp_path))
     os.makedirs(out, exist_ok=True)
-    plugins = tmp_path / "plugins"
-    plugins.mkdir()
-    os.symlink(REPO, plugins / "riverflow")
     ini = tmp_path / "profiles" / "profiles" / "default" / "QGIS" / "QGIS3.ini"
     ini.parent.mkdir(parents=True)
     ini.write_text("[PythonPlugins]\nriverflow=true\n\n[qgis]\ncheckVersion=false\nshowTips=false\n")
     code = tmp_path / "startup.py"
     code.write_text(STARTUP.format(out=out))
-    env = dict(os.environ, QGIS_PLUGINPATH=str(plugins))
+    env = dict(os.environ, QGIS_PLUGINPATH=PKGROOT)
     env.pop("QT_QPA_PLATFORM", None)  # a real X display (Xvfb), not offscreen
     subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24", "qgis", "--profiles-path",
                     str(tmp_path / "profiles"), "--nologo", "--noversioncheck", "--code", str(code)],
