@@ -130,14 +130,45 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
 
     # ------------------------------------------------------------------
     def run_step(self, parameters, context, feedback):
-        import numpy as np
-
-        from ..engine.validation.field import FieldMeasurements, validate_field
+        from ..engine.validation.field import validate_field
         from ..engine.validation.metrics import components_to_azimuth
-        from ..engine.validation.report import field_summaries, write_csv_table, write_field_report
-        from ..engine.validation.sampling import BILINEAR, RADIUS
 
         progress = self.progress(feedback)
+        source, prediction, pred_path, ref_path = self._layers(parameters, context)
+        self._ignored = None
+        mode = self._value_fields(parameters, context, source)
+        if self._ignored:
+            feedback.pushWarning(self._ignored)
+        raster_crs = prediction.crs()
+        measurements, features, notes = self._read_measurements(source, mode, raster_crs, context,
+                                                                progress.sub(0.0, 0.1))
+        sampling = self._sampling(parameters, context)
+        result = validate_field(measurements, pred_path, ref_path, sampling["method"], sampling["radius"],
+                                sampling["percentile"], sampling["resolution"], sampling["dt"],
+                                progress.sub(0.1, 0.75), sampling["min_fraction"])
+        result.notes[:0] = notes
+        for reason, count in result.skipped().items():
+            feedback.pushWarning(f"{count} point(s) skipped: {reason}.")
+
+        progress.update(0.8, "writing the report")
+        report_path, table_path = self._write_report_and_table(parameters, context, source, pred_path, ref_path,
+                                                               mode, sampling, result)
+        progress.update(0.9, "writing the points")
+        dest_id = self._write_points(parameters, context, source, features, result, raster_crs,
+                                     components_to_azimuth)
+        if dest_id:
+            apply_style_on_load(context, dest_id, "field_points_error.qml", "Field validation errors")
+        progress.update(1.0)
+        s = result.main.full
+        out = dict(metric_results(s), OUTPUT=dest_id, OUTPUT_REPORT=report_path or None,
+                   OUTPUT_TABLE=table_path or None, SKIPPED=int((~result.used).sum()))
+        feedback.pushInfo(f"Prediction vs measured on {s.count} points: EPE_phys {s.epe_mean:.3f} ± "
+                          f"{s.epe_std:.3f} m/s, MAPE {s.mape:.1f} %, {s.aae_kind} {s.aae_mean:.2f} deg, "
+                          f"RMSE {s.rmse:.3f} m/s.")
+        return out
+
+    def _layers(self, parameters, context):
+        """(measurement source, prediction layer, prediction path, reference path or None), checked."""
         source = self.parameterAsSource(parameters, "MEASUREMENTS", context)
         if source is None:
             raise QgsProcessingException("MEASUREMENTS is not a readable point layer. Give a point layer.")
@@ -145,15 +176,15 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         if prediction is None:
             raise RiverFlowError("PREDICTION is not a readable raster. Give a velocity raster (GeoTIFF).")
         reference = self.parameterAsRasterLayer(parameters, "REFERENCE", context)
-        pred_path = prediction.source()
-        ref_path = reference.source() if reference is not None else None
-        self._ignored = None
-        mode = self._value_fields(parameters, context, source)
-        if self._ignored:
-            feedback.pushWarning(self._ignored)
+        return source, prediction, prediction.source(), reference.source() if reference is not None else None
 
-        # Points in the prediction's CRS; vectors rotated with the transformation.
-        raster_crs = prediction.crs()
+    def _read_measurements(self, source, mode, raster_crs, context, progress):
+        """The points as ``FieldMeasurements`` in the prediction's CRS (vectors rotated with the
+        transformation), the features in the same order, and the notes for the report."""
+        import numpy as np
+
+        from ..engine.validation.field import FieldMeasurements
+
         layer_crs = source.sourceCrs()
         transform = None
         notes = []
@@ -167,7 +198,7 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
         total = source.featureCount() or 1
         for k, feat in enumerate(source.getFeatures()):
             if k % 100 == 0:
-                progress.sub(0.0, 0.1).update(k / total, "reading the measurements")
+                progress.update(k / total, "reading the measurements")
             features.append(feat)
             names.append(feat.id())
             x, y, u, v = self._measurement(feat, mode, transform, layer_crs)
@@ -183,49 +214,42 @@ class ValidateFieldAlgorithm(RiverFlowAlgorithm):
             measurements = FieldMeasurements(x, y, u, v, names)
         if transform is not None and mode[0] == "speed":
             measurements.u, measurements.v = self._rotate(measurements, transform, layer_crs, features, mode)
+        return measurements, features, notes
 
-        method = RADIUS if self.parameterAsEnum(parameters, "SAMPLING", context) == 1 else BILINEAR
-        radius = self.parameterAsDouble(parameters, "SAMPLING_RADIUS", context)
-        percentile = self.parameterAsDouble(parameters, "LOW_SPEED_PERCENTILE", context)
-        resolution = self.parameterAsDouble(parameters, "GROUND_RESOLUTION", context) or None
-        dt = self.parameterAsDouble(parameters, "FRAME_INTERVAL", context) or None
-        min_fraction = self.parameterAsDouble(parameters, "MIN_VALID_FRACTION", context)
-        result = validate_field(measurements, pred_path, ref_path, method, radius, percentile, resolution, dt,
-                                progress.sub(0.1, 0.75), min_fraction)
-        result.notes[:0] = notes
-        for reason, count in result.skipped().items():
-            feedback.pushWarning(f"{count} point(s) skipped: {reason}.")
+    def _sampling(self, parameters, context):
+        """How the prediction is sampled and judged: SAMPLING and the numbers that go with it."""
+        from ..engine.validation.sampling import BILINEAR, RADIUS
+
+        return {"method": RADIUS if self.parameterAsEnum(parameters, "SAMPLING", context) == 1 else BILINEAR,
+                "radius": self.parameterAsDouble(parameters, "SAMPLING_RADIUS", context),
+                "percentile": self.parameterAsDouble(parameters, "LOW_SPEED_PERCENTILE", context),
+                "resolution": self.parameterAsDouble(parameters, "GROUND_RESOLUTION", context) or None,
+                "dt": self.parameterAsDouble(parameters, "FRAME_INTERVAL", context) or None,
+                "min_fraction": self.parameterAsDouble(parameters, "MIN_VALID_FRACTION", context)}
+
+    def _write_report_and_table(self, parameters, context, source, pred_path, ref_path, mode, sampling, result):
+        """OUTPUT_REPORT (HTML) and OUTPUT_TABLE (CSV) where asked for; returns their paths ('' if not)."""
+        from ..engine.validation.report import field_summaries, write_csv_table, write_field_report
+        from ..engine.validation.sampling import RADIUS
 
         report_path = self.parameterAsFileOutput(parameters, "OUTPUT_REPORT", context)
         table_path = self.parameterAsFileOutput(parameters, "OUTPUT_TABLE", context)
+        method, radius, min_fraction = sampling["method"], sampling["radius"], sampling["min_fraction"]
         settings = [("Measurements", source.sourceName() if hasattr(source, "sourceName") else ""),
                     ("Prediction", pred_path), ("Reference", ref_path or "none"),
                     ("Values", "speed + direction" if mode[0] == "speed" else "u + v"),
                     ("Fields", ", ".join(mode[1:])),
                     ("Sampling", SAMPLING_OPTIONS[1 if method == RADIUS else 0]
                      + (f", radius {radius:g} m" if method == RADIUS else "")),
-                    ("Low-speed share removed", f"{percentile:g} %"),
+                    ("Low-speed share removed", f"{sampling['percentile']:g} %"),
                     ("Minimum valid fraction", f"{min_fraction:g}" if min_fraction > 0 else "none"),
                     ("Pixel scale", result.scale.source if result.scale else "unknown (no RIVERFLOW_DT)")]
-        progress.update(0.8, "writing the report")
         if table_path:
             write_csv_table(table_path, field_summaries(result))
         if report_path:
             write_field_report(report_path, result, os.path.basename(pred_path),
                                os.path.basename(ref_path) if ref_path else None, settings)
-        progress.update(0.9, "writing the points")
-        dest_id = self._write_points(parameters, context, source, features, result, raster_crs,
-                                     components_to_azimuth)
-        if dest_id:
-            apply_style_on_load(context, dest_id, "field_points_error.qml", "Field validation errors")
-        progress.update(1.0)
-        s = result.main.full
-        out = dict(metric_results(s), OUTPUT=dest_id, OUTPUT_REPORT=report_path or None,
-                   OUTPUT_TABLE=table_path or None, SKIPPED=int((~result.used).sum()))
-        feedback.pushInfo(f"Prediction vs measured on {s.count} points: EPE_phys {s.epe_mean:.3f} ± "
-                          f"{s.epe_std:.3f} m/s, MAPE {s.mape:.1f} %, {s.aae_kind} {s.aae_mean:.2f} deg, "
-                          f"RMSE {s.rmse:.3f} m/s.")
-        return out
+        return report_path, table_path
 
     # ------------------------------------------------------------------
     def _value_fields(self, parameters, context, source):
