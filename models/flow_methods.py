@@ -96,6 +96,12 @@ class NetworkFlow(methods.WindowFlow):
     #: every window, as the classical methods use every pair: windows start one stride apart
     #: (overlapping when N > 2), so the median and the speed spread are over all of the stack
     window_step_strides = 1
+    #: the reading depends a little on where a cell lies in its tile (no context beyond the edge, and a
+    #: window's later frames bring pattern in from outside): two tile grids half a step apart, the
+    #: windows dealt to them in turn, and the maps averaged (engine/velocity/tiling.py). On the Navizence
+    #: clip that took the speed's dependence on the tile phase from 0.94-1.04 to 0.99-1.01 at no cost
+    #: (benchmarks/results/tile_seams.md)
+    tile_grids = 2
 
     #: the frames' encodings of this run (made on first use, see _network_flows)
     encodings = None
@@ -237,18 +243,21 @@ class NetworkFlow(methods.WindowFlow):
         """The flow of one window (see :meth:`orientations_of`)."""
         return self.flows([frames], window, windows)[0]
 
-    def flows(self, windows_frames, first=0, windows=1):
-        """The flows of consecutive windows ``first``, ``first + 1``, ... of the run's ``windows``, each
-        mapped back from its orientation(s) and averaged over them (and, pairwise, over its pairs).
-        Every network input of the call goes through ``inference.predict_flows`` together (batched)."""
-        if first == 0:
-            # the engine starts every tile at window 0: the previous tile's encodings (other pixels) cannot
-            # come back, so they are dropped and the cache holds one tile's frames at most
-            self.encodings = None
+    def start_tile(self):
+        # the previous tile's encodings (other pixels) cannot come back: dropped, so that the cache
+        # holds one tile's frames at most
+        self.encodings = None
+
+    def flows(self, windows_frames, numbers=0, windows=1):
+        """The flows of windows ``numbers`` (their numbers in the run, or the first of consecutive ones)
+        of the run's ``windows``, each mapped back from its orientation(s) and averaged over them (and,
+        pairwise, over its pairs). Every network input of the call goes through
+        ``inference.predict_flows`` together (batched)."""
         inputs, owners = [], []
-        for j, frames in enumerate(windows_frames):
+        for j, (number, frames) in enumerate(zip(methods.window_numbers(numbers, len(windows_frames)),
+                                                 windows_frames)):
             frames = np.asarray(frames, dtype=np.float32)
-            for orientation in self.orientations_of(first + j, windows):
+            for orientation in self.orientations_of(number, windows):
                 seen = transform_frames(frames, *orientation) if any(orientation) else frames
                 parts = [seen[k:k + 2] for k in range(len(seen) - 1)] if self.pairwise else [seen]
                 for part in parts:

@@ -30,6 +30,9 @@ class WindowFlow:
 
     * ``sequence_length``: frames per window when SEQUENCE_LENGTH is not given;
     * ``tile_size`` and :meth:`tile_overlap_for`: tiling when TILE_SIZE / TILE_OVERLAP are not given;
+    * ``tile_grids``: how many tile grids, a fraction of the tile step apart, the windows are dealt
+      to in turn (``tiling.tile_plans``; the maps are averaged): 2 for a network, whose reading
+      depends a little on where a cell lies in its tile, 1 for a method that reads the same anywhere;
     * ``background``: SUBTRACT_BACKGROUND when ``auto``; ``background_min_travel_px``: if set, that
       background only where the surface pattern travels at least this far over the stack (the motion
       check's probe), else none (the median of a short clip still holds the moving pattern);
@@ -41,8 +44,9 @@ class WindowFlow:
     * ``largest_displacement``: px per stride beyond which the method stops reading well;
     * ``metadata``: extra ``RIVERFLOW_*`` items for the velocity raster.
 
-    The engine calls :meth:`flows` on :meth:`window_batch` consecutive windows at a time (a network
-    runs them in one forward pass); a classical method answers them one by one.
+    The engine calls :meth:`start_tile` before each tile's first window, then :meth:`flows` on up to
+    :meth:`window_batch` windows at a time (a network runs them in one forward pass); a classical
+    method answers them one by one.
     """
 
     sequence_length = 2
@@ -57,6 +61,7 @@ class WindowFlow:
     #: the largest displacement per stride (px) the method reads reliably: FRAME_STRIDE 0 (auto) stays
     #: below it when it lengthens the stride against a static pull
     largest_displacement = 8.0
+    tile_grids = 1
     is_network = False
 
     def __init__(self, flow_of, metadata=None):
@@ -66,9 +71,14 @@ class WindowFlow:
     def __call__(self, frames, window=0, windows=1):
         return self._flow_of(frames)
 
-    def flows(self, windows_frames, first=0, windows=1):
-        """The flows of consecutive windows ``first``, ``first + 1``, ... (a network runs them in one batch)."""
-        return [self(frames, first + j, windows) for j, frames in enumerate(windows_frames)]
+    def flows(self, windows_frames, numbers=0, windows=1):
+        """The flows of windows ``numbers`` (their numbers in the run, or the first of consecutive ones)
+        of the run's ``windows``: a network runs them in one batch."""
+        return [self(frames, k, windows) for k, frames in zip(window_numbers(numbers, len(windows_frames)),
+                                                             windows_frames)]
+
+    def start_tile(self):
+        """A new tile begins (a network drops what it kept of the previous tile's frames)."""
 
     def window_batch(self, rows, cols):
         """How many windows of a ``rows`` x ``cols`` tile the engine hands to :meth:`flows` at once."""
@@ -88,6 +98,16 @@ class WindowFlow:
     def adapt(self, sampler, options, tiles, windows, progress):
         """Self-supervised adaptation to the stack (networks); a classical method has nothing to adapt."""
         return None
+
+
+def window_numbers(numbers, count):
+    """``numbers`` as a list of ``count`` window numbers: given, or ``count`` consecutive from an int."""
+    if isinstance(numbers, int):
+        return list(range(numbers, numbers + count))
+    numbers = [int(k) for k in numbers]
+    if len(numbers) != count:
+        raise ValueError(f"{len(numbers)} window numbers for {count} windows")
+    return numbers
 
 
 class FlowMethod:

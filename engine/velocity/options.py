@@ -74,6 +74,7 @@ class VelocityOptions:
     piv_search: int = 16               # PIV_SEARCH (LSPIV, px)
     tile_size: Optional[int] = None    # TILE_SIZE (None/0 = the method's)
     tile_overlap: Optional[int] = None  # TILE_OVERLAP (None/-1 = the method's)
+    tile_grids: Optional[int] = None   # tile grids the windows are dealt to in turn (None/0 = the method's)
     window_step: int = 0               # WINDOW_STEP (0 = the method's)
     vector_spacing: float = 0.5        # VECTOR_SPACING (m)
     symmetries: Optional[int] = None   # ORIENTATION_AVERAGING (networks; passes 1, 4 or 8)
@@ -106,6 +107,7 @@ class VelocityOptions:
             iterations=int(self.iterations), fps=fps,
             tile_size=int(self.tile_size) if self.tile_size else None,
             tile_overlap=int(self.tile_overlap) if self.tile_overlap is not None and self.tile_overlap >= 0 else None,
+            tile_grids=int(self.tile_grids) if self.tile_grids else None,
             window_step=int(self.window_step) if self.window_step and self.window_step > 0 else 0,
             adaptation_steps=int(self.adaptation_steps), seed=int(self.seed))
 

@@ -18,7 +18,7 @@ from ..progress import NO_PROGRESS
 from . import preprocess
 from .methods import flow_method
 from .options import VelocityOptions
-from .tiling import TileBlender, plan_tiles
+from .tiling import TileBlender, tile_plans
 from .vectors import vector_points
 from .water_mask import check_overlap
 from ..units import pixels_to_ms, pixels_to_velocity
@@ -288,7 +288,15 @@ def _estimate(stack, output_path, options, mask, progress):
         progress.info(single_window_warning(stack.frame_count, n, stride, window_step))
     tile_size = options.tile_size or estimator.tile_size
     tile_overlap = options.tile_overlap if options.tile_overlap is not None else estimator.tile_overlap_for(tile_size)
-    tiles = plan_tiles(grid.shape, tile_size, tile_overlap, mask)
+    grids = options.tile_grids or estimator.tile_grids
+    plans = tile_plans(grid.shape, tile_size, tile_overlap, mask, len(windows), grids,
+                       estimator.window_cycle(len(windows)))
+    tiles = plans[0][0]
+    if len(plans) > 1:
+        progress.info(f"Tiles: {tile_size} px, overlap {tile_overlap} px, {len(plans)} grids "
+                      f"{(tile_size - tile_overlap) // len(plans)} px apart with the windows in turn "
+                      f"({', '.join(str(len(p[0])) for p in plans)} tiles): the maps are averaged, so that "
+                      "where a cell lies in its tile does not show as seams.")
     estimator.check_tile(tiles[0], grid)
     nodata = stack.nodata
     if nodata is None:
@@ -302,7 +310,9 @@ def _estimate(stack, output_path, options, mask, progress):
     adaptation = None
     if estimator.is_network and options.adaptation_steps != 0:
         with _opencv_single_threaded(estimator.is_network):
-            adaptation = _adapt(stack, estimator, options, n, mask, nodata, len(tiles), len(windows),
+            # the inference to come, in tile-windows per window (every window runs on one grid)
+            tile_count = round(sum(len(t) * len(w) for t, w in plans) / max(1, len(windows)))
+            adaptation = _adapt(stack, estimator, options, n, mask, nodata, tile_count, len(windows),
                                 progress.sub(0.0, ADAPTATION_SHARE), probe, background)
         progress = progress.sub(ADAPTATION_SHARE, 1.0)
     referee = None
@@ -317,10 +327,10 @@ def _estimate(stack, output_path, options, mask, progress):
     local_travel = (estimator.background_min_travel_px
                     if options.background == "auto" and background != "none" and options.contrast else None)
     with _opencv_single_threaded(estimator.is_network):
-        blender, referee_blender = _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask,
-                                                    nodata, background, bg_frames, options.contrast, method.label,
-                                                    progress, local_travel, stride)
-    dx, dy = blender.result("dx"), blender.result("dy")
+        fields, referee_fields = _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, mask,
+                                                  nodata, background, bg_frames, options.contrast, method.label,
+                                                  progress, local_travel, stride)
+    dx, dy = fields["dx"], fields["dy"]
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
     where = "the water" if mask is not None else "the whole stack (no MASK)"
     piv_search = options.piv_search if method.name == "lspiv" else None
@@ -334,15 +344,15 @@ def _estimate(stack, output_path, options, mask, progress):
             progress.info(message)
     consensus = translation = math.nan
     if referee is not None:
-        consensus = consensus_ratio(dx[inside], dy[inside], referee_blender.result("dx")[inside],
-                                    referee_blender.result("dy")[inside])
+        consensus = consensus_ratio(dx[inside], dy[inside], referee_fields["dx"][inside],
+                                    referee_fields["dy"][inside])
         for message in consensus_messages(consensus, method.label):
             progress.info(message)
         translation = _translation_check(stack, estimator, referee, mask, nodata, tile_size, n, options, dx, dy,
                                          inside, method.label, progress)
     u, v = pixels_to_velocity(dx, dy, grid.res, dt)
-    speed_std = pixels_to_ms(blender.result("std"), grid.res, dt).astype(np.float32)
-    valid_fraction = blender.result("valid")
+    speed_std = pixels_to_ms(fields["std"], grid.res, dt).astype(np.float32)
+    valid_fraction = fields["valid"]
     water = np.isfinite(u) & np.isfinite(v)
     if mask is not None:
         water &= mask
@@ -353,6 +363,7 @@ def _estimate(stack, output_path, options, mask, progress):
     metadata = _velocity_metadata(method.label, stride, stride_reason, n, windows, fps, dt, grid, background, options,
                                   stack.path, estimator.metadata, referee is not None, consensus, translation,
                                   probe, motion, warnings)
+    metadata["RIVERFLOW_TILE_GRIDS"] = len(plans)
     progress.update(1.0, "writing")
     write_velocity_raster(output_path, grid, u, v,
                           extra_bands={"speed_std": speed_std, "valid_fraction": valid_fraction},
@@ -364,57 +375,83 @@ def _estimate(stack, output_path, options, mask, progress):
                           grid.crs_wkt, adaptation, consensus, motion, stride_reason, tuple(warnings))
 
 
-def _flow_over_tiles(stack, estimator, referee, tiles, windows, tile_overlap, mask, nodata, background, bg_frames,
+def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, mask, nodata, background, bg_frames,
                      contrast, label, progress, local_travel=None, stride=1):
-    """Every window of every tile through the method (and the DIS referee of the consensus check), the
-    windows aggregated per tile (median and spread), the tiles blended; returns the blender of the method's
-    ``dx, dy, std, valid`` and that of the referee's ``dx, dy`` (None without a referee)."""
+    """Every window through the method (and the DIS referee of the consensus check) on the tiles of its
+    grid (``plans``: ``[(tiles, window numbers)]``, ``tiling.tile_plans``), the windows aggregated per tile
+    (median and spread), each grid's tiles blended, the grids averaged. Returns the method's
+    ``{"dx", "dy", "std", "valid"}`` full-raster arrays and the referee's ``{"dx", "dy"}`` (None without)."""
     grid = stack.grid
-    referee_blender = TileBlender(grid.shape, ("dx", "dy"), tile_overlap) if referee is not None else None
-    blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
-    total = max(1, len(tiles) * (len(windows) + (1 if bg_frames is not None else 0)))
+    blenders = [TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap) for _ in plans]
+    referee_blenders = [TileBlender(grid.shape, ("dx", "dy"), tile_overlap) for _ in plans] \
+        if referee is not None else None
+    total = max(1, sum(len(tiles) * (len(numbers) + (1 if bg_frames is not None else 0)) for tiles, numbers in plans))
     done = 0
-    for t, tile in enumerate(tiles):
-        tile_mask = mask[tile.slices] if mask is not None else None
-        bg = referee_bg = None
-        if bg_frames is not None:
-            frames, _ = _read_frames(stack, bg_frames, tile, None)
-            if background != "none":
-                bg = preprocess.temporal_background(frames, background)
-            if referee is not None:
-                referee_bg = bg if background == "median" else preprocess.temporal_background(frames, "median")
-            del frames
-            if bg is not None and local_travel is not None:
-                bg = bg * _background_weight(stack, windows[0], tile, nodata, bg, stride, local_travel)
-            done += 1
-            progress.update(done / total, "temporal background")
-        fields = WindowAccumulator(len(windows), (tile.rows, tile.cols), cycle=estimator.window_cycle(len(windows)))
-        referee_fields = WindowAccumulator(len(windows), (tile.rows, tile.cols)) if referee is not None else None
-        batch = max(1, int(estimator.window_batch(tile.rows, tile.cols)))
-        batch = -(-len(windows) // -(-len(windows) // batch))  # even batches: 9 windows as 5 + 4, not 8 + 1
-        for first in range(0, len(windows), batch):
-            # a batch of consecutive windows: a network runs them in one forward pass; they share
-            # most of their frames (windows start one stride apart), each frame is read once
-            chunk = windows[first:first + batch]
-            frames = _BatchFrames(stack, tile, nodata, chunk)
-            flows = estimator.flows(frames.prepared(bg, contrast), first, len(windows))
-            ready = frames.prepared(referee_bg, contrast) if referee is not None else None
-            for j, (flow, invalid) in enumerate(zip(flows, frames.invalid)):
-                i = first + j
-                fields.add(_window_field(flow, label, tile, invalid, tile_mask))
+    for p, (tiles, numbers) in enumerate(plans):
+        where = f"grid {p + 1}/{len(plans)}, " if len(plans) > 1 else ""
+        for t, tile in enumerate(tiles):
+            tile_mask = mask[tile.slices] if mask is not None else None
+            bg = referee_bg = None
+            if bg_frames is not None:
+                frames, _ = _read_frames(stack, bg_frames, tile, None)
+                if background != "none":
+                    bg = preprocess.temporal_background(frames, background)
                 if referee is not None:
-                    referee_fields.add(_window_flow(referee, ready[j], (i, len(windows)), tile, invalid, tile_mask,
-                                                    "DIS"))
+                    referee_bg = bg if background == "median" else preprocess.temporal_background(frames, "median")
+                del frames
+                if bg is not None and local_travel is not None:
+                    bg = bg * _background_weight(stack, windows[0], tile, nodata, bg, stride, local_travel)
                 done += 1
-                progress.update(done / total, f"tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
-        dx, dy, std, valid = fields.result()
-        del fields
-        blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
-        if referee is not None:
-            rdx, rdy, _, _ = referee_fields.result()
-            referee_blender.add(tile, {"dx": rdx, "dy": rdy})
-            del referee_fields
-    return blender, referee_blender
+                progress.update(done / total, "temporal background")
+            estimator.start_tile()
+            cycle = estimator.window_cycle(len(windows))
+            fields = WindowAccumulator(len(numbers), (tile.rows, tile.cols), cycle=cycle)
+            referee_fields = WindowAccumulator(len(numbers), (tile.rows, tile.cols)) if referee is not None else None
+            batch = max(1, int(estimator.window_batch(tile.rows, tile.cols)))
+            batch = -(-len(numbers) // -(-len(numbers) // batch))  # even batches: 9 windows as 5 + 4, not 8 + 1
+            for first in range(0, len(numbers), batch):
+                # a batch of windows: a network runs them in one forward pass; they share most of their
+                # frames (windows start one stride apart), each frame is read once
+                chunk = numbers[first:first + batch]
+                frames = _BatchFrames(stack, tile, nodata, [windows[i] for i in chunk])
+                flows = estimator.flows(frames.prepared(bg, contrast), chunk, len(windows))
+                ready = frames.prepared(referee_bg, contrast) if referee is not None else None
+                for j, (flow, invalid) in enumerate(zip(flows, frames.invalid)):
+                    i = chunk[j]
+                    fields.add(_window_field(flow, label, tile, invalid, tile_mask))
+                    if referee is not None:
+                        referee_fields.add(_window_flow(referee, ready[j], (i, len(windows)), tile, invalid,
+                                                        tile_mask, "DIS"))
+                    done += 1
+                    progress.update(done / total, f"{where}tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
+            dx, dy, std, valid = fields.result()
+            del fields
+            blenders[p].add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
+            if referee is not None:
+                rdx, rdy, _, _ = referee_fields.result()
+                referee_blenders[p].add(tile, {"dx": rdx, "dy": rdy})
+                del referee_fields
+    fields = _average_grids(blenders, ("dx", "dy", "std", "valid"))
+    return fields, (_average_grids(referee_blenders, ("dx", "dy")) if referee is not None else None)
+
+
+def _average_grids(blenders, names):
+    """Per band, the mean of the grids' blended maps where they have a value (one grid: its map as is)."""
+    out = {}
+    for name in names:
+        maps = [b.result(name) for b in blenders]
+        if len(maps) == 1:
+            out[name] = maps[0]
+            continue
+        total = np.zeros(maps[0].shape, dtype=np.float64)
+        count = np.zeros(maps[0].shape, dtype=np.int32)
+        for m in maps:
+            ok = np.isfinite(m)
+            total += np.where(ok, m, 0.0)
+            count += ok
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[name] = np.where(count > 0, total / np.maximum(count, 1), np.nan).astype(maps[0].dtype)
+    return out
 
 
 def _background_weight(stack, frames_idx, tile, nodata, bg, stride, least):

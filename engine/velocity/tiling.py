@@ -7,6 +7,14 @@ only its own window of each frame. Neighbouring tiles overlap by
 (the network and the classical methods see no context beyond the edge), and
 the blended value is the weighted mean. Edges on the raster border keep full
 weight: there is no neighbour to hand over to.
+
+A network's reading still depends a little on where a cell lies in its tile
+(its edges see no context beyond them), so one grid of tiles leaves a periodic
+pattern along the grid: seams. :func:`tile_plans` therefore spreads the windows
+of a run, cycle by cycle, over grids moved by a fraction of the tile step; the
+velocity engine averages the grids' maps, and the pattern of one grid falls
+where the other is smooth (two grids half a step apart cancel its fundamental).
+Each window still runs once: the cost is that of one grid.
 """
 
 import dataclasses
@@ -35,18 +43,22 @@ class Tile:
         return (slice(self.row0, self.row0 + self.rows), slice(self.col0, self.col0 + self.cols))
 
 
-def _starts(length, tile, overlap):
+def _starts(length, tile, overlap, offset=0):
     if length <= tile:
         return [0], length
     step = tile - overlap
-    starts = list(range(0, length - tile, step))
-    # the last tile is moved inwards to stay full size: the network sees one input size
-    starts.append(length - tile)
+    starts = list(range(int(offset), length - tile, step))
+    # the last tile is moved inwards to stay full size: the network sees one input size; a grid
+    # moved by ``offset`` keeps a tile at 0 so that the raster's first ``offset`` px stay covered
+    starts += [0, length - tile]
     return sorted(set(starts)), tile
 
 
-def plan_tiles(shape, tile_size, overlap, mask=None):
-    """Tiles covering ``shape`` (rows, cols); tiles with no water in ``mask`` are left out."""
+def plan_tiles(shape, tile_size, overlap, mask=None, offset=0):
+    """Tiles covering ``shape`` (rows, cols); tiles with no water in ``mask`` are left out.
+
+    ``offset`` (px, less than the step ``tile_size - overlap``) moves the grid's inner tiles along
+    both axes (a tile stays at each raster edge)."""
     tile_size, overlap = int(tile_size), int(overlap)
     if tile_size < 16:
         raise RiverFlowError(f"TILE_SIZE is {tile_size} px; use at least 16 px (the network works on 512).")
@@ -54,8 +66,8 @@ def plan_tiles(shape, tile_size, overlap, mask=None):
         raise RiverFlowError(f"TILE_OVERLAP is {overlap} px; it must be 0 or more and less than half of "
                              f"TILE_SIZE ({tile_size} px).")
     rows, cols = shape
-    row_starts, th = _starts(rows, tile_size, overlap)
-    col_starts, tw = _starts(cols, tile_size, overlap)
+    row_starts, th = _starts(rows, tile_size, overlap, offset)
+    col_starts, tw = _starts(cols, tile_size, overlap, offset)
     tiles = []
     for r0 in row_starts:
         for c0 in col_starts:
@@ -64,6 +76,23 @@ def plan_tiles(shape, tile_size, overlap, mask=None):
                 continue
             tiles.append(tile)
     return tiles
+
+
+def tile_plans(shape, tile_size, overlap, mask, windows, grids=1, cycle=1):
+    """``[(tiles, window numbers)]``: which windows of a run of ``windows`` go through which tile grid.
+
+    ``grids`` > 1: the windows are dealt to the grids in turn, ``cycle`` consecutive windows at a
+    time (a network's orientation cycle stays whole, so every grid averages every orientation),
+    grid ``g`` moved by ``g / grids`` of the tile step. One grid (all windows) where there are
+    fewer than ``grids`` whole cycles, or where the raster fits in one tile (nothing to move).
+    """
+    windows, grids, cycle = int(windows), max(1, int(grids)), max(1, int(cycle))
+    step = int(tile_size) - int(overlap)
+    fits = all(int(length) <= int(tile_size) for length in shape)
+    if grids == 1 or windows < grids * cycle or fits:
+        return [(plan_tiles(shape, tile_size, overlap, mask), list(range(windows)))]
+    return [(plan_tiles(shape, tile_size, overlap, mask, offset=g * step // grids),
+             [k for k in range(windows) if (k // cycle) % grids == g]) for g in range(grids)]
 
 
 def _ramp(n, overlap, start_on_border, end_on_border):
