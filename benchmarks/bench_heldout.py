@@ -85,9 +85,9 @@ METHODS = {
 #: background-subtracted, contrast-normalised frames 1 % of the moderate survey's cells came out above
 #: 17 m/s (compare_rasters refuses such a raster)
 DEFAULT_METHODS = ("MF-RAFT (adapted)", "MF-RAFT", "DIS", "Farneback", "LSPIV")
-#: the velocity engine's network defaults changed (every window, orientations spread over the windows):
-#: outputs cached under the older key are not reused
-ENGINE_TAG = "w1"
+#: the velocity engine's network defaults changed (w1: every window, orientations spread over the windows;
+#: w2: two tile grids with the windows dealt to them in turn): outputs cached under an older key are not reused
+ENGINE_TAG = "w2"
 #: the rule of ADAPTATION_STEPS -1 changed (auto adapts only where the pattern travels 16 px or more over
 #: the stack, engine/velocity/run.py): adapted outputs cached before it are not reused
 ADAPTATION_TAG = "a2"
