@@ -413,9 +413,10 @@ def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None):
             "stack uses 128 px tiles: 3 x 16 KiB = 48 KiB per RGB frame.",
             f"- Aim 30 frames/s (issue 22): gray stacks reach {gray_fps:.1f}, RGB {rgb_fps:.1f} frames/s here. "
             "Decoding, rectification and compression/writing run overlapped in three threads (bounded queues), "
-            "GDAL compresses with NUM_THREADS = the core count, and an RGB frame is rectified plane by plane "
-            "straight into the stack's band order; the rate is then set by the CPU time of a frame (decode + "
-            "3-band remap + ZSTD) over the two cores, which other jobs share (see the load average). "
+            "GDAL compresses with NUM_THREADS = the cores beyond two (none here: its threads only added "
+            "hand-over cost on 2 cores), and an RGB frame is rectified in one three-channel remap, then split "
+            "into the stack's band order; the rate is then set by the CPU time of a frame (decode + remap + "
+            "ZSTD) over the cores, which other jobs share (see the load average). "
             "The precomputed remap itself is "
             "faster than per-frame cv2.undistort + cv2.warpPerspective and does both corrections in one "
             "interpolation.",

@@ -337,8 +337,12 @@ class FrameStackWriter:
         self.predictor = predictor
         #: band nodata value (the georeferenced stack uses 0: cells the camera does not see)
         self.nodata = nodata
-        #: GDAL's compression threads (NUM_THREADS); default one per CPU core
-        self.threads = max(1, int(threads)) if threads else max(1, os.cpu_count() or 1)
+        #: GDAL's compression threads (NUM_THREADS). Default: the cores left over by the georeferencing
+        #: pipeline, which keeps about two busy itself (decoding, rectifying, this writer's thread). On 2
+        #: cores GDAL's own threads only add hand-over cost: RGB 1080p -> 2000 x 1500 px ran at 10.7 frames/s
+        #: with 2 and 17.7 with 1, the writer alone 74.5 against 41.6 ms a frame
+        #: (benchmarks/results/georeference.md)
+        self.threads = max(1, int(threads)) if threads else max(1, (os.cpu_count() or 1) - 2)
         n_bytes = grid.width * grid.height * channels * self.frame_count * self.dtype.itemsize
         check_output_size(n_bytes, path, size_limit, what="frame stack")
         self._bigtiff = n_bytes > 3.5 * 1024**3

@@ -50,5 +50,5 @@ class GeoreferenceOptions:
     aoi_polygons: Optional[list] = None
     #: MAX_RMSE_PX: refuse a GCP fit worse than this (None: no limit)
     max_rmse_px: Optional[float] = DEFAULT_MAX_RMSE_PX
-    #: GDAL's compression threads (None: one per CPU core)
+    #: GDAL's compression threads (None: the cores beyond two, geotiff.FrameStackWriter)
     threads: Optional[int] = None

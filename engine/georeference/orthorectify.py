@@ -61,19 +61,17 @@ class OrthoMap:
     def rectify_planes(self, frame, registration=None):
         """Ortho image of a BGR ``frame`` as three contiguous planes in RGB order (the stack's band order).
 
-        The same pixels as ``rectify(frame)[..., ::-1]``: OpenCV's bilinear remap of 8-bit images is
-        integer arithmetic, channel by channel. Splitting the (smaller) source frame instead of the
-        rectified one spares the writer a strided copy of every output plane.
+        The same pixels as ``rectify(frame)[..., ::-1]``. One remap of the three-channel frame, then
+        the split: a remap's cost is mostly reading the map and weighing each output cell, paid once
+        for all channels (20 ms against 3 x 17 ms for the planes one by one, 1080p to 2000 x 1500 px;
+        benchmarks/results/georeference.md), and the split gives the writer contiguous planes.
         """
         import cv2
 
         m1, m2 = self._fixed if registration is None else self.registered_maps(registration)
-        planes = []
-        for plane in reversed(cv2.split(frame)):
-            cv2.max(plane, 1, dst=plane)  # 0 stays the nodata of cells outside the view (see rectify)
-            planes.append(cv2.remap(plane, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                                    borderValue=0))
-        return planes
+        frame = cv2.max(frame, (1, 1, 1, 0))  # 0 stays the nodata of cells outside the view (see rectify)
+        ortho = cv2.remap(frame, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+        return list(reversed(cv2.split(ortho)))
 
     def registered_maps(self, registration):
         """Fixed-point maps for a frame whose pixels are ``registration`` (3x3) of frame 0's.

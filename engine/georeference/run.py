@@ -73,8 +73,8 @@ def georeference_video(input_path, gcps_path, output_path, options=None, progres
     ``water_polygons``: rings (n, 2) of map coordinates excluded from stabilisation features.
     ``fps``: frame rate of the original recording (overrides the container's; required for image
     sequences). ``max_rmse_px``: refuse a GCP RMSE above it (None: no limit). ``threads``: GDAL's
-    compression threads (default one per CPU core); decoding, rectification and writing also overlap
-    in three threads of their own.
+    compression threads (default: the cores beyond two, see ``geotiff.FrameStackWriter``); decoding,
+    rectification and writing overlap in three threads of their own.
     Nothing is written at ``output_path`` unless every frame was processed.
     """
     if options is None:
