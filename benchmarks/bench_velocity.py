@@ -53,7 +53,7 @@ OURS = textwrap.dedent("""
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t = time.perf_counter()
     r = estimate_velocity({stack!r}, {method!r}, {out!r}, frame_stride={stride}, model_path={model!r},
-                          symmetries={passes!r})
+                          symmetries={passes!r}, sequence_length={sequence_length!r})
     sec = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     vel = read_velocity_raster({out!r})
@@ -71,10 +71,14 @@ CORE = textwrap.dedent("""
     pairs = [(k, k + {stride}) for k in range(0, len(frames) - {stride}, {stride})]
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t = time.perf_counter()
-    fields = np.stack([lspiv.correlate_window(frames[[a, b]]) for a, b in pairs])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        dx, dy = np.nanmedian(fields[:, 0], axis=0), np.nanmedian(fields[:, 1], axis=0)
+    if {ensemble!r}:
+        # every pair in one call: the correlation planes summed over the pairs, one peak search
+        dx, dy = lspiv.correlate_window(frames[[a for a, _ in pairs] + [pairs[-1][1]]])
+    else:
+        fields = np.stack([lspiv.correlate_window(frames[[a, b]]) for a, b in pairs])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            dx, dy = np.nanmedian(fields[:, 0], axis=0), np.nanmedian(fields[:, 1], axis=0)
     sec = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     np.save({npy!r}, np.stack([dx, dy]))
@@ -218,17 +222,24 @@ def main():
     model, model_note = _model(args.model, work)
     rows = []
     runs = []
-    for spec in args.methods.split(","):
+    specs = args.methods.split(",")
+    for spec in specs:
         if baseline and spec in args.baseline_methods.split(","):
             runs.append((spec, baseline))
         runs.append((spec, None))
     for spec, before in runs:
         method, _, passes = spec.partition("/")
-        label = method if method not in ("mf-raft", "raft") else \
-            f"{method} ({passes or 4} pass{'es' if (passes or '4') != '1' else ''})"
+        sequence_length = None
+        if method == "lspiv" and passes == "ensemble":
+            # one window over the whole stack: its pairs correlated as one ensemble, as pyorc's
+            sequence_length, passes = (FRAMES - 1) // STRIDE + 1, ""
+            label = f"lspiv ensemble (SEQUENCE_LENGTH {sequence_length})"
+        else:
+            label = method if method not in ("mf-raft", "raft") else \
+                f"{method} ({passes or 4} pass{'es' if (passes or '4') != '1' else ''})"
         if before:
             label += f" (before: {before[1]})"
-        tag = f"{method}{passes}{'-before' if before else ''}"
+        tag = f"{method}{passes}{sequence_length or ''}{'-before' if before else ''}"
         out, npy = os.path.join(work, f"{tag}.tif"), os.path.join(work, f"{tag}.npy")
         # RAFT (2 frames) with the bundled weights: the engine's own default, the two-frame baseline
         # (models/raft2_baseline.safetensors), not the MF-RAFT file fed pairwise
@@ -236,7 +247,7 @@ def main():
         code = OURS.format(root=before[0] if before else root, tests=tests, stack=stack, method=method, out=out,
                            npy=npy, stride=STRIDE,
                            model=weights,
-                           passes=int(passes) if passes else None)
+                           passes=int(passes) if passes else None, sequence_length=sequence_length)
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         if proc.returncode != 0:
             reason = (proc.stderr.strip().splitlines() or ["failed"])[-1][:120]
@@ -249,21 +260,26 @@ def main():
         rows.append((f"RiverFlow {label}", stats, score(pdx, pdy, None, None, dx, dy),
                      (model_note if method == "mf-raft" else "bundled two-frame baseline"
                       if model_note == "bundled weights" else model_note) if method in ("mf-raft", "raft") else ""))
-    if "lspiv" in args.methods.split(","):
+    cores = [(False, before) for before in ([baseline] if baseline else []) + [None]] if "lspiv" in specs else []
+    if "lspiv/ensemble" in specs:
+        cores.append((True, None))
+    for ensemble, before in cores:
         # the correlation alone, as the peers are timed: in-memory frame pairs, no pre-processing, no files
-        for before in ([baseline] if baseline else []) + [None]:
-            npy = os.path.join(work, f"core{'-before' if before else ''}.npy")
-            code = CORE.format(root=before[0] if before else root, frames=os.path.join(work, "frames.npy"),
-                               stride=STRIDE, npy=npy)
-            proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-            name = "RiverFlow lspiv core" + (f" (before: {before[1]})" if before else "")
-            note = "lspiv.correlate_window per pair + median over pairs, in memory, as the peers"
-            if proc.returncode != 0:
-                rows.append((name, None, None, (proc.stderr.strip().splitlines() or ["failed"])[-1][:120]))
-                continue
-            core = np.load(npy)
-            rows.append((name, json.loads(proc.stdout.strip().splitlines()[-1]),
-                         score(core[0], core[1], None, None, dx, dy), note))
+        npy = os.path.join(work, f"core{'-ensemble' if ensemble else ''}{'-before' if before else ''}.npy")
+        code = CORE.format(root=before[0] if before else root, frames=os.path.join(work, "frames.npy"),
+                           stride=STRIDE, npy=npy, ensemble=ensemble)
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        name = "RiverFlow lspiv " + ("ensemble core" if ensemble else "core") + \
+            (f" (before: {before[1]})" if before else "")
+        note = ("lspiv.correlate_window on all the pairs at once (planes summed, one peak search), in memory, "
+                "as pyorc's ensemble" if ensemble else
+                "lspiv.correlate_window per pair + median over pairs, in memory, as the peers")
+        if proc.returncode != 0:
+            rows.append((name, None, None, (proc.stderr.strip().splitlines() or ["failed"])[-1][:120]))
+            continue
+        core = np.load(npy)
+        rows.append((name, json.loads(proc.stdout.strip().splitlines()[-1]),
+                     score(core[0], core[1], None, None, dx, dy), note))
     if args.peers_python:
         for name in ("OpenPIV", "FF-PIV", "pyorc (ffpiv ensemble)"):
             out = os.path.join(work, f"peer-{len(rows)}.npz")

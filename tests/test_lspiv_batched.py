@@ -83,3 +83,17 @@ def test_grid_interpolation_is_scipys_bilinear_bit_for_bit():
     gj = np.clip((np.arange(220) - 15.5) / 16.0, 0, 12)
     want = ndimage.map_coordinates(grid, np.meshgrid(gi, gj, indexing="ij"), order=1, mode="nearest")
     assert lspiv._TensorBilinear(gi, gj, grid.shape)(grid).tobytes() == want.tobytes()
+
+
+def test_local_maxima_of_the_planes_are_scipys_with_ties_and_edges():
+    """The second-peak search's "at least as high as its 8 neighbours" by shifted maxima equals scipy's
+    maximum filter over the 8 neighbours (lags beyond the plane's edge do not count), ties included."""
+    from scipy import ndimage
+
+    rng = np.random.default_rng(5)
+    neighbours = np.ones((1, 1, 3, 3), dtype=bool)
+    neighbours[..., 1, 1] = False
+    for shape in ((4, 6, 33, 33), (2, 3, 3, 3), (1, 1, 5, 5)):
+        plane = np.round(rng.normal(size=shape), 1)  # rounded: many equal neighbours
+        want = plane >= ndimage.maximum_filter(plane, footprint=neighbours, mode="constant", cval=-np.inf)
+        assert np.array_equal(plane >= lspiv._max_3x3(plane), want)

@@ -226,16 +226,34 @@ def second_peak(plane, pr, pc):
     left were the ones locked onto what does not move (issue 23: 0.13 px per stride where the
     water moved 2.2 px).
     """
-    from scipy import ndimage
-
-    neighbours = np.ones((1, 1, 3, 3), dtype=bool)
-    neighbours[..., 1, 1] = False
-    around = ndimage.maximum_filter(plane, footprint=neighbours, mode="constant", cval=-np.inf)
-    local_max = plane >= around
+    local_max = plane >= _max_3x3(plane)
     i, j = np.indices(pr.shape)
     local_max[i, j, pr, pc] = False
     flat = np.where(local_max, plane, -np.inf).reshape(plane.shape[0], plane.shape[1], -1)
     return flat.max(axis=-1)
+
+
+def _max_3x3(plane):
+    """Maximum over each lag's 3 x 3 neighbourhood in the last two axes, itself included (lags beyond the
+    plane's edge do not count).
+
+    ``plane >= _max_3x3(plane)`` is "at least as high as its 8 neighbours": the centre's own value
+    cannot exceed itself. Two passes of shifted maxima (the 3 x 3 maximum is separable), about ten
+    times faster than ``scipy.ndimage.maximum_filter`` on these 4-d stacks of small planes, and the
+    same comparisons of the same float64 values. NaN (never in a correlation of finite frames) would
+    spread here where scipy ignores it: such planes take scipy's filter.
+    """
+    if not np.isfinite(plane).all():
+        from scipy import ndimage
+
+        return ndimage.maximum_filter(plane, size=(1, 1, 3, 3), mode="constant", cval=-np.inf)
+    rows = plane.copy()
+    np.maximum(rows[..., 1:, :], plane[..., :-1, :], out=rows[..., 1:, :])
+    np.maximum(rows[..., :-1, :], plane[..., 1:, :], out=rows[..., :-1, :])
+    out = rows.copy()
+    np.maximum(out[..., :, 1:], rows[..., :, :-1], out=out[..., :, 1:])
+    np.maximum(out[..., :, :-1], rows[..., :, 1:], out=out[..., :, :-1])
+    return out
 
 
 def _gaussian_subpixel(plane, pr, pc, axis):
