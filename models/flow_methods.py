@@ -99,8 +99,8 @@ class NetworkFlow(methods.WindowFlow):
     #: the reading depends a little on where a cell lies in its tile (no context beyond the edge, and a
     #: window's later frames bring pattern in from outside): two tile grids half a step apart, the
     #: windows dealt to them in turn, and the maps averaged (engine/velocity/tiling.py). On the Navizence
-    #: clip that took the speed's dependence on the tile phase from 0.94-1.04 to 0.99-1.01 at no cost
-    #: (benchmarks/results/tile_seams.md)
+    #: clip that took the speed's dependence on the tile phase from 0.961-1.034 to 0.985-1.005 at the
+    #: same cost (benchmarks/results/tile_seams.md)
     tile_grids = 2
 
     #: the frames' encodings of this run (made on first use, see _network_flows)
