@@ -382,13 +382,14 @@ def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, ma
     (median and spread), each grid's tiles blended, the grids averaged. Returns the method's
     ``{"dx", "dy", "std", "valid"}`` full-raster arrays and the referee's ``{"dx", "dy"}`` (None without)."""
     grid = stack.grid
-    blenders = [TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap) for _ in plans]
-    referee_blenders = [TileBlender(grid.shape, ("dx", "dy"), tile_overlap) for _ in plans] \
-        if referee is not None else None
+    # each grid's maps, kept as plain arrays once its tiles are blended: one grid's blender at a time
+    maps, referee_maps = [], []
     total = max(1, sum(len(tiles) * (len(numbers) + (1 if bg_frames is not None else 0)) for tiles, numbers in plans))
     done = 0
     for p, (tiles, numbers) in enumerate(plans):
         where = f"grid {p + 1}/{len(plans)}, " if len(plans) > 1 else ""
+        blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
+        referee_blender = TileBlender(grid.shape, ("dx", "dy"), tile_overlap) if referee is not None else None
         for t, tile in enumerate(tiles):
             tile_mask = mask[tile.slices] if mask is not None else None
             bg = referee_bg = None
@@ -426,31 +427,34 @@ def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, ma
                     progress.update(done / total, f"{where}tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
             dx, dy, std, valid = fields.result()
             del fields
-            blenders[p].add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
+            blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
             if referee is not None:
                 rdx, rdy, _, _ = referee_fields.result()
-                referee_blenders[p].add(tile, {"dx": rdx, "dy": rdy})
+                referee_blender.add(tile, {"dx": rdx, "dy": rdy})
                 del referee_fields
-    fields = _average_grids(blenders, ("dx", "dy", "std", "valid"))
-    return fields, (_average_grids(referee_blenders, ("dx", "dy")) if referee is not None else None)
+        maps.append({name: blender.result(name) for name in ("dx", "dy", "std", "valid")})
+        del blender
+        if referee is not None:
+            referee_maps.append({name: referee_blender.result(name) for name in ("dx", "dy")})
+            del referee_blender
+    return _average_grids(maps), (_average_grids(referee_maps) if referee is not None else None)
 
 
-def _average_grids(blenders, names):
-    """Per band, the mean of the grids' blended maps where they have a value (one grid: its map as is)."""
+def _average_grids(maps):
+    """Per band, the mean of the grids' maps (``[{band: array}]``) where they have a value (one grid: its
+    maps as they are)."""
+    if len(maps) == 1:
+        return maps[0]
     out = {}
-    for name in names:
-        maps = [b.result(name) for b in blenders]
-        if len(maps) == 1:
-            out[name] = maps[0]
-            continue
-        total = np.zeros(maps[0].shape, dtype=np.float64)
-        count = np.zeros(maps[0].shape, dtype=np.int32)
-        for m in maps:
-            ok = np.isfinite(m)
-            total += np.where(ok, m, 0.0)
+    for name in maps[0]:
+        total = np.zeros(maps[0][name].shape, dtype=np.float64)
+        count = np.zeros(maps[0][name].shape, dtype=np.int32)
+        for grid_maps in maps:
+            ok = np.isfinite(grid_maps[name])
+            total += np.where(ok, grid_maps[name], 0.0)
             count += ok
         with np.errstate(invalid="ignore", divide="ignore"):
-            out[name] = np.where(count > 0, total / np.maximum(count, 1), np.nan).astype(maps[0].dtype)
+            out[name] = np.where(count > 0, total / np.maximum(count, 1), np.nan).astype(maps[0][name].dtype)
     return out
 
 
