@@ -384,6 +384,7 @@ def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, ma
     grid = stack.grid
     # each grid's maps, kept as plain arrays once its tiles are blended: one grid's blender at a time
     maps, referee_maps = [], []
+    cycle = estimator.window_cycle(len(windows))
     total = max(1, sum(len(tiles) * (len(numbers) + (1 if bg_frames is not None else 0)) for tiles, numbers in plans))
     done = 0
     for p, (tiles, numbers) in enumerate(plans):
@@ -405,7 +406,6 @@ def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, ma
                 done += 1
                 progress.update(done / total, "temporal background")
             estimator.start_tile()
-            cycle = estimator.window_cycle(len(windows))
             fields = WindowAccumulator(len(numbers), (tile.rows, tile.cols), cycle=cycle)
             referee_fields = WindowAccumulator(len(numbers), (tile.rows, tile.cols)) if referee is not None else None
             batch = max(1, int(estimator.window_batch(tile.rows, tile.cols)))
