@@ -142,20 +142,26 @@ def ensemble_correlation(frames, rows, cols, window, search, threads=None):
     step = int(rows[1] - rows[0]) if rows.size > 1 else (int(cols[1] - cols[0]) if cols.size > 1 else window)
     g = math.gcd(window, step)
     per_window, stride = window // g, step // g  # blocks along a window's side, block stride between windows
-    brows = rows[0] + g * np.arange((rows.size - 1) * stride + per_window)
-    bcols = cols[0] + g * np.arange((cols.size - 1) * stride + per_window)
+    ny, nx = rows.size, cols.size
+    nby, nbx = (ny - 1) * stride + per_window, (nx - 1) * stride + per_window  # blocks down and across
+    brows = rows[0] + g * np.arange(nby)
+    bcols = cols[0] + g * np.arange(nbx)
     area = g + 2 * search
     lags = 2 * search + 1
     n_fft = sfft.next_fast_len(area, real=True)
-    blocks_a = np.lib.stride_tricks.sliding_window_view(frames, (g, g), axis=(1, 2))
+    # the blocks tile the windows' area edge to edge: a reshaped view of the frames, no gather
+    blocks_a = frames[:, brows[0]:brows[0] + g * nby, bcols[0]:bcols[0] + g * nbx] \
+        .reshape(len(frames), nby, g, nbx, g).transpose(0, 1, 3, 2, 4)
     blocks_b = np.lib.stride_tricks.sliding_window_view(frames, (area, area), axis=(1, 2))
-    r, c = brows[:, None], bcols[None, :]
     rs, cs = (brows - search)[:, None], (bcols - search)[None, :]
-    batch = max(1, BATCH_BLOCKS // (brows.size * bcols.size))
+    batch = max(1, BATCH_BLOCKS // (nby * nbx))
     spectrum = None
     for k0 in range(0, pairs, batch):
         k1 = min(pairs, k0 + batch)
-        fa = sfft.rfft2(blocks_a[k0:k1, r, c], s=(n_fft, n_fft), workers=threads)
+        # the template's zero padding skipped in its row transforms (g of the n_fft rows hold data):
+        # the same numbers as rfft2 with s=(n_fft, n_fft), in fewer transforms
+        fa = sfft.fft(sfft.rfft(blocks_a[k0:k1], n_fft, axis=-1, workers=threads), n_fft, axis=-2,
+                      workers=threads)
         fb = sfft.rfft2(blocks_b[k0 + 1:k1 + 1, rs, cs], s=(n_fft, n_fft), workers=threads)
         np.conj(fa, out=fa)
         fa *= fb
@@ -163,14 +169,13 @@ def ensemble_correlation(frames, rows, cols, window, search, threads=None):
         spectrum = part if spectrum is None else spectrum.__iadd__(part)
     block_planes = sfft.irfft(sfft.ifft(spectrum, n_fft, axis=-2, workers=threads)[..., :lags, :], n_fft,
                               axis=-1, workers=threads)[..., :lags].astype(np.float64)
-    ny, nx = rows.size, cols.size
     raw = np.zeros((ny, nx, lags, lags))
     for i in range(per_window):
         for j in range(per_window):
             raw += block_planes[i:i + (ny - 1) * stride + 1:stride, j:j + (nx - 1) * stride + 1:stride]
 
     # mean-free templates: sums from the blocks the FFTs read; search areas and lag boxes: summed-area tables
-    a_blocks = blocks_a[:pairs, r, c].astype(np.float64)
+    a_blocks = blocks_a[:pairs].astype(np.float64)
     sum_a = _window_sums(a_blocks.sum(axis=(-1, -2)), per_window, stride, ny, nx)  # (pairs, R, C)
     sum_a2 = _window_sums(np.square(a_blocks).sum(axis=(-1, -2)), per_window, stride, ny, nx)
     del a_blocks
@@ -178,27 +183,27 @@ def ensemble_correlation(frames, rows, cols, window, search, threads=None):
     mean_a = sum_a / float(window * window)
     size = window + 2 * search
     area_rows, area_cols = rows - search, cols - search
-    lag_rows = (area_rows[:, None] + np.arange(lags)[None, :])[:, None, :, None]
-    lag_cols = (area_cols[:, None] + np.arange(lags)[None, :])[None, :, None, :]
     energy_b = np.zeros((ny, nx))
     correction = np.zeros_like(raw)
     for k in range(pairs):
-        b = frames[k + 1]
-        table = _summed_area(b)
-        table2 = _summed_area(np.square(b, dtype=np.float64))
+        table, table2 = _summed_areas(frames[k + 1])
         sum_b = _boxes(table, size)[area_rows[:, None], area_cols[None, :]]
         sum_b2 = _boxes(table2, size)[area_rows[:, None], area_cols[None, :]]
         energy_b += (sum_b2 - sum_b * sum_b / float(size * size)) * (window * window) / float(size * size)
-        # the mean of the template times the box sum of b under it, at every lag
-        correction += mean_a[k][..., None, None] * _boxes(table, window)[lag_rows, lag_cols]
+        # the mean of the template times the box sum of b under it, at every lag: the windows' search
+        # areas lie on a regular grid, so a strided view of the box sums holds every window's lags
+        lag_boxes = np.lib.stride_tricks.sliding_window_view(_boxes(table, window), (lags, lags))
+        lag_boxes = lag_boxes[area_rows[0]::step, area_cols[0]::step][:ny, :nx]
+        correction += mean_a[k][..., None, None] * lag_boxes
     return raw - correction, np.maximum(energy_a, 0.0), np.maximum(energy_b, 0.0)
 
 
-def _summed_area(image):
-    """Summed-area table (h + 1, w + 1) of ``image``, float64."""
-    table = np.zeros((image.shape[0] + 1, image.shape[1] + 1))
-    np.cumsum(np.cumsum(image, axis=0, dtype=np.float64), axis=1, out=table[1:, 1:])
-    return table
+def _summed_areas(image):
+    """Summed-area tables (h + 1, w + 1) of ``image`` and of its square, float64 (OpenCV's integral:
+    one pass, where two numpy cumulative sums per table took ten times as long)."""
+    import cv2
+
+    return cv2.integral2(np.ascontiguousarray(image, dtype=np.float32), sdepth=cv2.CV_64F, sqdepth=cv2.CV_64F)
 
 
 def _boxes(table, size):
