@@ -182,9 +182,10 @@ class MFRAFT(nn.Module):
         predictions = []
         for i in range(iterations):
             flow = flow.detach()  # RAFT: gradients do not flow through the lookup positions
-            net, delta, mask = self.update_block(net, context, corr(coords0 + flow), flow)
+            upsampled = all_iterations or i == iterations - 1
+            net, delta, mask = self.update_block(net, context, corr(coords0 + flow), flow, with_mask=upsampled)
             flow = flow + delta
-            if all_iterations or i == iterations - 1:
+            if upsampled:
                 up = convex_upsample(flow, mask) if mask is not None else bilinear_upsample(flow)
                 predictions.append(up[:, :, pad[2]:pad[2] + height, pad[0]:pad[0] + width])
         return predictions

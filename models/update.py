@@ -101,11 +101,13 @@ class UpdateBlock(nn.Module):
         self.flow_head = FlowHead(hidden_dim, head_dim)
         self.mask = UpsamplingMask(hidden_dim, mask_dim) if mask_dim else None
 
-    def forward(self, h, context, corr, flow):
+    def forward(self, h, context, corr, flow, with_mask=True):
+        """``with_mask=False`` skips the upsampling mask (returned as None): at inference only the last
+        iteration's flow is upsampled, and the mask head is about a sixth of an iteration's work."""
         motion = self.motion_encoder(flow, corr)
         h = self.gru(h, torch.cat([context, motion], dim=1))
         delta = self.flow_head(h)
-        mask = self.mask(h) if self.mask is not None else None
+        mask = self.mask(h) if self.mask is not None and with_mask else None
         return h, delta, mask
 
 
