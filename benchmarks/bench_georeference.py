@@ -93,9 +93,10 @@ def run_case(args):
 
     t0 = time.perf_counter()
     r = georeference_video(inp["video"], inp["gcps"], inp["out"], camera_path=inp["camera"],
-                           extent=tuple(inp["extent"]), resolution=0.01, end_frame=inp["frames"] - 1,
-                           stabilize=inp["stabilize"], water_polygons=water, grayscale=inp["gray"],
-                           progress=Progress(cb))
+                           extent=tuple(inp["extent"]) if inp["extent"] else None,
+                           resolution=inp.get("resolution", 0.01), crs_wkt=inp.get("crs_wkt"),
+                           end_frame=inp["frames"] - 1, stabilize=inp["stabilize"], water_polygons=water,
+                           grayscale=inp["gray"], compress=inp.get("compress", True), progress=Progress(cb))
     t1 = time.perf_counter()
     size = os.path.getsize(inp["out"])
     print(json.dumps({"frames": r.frames, "total_s": t1 - t0, "loop_s": t1 - marks.get("loop", t0),
@@ -116,8 +117,8 @@ def _peak_rss_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def georeference_in_subprocess(inp, frames, stabilize, gray, out, root=None):
-    case = dict(inp, frames=frames, stabilize=stabilize, gray=gray, out=out)
+def georeference_in_subprocess(inp, frames, stabilize, gray, out, root=None, compress=True):
+    case = dict(inp, frames=frames, stabilize=stabilize, gray=gray, out=out, compress=compress)
     env = dict(os.environ)
     env.pop("RIVERFLOW_BENCH_ROOT", None)
     if root:
@@ -292,6 +293,14 @@ def main():
                 if frames == counts[0] and not stabilize:
                     keep = os.path.join(folder, "stack_first.tif")
                     shutil.copy(out_tif, keep)
+                if not stabilize:
+                    # COMPRESS_STACK off: the same frames, tiles stored raw
+                    raw_tif = os.path.join(folder, "stack_raw.tif")
+                    r = georeference_in_subprocess(inp, frames, False, False, raw_tif, compress=False)
+                    rows.append((frames, False, "RGB, uncompressed", r))
+                    print(rows[-1], file=sys.stderr)
+                    same[f"uncompressed {frames}"] = _same_bytes(out_tif, raw_tif)
+                    os.remove(raw_tif)
                 os.remove(out_tif)
         if before:
             before_tif = os.path.join(folder, "stack_before.tif")
@@ -303,19 +312,51 @@ def main():
             same["gray"] = _same_bytes(before_tif, out_tif)
             os.remove(before_tif)
         os.remove(out_tif)
+        real = real_footage_rows(folder)
         if same:
-            print("identical to the baseline:", same, file=sys.stderr)
+            print("identical stacks:", same, file=sys.stderr)
         geo = geometry_only(inp)
         print(geo, file=sys.stderr)
         gdal_s, gdal_tif = gdalwarp_per_frame(inp, folder)
         acc = accuracy(inp, os.path.join(folder, "stack_first.tif"), gdal_tif)
         comp = compression(os.path.join(folder, "stack_first.tif"), folder)
-        write_table(rows, geo, gdal_s, acc, comp, same, args)
+        write_table(rows, geo, gdal_s, acc, comp, same, args, real)
     finally:
         if not args.keep:
             shutil.rmtree(folder, ignore_errors=True)
         else:
             print(folder, file=sys.stderr)
+
+
+def real_footage_rows(folder):
+    """The Navizence clip (``../shared/data/real/``, real river texture: how well real frames compress)
+    georeferenced in RGB at its nominal 0.025 m/px with the real-footage benchmark's pseudo GCPs, ZSTD and
+    uncompressed: ``[(label, result)]``, empty without the clip."""
+    import bench_real_footage as real
+    from osgeo import osr
+
+    if not os.path.exists(real.VIDEO):
+        return []
+    import cv2
+
+    cap = cv2.VideoCapture(real.VIDEO)
+    width, height = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+    frames = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    cap.release()
+    srs = osr.SpatialReference()
+    srs.SetFromUserInput(real.CRS)
+    points = os.path.join(folder, "navizence.points")
+    real.write_pseudo_gcps(points, width, height, 0.025, srs.ExportToWkt())
+    inp = {"video": real.VIDEO, "gcps": points, "camera": None, "extent": None, "resolution": 0.025,
+           "crs_wkt": srs.ExportToWkt(), "water": None}
+    rows = []
+    out = os.path.join(folder, "navizence.tif")
+    for compress in (True, False):
+        r = georeference_in_subprocess(inp, frames, False, False, out, compress=compress)
+        rows.append(("RGB" if compress else "RGB, uncompressed", r))
+        print(rows[-1], file=sys.stderr)
+        os.remove(out)
+    return rows
 
 
 def _same_bytes(a, b):
@@ -338,7 +379,7 @@ def _same_bytes(a, b):
     return digest(a) == digest(b)
 
 
-def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None):
+def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None, real=()):
     import platform
 
     import cv2
@@ -369,6 +410,19 @@ def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None):
         lines.append(f"| {r['frames']} | {'yes (water mask)' if stab else 'no'} | {bands} | "
                      f"{r['frames'] / r['loop_s']:.1f} | {r['total_s']:.1f} | {r['maxrss_mb']:.0f} | "
                      f"{r['mb_per_frame']:.2f} |")
+    if real:
+        w_r, h_r = real[0][1]["grid"]
+        lines += [
+            "",
+            f"Real footage: the Navizence clip (`../shared/data/real/`, 1920 x 1080 H.264, {real[0][1]['frames']} "
+            f"frames) in RGB to a {w_r} x {h_r} px ortho at 0.025 m/px (the real-footage benchmark's pseudo GCPs, "
+            "no stabilisation): what real river texture costs to compress, and saves.",
+            "",
+            "| frames | bands | frames/s (frame loop) | total s (incl. set-up) | peak memory (max RSS, MB) | MB per frame on disk |",
+            "|---:|:---:|---:|---:|---:|---:|",
+        ]
+        lines += [f"| {r['frames']} | {bands} | {r['frames'] / r['loop_s']:.1f} | {r['total_s']:.1f} | "
+                  f"{r['maxrss_mb']:.0f} | {r['mb_per_frame']:.2f} |" for bands, r in real]
     lines += [
         "",
         "## Per-frame geometry alone (one 1920x1080 RGB frame to the 2000 x 1500 grid)",
@@ -402,6 +456,7 @@ def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None):
         growth = r1["maxrss_mb"] - r0["maxrss_mb"]
         gray_fps = next(r["frames"] / r["loop_s"] for _, _, bands, r in rows if bands == "gray")
         rgb_fps = r0["frames"] / r0["loop_s"]
+        raw_fps = {frames: r["frames"] / r["loop_s"] for frames, _, bands, r in rows if bands == "RGB, uncompressed"}
         lines += [
             "",
             "## Notes",
@@ -417,10 +472,14 @@ def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None):
             "hand-over cost on 2 cores), and an RGB frame is rectified in one three-channel remap, then split "
             "into the stack's band order; the rate is then set by the CPU time of a frame (decode + remap + "
             "ZSTD) over the cores, which other jobs share (see the load average). "
-            "The precomputed remap itself is "
+            + (f"Uncompressed (COMPRESS_STACK off): RGB {', '.join(f'{v:.1f}' for v in raw_fps.values())} frames/s "
+               f"({', '.join(str(k) for k in raw_fps)} frames); ZSTD level 1 is most of a frame's CPU time (table "
+               "'Writing one RGB ortho frame'). " if raw_fps else "")
+            + "The precomputed remap itself is "
             "faster than per-frame cv2.undistort + cv2.warpPerspective and does both corrections in one "
             "interpolation.",
-            *([f"- Before and after (--baseline): the stacks are identical (pixels, band descriptions, metadata): "
+            *([f"- Identical stacks (pixels, band descriptions, metadata; 'RGB', 'gray': before and after "
+               "--baseline; 'uncompressed N': the uncompressed stack of N frames against the ZSTD one): "
                + ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in same.items()) + "."] if same else []),
             "- gdalwarp has no lens model: a 2nd-order polynomial through the GCPs cannot follow lens distortion "
             "plus perspective: the ortho is shifted by pixels and decorrelated (shift and correlation above).",

@@ -316,7 +316,7 @@ class FrameStackWriter:
 
     def __init__(self, path, grid, frame_count, fps, channels=1, source="", dtype=np.uint8,
                  frame_times=None, size_limit=DEFAULT_SIZE_LIMIT, extra_metadata=None, compress_level=1,
-                 predictor=False, nodata=None, threads=None):
+                 predictor=False, nodata=None, threads=None, compress=True):
         if channels not in (1, 3):
             raise ValueError("channels must be 1 (gray) or 3 (RGB)")
         if frame_count < 1:
@@ -335,6 +335,10 @@ class FrameStackWriter:
         # (benchmarks/results/georeference.md). predictor=True for archives.
         self.compress_level = compress_level
         self.predictor = predictor
+        #: False: tiles stored uncompressed (and tiles that are all nodata not stored at all), for speed:
+        #: ZSTD level 1 is most of the CPU time of an RGB frame (about 39 ms of a 2000 x 1500 px frame,
+        #: uncompressed 8 ms) and makes real footage about 45 % smaller (benchmarks/results/georeference.md)
+        self.compress = bool(compress)
         #: band nodata value (the georeferenced stack uses 0: cells the camera does not see)
         self.nodata = nodata
         #: GDAL's compression threads (NUM_THREADS). Default: the cores left over by the georeferencing
@@ -373,6 +377,10 @@ class FrameStackWriter:
         # 16 KiB per band (48 MB per 1000 RGB frames) at the same compression.
         opts = [o for o in creation_options(bigtiff=self._bigtiff) if not o.startswith("BLOCK")]
         opts += ["BLOCKXSIZE=128", "BLOCKYSIZE=128", "INTERLEAVE=BAND", f"NUM_THREADS={self.threads}"]
+        if not self.compress:
+            # a tile the camera never sees (all nodata) is left out of the file: it reads back as nodata
+            keep = [o for o in opts if not o.startswith(("COMPRESS", "PREDICTOR", "NUM_THREADS"))]
+            return keep + ["COMPRESS=NONE"] + (["SPARSE_OK=TRUE"] if self.nodata == 0 else [])
         if not self.predictor:
             opts = [o for o in opts if not o.startswith("PREDICTOR")]
         if self.compress_level is not None:

@@ -48,6 +48,7 @@ HELP = """<p>Turns a UAV video (mp4/mov/avi/mkv) or an image sequence into an or
 <li><b>GRAYSCALE</b>: one gray band per frame instead of three (RGB).</li>
 <li><b>MAX_RMSE_PX</b> (default 10; 0 = no limit): quality gate. The GCP residuals are reported per GCP (log, OUTPUT_GCPS); an RMSE above 2 px is a warning; above MAX_RMSE_PX the run is refused, naming the GCPs with the largest residuals. A grid under 64 x 64 cells (e.g. longitude/latitude numbers under a projected CRS) or covering under 1% of the image is refused too. With exactly the minimum number of GCPs of the model (4 for the homography) the residuals are zero by construction and the log says so.</li>
 <li><b>MAX_SIZE_GB</b>: refuse stacks larger than this (GiB, uncompressed), besides refusing stacks larger than the free disk.</li>
+<li><b>COMPRESS_STACK</b> (default on): store the stack's tiles ZSTD-compressed (lossless). Off: uncompressed, and tiles the camera never sees are not stored at all. Compression is most of the CPU time of an RGB frame: on 2 CPU cores a 1080p RGB video to a 2000 x 1500 px stack ran at about 17 frames/s compressed and 30 uncompressed, and the uncompressed stack of real river footage was about 1.8 times larger (benchmarks/results/georeference.md). The pixels are the same either way; turn it off for long clips on a fast, large disk.</li>
 </ul>
 <h3>Outputs</h3>
 <ul>
@@ -114,6 +115,8 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
                                          QgsProcessingParameterNumber.Double, 10.0, minValue=0.0),
             QgsProcessingParameterNumber("MAX_SIZE_GB", "Largest stack to write (GiB, uncompressed)",
                                          QgsProcessingParameterNumber.Double, 200.0, minValue=0.000001),
+            QgsProcessingParameterBoolean("COMPRESS_STACK", "Compress the frame stack (ZSTD; off: faster to write, "
+                                          "larger)", True),
         ]
         for p in advanced:
             p.setFlags(p.flags() | QgsProcessingParameterDefinition.FlagAdvanced)
@@ -174,7 +177,8 @@ class GeoreferenceVideoAlgorithm(RiverFlowAlgorithm):
             grayscale=self.parameterAsBool(parameters, "GRAYSCALE", context),
             fps=fps, water_polygons=water, homography_path=homography_path, aoi_polygons=aoi,
             max_rmse_px=max_rmse if max_rmse > 0 else None,
-            size_limit=self.parameterAsDouble(parameters, "MAX_SIZE_GB", context) * 1024**3)
+            size_limit=self.parameterAsDouble(parameters, "MAX_SIZE_GB", context) * 1024**3,
+            compress=self.parameterAsBool(parameters, "COMPRESS_STACK", context))
         result = georeference_video(input_path, gcps_path, self.parameterAsFileOutput(parameters, "OUTPUT", context),
                                     options, progress=self.progress(feedback))
 

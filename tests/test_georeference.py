@@ -412,3 +412,36 @@ def test_cells_outside_the_view_are_the_stacks_nodata_0_and_only_they(oblique, t
     assert 0.3 < zero_share < 0.95
     # exactly the cells the camera does not see (up to the interpolation rim at the view's edge)
     assert zero_share == pytest.approx(1.0 - r.valid_fraction, abs=0.01)
+
+
+def test_uncompressed_stack_holds_the_same_pixels_and_leaves_unseen_tiles_out(oblique, tmp_path):
+    """COMPRESS_STACK off: the tiles are stored raw, those the camera never sees not at all (they read
+    back as the nodata 0), and every pixel, band name and metadata item is the compressed stack's."""
+    from osgeo import gdal
+
+    first = oblique.write_frames(str(tmp_path / "seq"), 2)
+    gcps = oblique.write_gcps(str(tmp_path), "csv")
+    cam = oblique.camera.to_json(str(tmp_path / "camera.json"))
+    xmin, ymin, xmax, ymax = ortho_grid(oblique).extent
+    pad = 0.5 * (xmax - xmin)  # a wide margin the camera does not see: whole tiles of nodata
+    kw = dict(camera_path=cam, water_level=oblique.plane_z, extent=(xmin - pad, ymin - pad, xmax + pad, ymax + pad),
+              stabilize=False)
+    packed, raw = str(tmp_path / "zstd.tif"), str(tmp_path / "raw.tif")
+    georeference_video(first, gcps, packed, **kw)
+    georeference_video(first, gcps, raw, compress=False, **kw)
+    a, b = gdal.Open(packed), gdal.Open(raw)
+    assert a.GetMetadata("IMAGE_STRUCTURE").get("COMPRESSION") == "ZSTD"
+    assert "COMPRESSION" not in b.GetMetadata("IMAGE_STRUCTURE")
+    assert a.RasterCount == b.RasterCount == 6 and a.GetMetadata() == b.GetMetadata()
+    for k in range(1, a.RasterCount + 1):
+        assert a.GetRasterBand(k).GetDescription() == b.GetRasterBand(k).GetDescription()
+        assert np.array_equal(a.GetRasterBand(k).ReadAsArray(), b.GetRasterBand(k).ReadAsArray())
+    # exactly the tiles that are all nodata are not in the raw file (GDAL gives no offset for them)
+    band, pixels = b.GetRasterBand(1), b.GetRasterBand(1).ReadAsArray()
+    stored, empty = [], []
+    for j in range(-(-band.YSize // 128)):
+        for i in range(-(-band.XSize // 128)):
+            stored.append(band.GetMetadataItem(f"BLOCK_OFFSET_{i}_{j}", "TIFF") not in (None, "", "0"))
+            empty.append(not pixels[128 * j:128 * (j + 1), 128 * i:128 * (i + 1)].any())
+    assert any(empty) and not all(empty)
+    assert stored == [not e for e in empty]

@@ -52,3 +52,5 @@ class GeoreferenceOptions:
     max_rmse_px: Optional[float] = DEFAULT_MAX_RMSE_PX
     #: GDAL's compression threads (None: the cores beyond two, geotiff.FrameStackWriter)
     threads: Optional[int] = None
+    #: COMPRESS_STACK: ZSTD-compressed tiles (smaller files); False: uncompressed, faster to write
+    compress: bool = True

@@ -119,7 +119,7 @@ def georeference_video(input_path, gcps_path, output_path, options=None, progres
             size_limit=o.size_limit, nodata=0,
             extra_metadata=_stack_metadata(grid, geometry, res_px, res_m, indices, o.frame_step, info,
                                            inputs.water_level),
-            threads=o.threads)
+            threads=o.threads, compress=o.compress)
         _check_ortho_cells(grid)
         aoi_mask = PolygonMask(grid, aoi_polygons, what="AOI").block(0, grid.height) if aoi_polygons else None
         ortho = build_ortho_map(geometry, grid, progress.sub(0.0, 0.05), keep=aoi_mask)
