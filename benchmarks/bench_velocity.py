@@ -66,7 +66,8 @@ CORE = textwrap.dedent("""
     sys.path[:0] = [{root!r}]
     import numpy as np
     from riverflow.engine.velocity import lspiv
-    import cv2, scipy.fft, scipy.ndimage  # noqa: F401 (imports are not timed, as for the peers; the engine reads its summed-area tables with OpenCV)
+    # imports are not timed, as for the peers (OpenCV: the summed-area tables)
+    import cv2, scipy.fft, scipy.ndimage  # noqa: F401
     frames = np.load({frames!r}).astype(np.float32)
     pairs = [(k, k + {stride}) for k in range(0, len(frames) - {stride}, {stride})]
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

@@ -98,7 +98,7 @@ class NetworkFlow(methods.WindowFlow):
     window_step_strides = 1
     #: the reading depends a little on where a cell lies in its tile (no context beyond the edge, and a
     #: window's later frames bring pattern in from outside): two tile grids half a step apart, the
-    #: windows dealt to them in turn, and the maps averaged (engine/velocity/tiling.py). On the Navizence
+    #: windows split between them in consecutive runs of whole orientation cycles, the maps averaged (engine/velocity/tiling.py). On the Navizence
     #: clip that took the speed's dependence on the tile phase from 0.961-1.034 to 0.985-1.005 at the
     #: same cost (benchmarks/results/tile_seams.md)
     tile_grids = 2

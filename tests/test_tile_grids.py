@@ -36,11 +36,16 @@ def test_a_moved_grid_covers_the_raster_with_full_size_tiles_and_offset_zero_is_
     assert sorted({t.col0 for t in plain}) == [0, 48, 96, 144, 192, 236]
 
 
-def test_windows_are_dealt_to_the_grids_cycle_by_cycle():
+def test_windows_go_to_the_grids_in_consecutive_runs_of_whole_cycles():
     plans = tile_plans((100, 300), TILE, OVERLAP, None, windows=19, grids=2, cycle=4)
-    assert [numbers for _, numbers in plans] == [[0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18], [4, 5, 6, 7, 12, 13, 14, 15]]
+    # 4 whole cycles, 2 per grid; the unfinished cycle (16-18) with the last grid
+    assert [numbers for _, numbers in plans] == [list(range(8)), list(range(8, 19))]
     # every window once; every orientation of the cycle in each grid
     assert sorted(plans[0][1] + plans[1][1]) == list(range(19))
+    assert [numbers for _, numbers in tile_plans((100, 300), TILE, OVERLAP, None, windows=9, grids=2,
+                                                 cycle=4)] == [[0, 1, 2, 3], [4, 5, 6, 7, 8]]
+    assert [numbers for _, numbers in tile_plans((100, 300), TILE, OVERLAP, None, windows=3, grids=2,
+                                                 cycle=1)] == [[0], [1, 2]]
     assert all({k % 4 for k in numbers} == {0, 1, 2, 3} for _, numbers in plans)
     # too few windows for two whole cycles, one grid asked for, or a raster that fits one tile: one grid
     for args in (dict(windows=7, grids=2, cycle=4), dict(windows=19, grids=1, cycle=4)):

@@ -30,8 +30,8 @@ class WindowFlow:
 
     * ``sequence_length``: frames per window when SEQUENCE_LENGTH is not given;
     * ``tile_size`` and :meth:`tile_overlap_for`: tiling when TILE_SIZE / TILE_OVERLAP are not given;
-    * ``tile_grids``: how many tile grids, a fraction of the tile step apart, the windows are dealt
-      to in turn (``tiling.tile_plans``; the maps are averaged): 2 for a network, whose reading
+    * ``tile_grids``: how many tile grids, a fraction of the tile step apart, the windows go to
+      in consecutive runs of whole cycles (``tiling.tile_plans``; the maps are averaged): 2 for a network, whose reading
       depends a little on where a cell lies in its tile, 1 for a method that reads the same anywhere;
     * ``background``: SUBTRACT_BACKGROUND when ``auto``; ``background_min_travel_px``: if set, that
       background only where the surface pattern travels at least this far over the stack (the motion

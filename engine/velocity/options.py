@@ -74,7 +74,7 @@ class VelocityOptions:
     piv_search: int = 16               # PIV_SEARCH (LSPIV, px)
     tile_size: Optional[int] = None    # TILE_SIZE (None/0 = the method's)
     tile_overlap: Optional[int] = None  # TILE_OVERLAP (None/-1 = the method's)
-    tile_grids: Optional[int] = None   # tile grids the windows are dealt to in turn (None/0 = the method's)
+    tile_grids: Optional[int] = None   # tile grids the windows go to, in runs (None/0 = the method's)
     window_step: int = 0               # WINDOW_STEP (0 = the method's)
     vector_spacing: float = 0.5        # VECTOR_SPACING (m)
     symmetries: Optional[int] = None   # ORIENTATION_AVERAGING (networks; passes 1, 4 or 8)

@@ -11,7 +11,7 @@ weight: there is no neighbour to hand over to.
 A network's reading still depends a little on where a cell lies in its tile
 (its edges see no context beyond them), so one grid of tiles leaves a periodic
 pattern along the grid: seams. :func:`tile_plans` therefore spreads the windows
-of a run, cycle by cycle, over grids moved by a fraction of the tile step; the
+of a run, in runs of whole cycles, over grids moved by a fraction of the tile step; the
 velocity engine averages the grids' maps, and the pattern of one grid falls
 where the other is smooth (two grids half a step apart cancel its fundamental).
 Each window still runs once: the cost is that of one grid.
@@ -81,18 +81,25 @@ def plan_tiles(shape, tile_size, overlap, mask=None, offset=0):
 def tile_plans(shape, tile_size, overlap, mask, windows, grids=1, cycle=1):
     """``[(tiles, window numbers)]``: which windows of a run of ``windows`` go through which tile grid.
 
-    ``grids`` > 1: the windows are dealt to the grids in turn, ``cycle`` consecutive windows at a
-    time (a network's orientation cycle stays whole, so every grid averages every orientation),
-    grid ``g`` moved by ``g / grids`` of the tile step. One grid (all windows) where there are
-    fewer than ``grids`` whole cycles, or where the raster fits in one tile (nothing to move).
+    ``grids`` > 1: the run's whole ``cycle``-window cycles are split into ``grids`` consecutive runs
+    as equal as can be, the last grid also taking the windows of an unfinished cycle (a network's
+    orientation cycle stays whole, so every grid averages every orientation); grid ``g`` is moved by
+    ``g / grids`` of the tile step. Consecutive windows, not cycles dealt in turn: windows that share
+    frames then go through the same tiles, where a network reuses those frames' encodings (dealt in
+    turn, the windows one cycle apart, the nearest in the same orientation, always fell in the other
+    grid: on the Navizence stack every window took 297 s against 262 s with one grid). One grid (all
+    windows) where there are fewer than ``grids`` whole cycles, or where the raster fits in one tile
+    (nothing to move).
     """
     windows, grids, cycle = int(windows), max(1, int(grids)), max(1, int(cycle))
     step = int(tile_size) - int(overlap)
     fits = all(int(length) <= int(tile_size) for length in shape)
-    if grids == 1 or windows < grids * cycle or fits:
+    cycles = windows // cycle
+    if grids == 1 or cycles < grids or fits:
         return [(plan_tiles(shape, tile_size, overlap, mask), list(range(windows)))]
+    bounds = [cycle * (g * cycles // grids) for g in range(grids)] + [windows]
     return [(plan_tiles(shape, tile_size, overlap, mask, offset=g * step // grids),
-             [k for k in range(windows) if (k // cycle) % grids == g]) for g in range(grids)]
+             list(range(bounds[g], bounds[g + 1]))) for g in range(grids)]
 
 
 def _ramp(n, overlap, start_on_border, end_on_border):
