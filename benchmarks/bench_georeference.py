@@ -478,7 +478,7 @@ def write_table(rows, geo, gdal_s, acc, comp, same=None, args=None, real=()):
             + "The precomputed remap itself is "
             "faster than per-frame cv2.undistort + cv2.warpPerspective and does both corrections in one "
             "interpolation.",
-            *([f"- Identical stacks (pixels, band descriptions, metadata; 'RGB', 'gray': before and after "
+            *(["- Identical stacks (pixels, band descriptions, metadata; 'RGB', 'gray': before and after "
                "--baseline; 'uncompressed N': the uncompressed stack of N frames against the ZSTD one): "
                + ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in same.items()) + "."] if same else []),
             "- gdalwarp has no lens model: a 2nd-order polynomial through the GCPs cannot follow lens distortion "

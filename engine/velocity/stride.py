@@ -34,7 +34,6 @@ method's own median displacement is compared with the probe's
 (``run.motion_messages``), for every method, with the stride given or chosen.
 """
 
-import dataclasses
 import math
 
 import numpy as np
