@@ -98,9 +98,14 @@ def correlate_window(frames, window=32, overlap=50, search=16, peak_ratio=1.2, m
     return vectors_to_raster(dx, dy, centre_r, centre_c, (h, w))
 
 
-#: blocks per FFT batch (pairs are batched up to this): a 48 px block area takes 9 KiB of complex64
-#: spectrum, so a batch stays within some tens of MiB whatever the tile size
+#: the frame pairs are summed in groups of BATCH_BLOCKS // (blocks of a pair) pairs (at least one); kept
+#: as it was when it also sized the transform calls, so that the sums, and the fields, keep their bits
 BATCH_BLOCKS = 4096
+
+#: blocks (pairs x blocks) per transform call: about 10 MiB of complex64 spectrum per buffer, below
+#: glibc's mmap threshold, so that the buffers are reused and not mapped afresh for every call (the
+#: 512 x 384 px benchmark stack: 0.62-0.66 s at 4096 blocks a call, 0.48-0.54 s at 1024)
+CHUNK_BLOCKS = 1024
 
 #: precision of the correlation FFTs
 FFT_DTYPE = np.float32
@@ -155,18 +160,27 @@ def ensemble_correlation(frames, rows, cols, window, search, threads=None):
     blocks_b = np.lib.stride_tricks.sliding_window_view(frames, (area, area), axis=(1, 2))
     rs, cs = (brows - search)[:, None], (bcols - search)[None, :]
     batch = max(1, BATCH_BLOCKS // (nby * nbx))
-    spectrum = None
+    # each transform call on a band of block rows small enough that its buffers stay in the allocator's
+    # heap (freshly mapped pages for every call cost more than the transforms); the bands do not change
+    # the numbers: every block is transformed on its own and the pairs are summed in the same groups
+    band = max(1, CHUNK_BLOCKS // (batch * nbx))
+    spectrum = np.empty((nby, nbx, n_fft, n_fft // 2 + 1), dtype=np.complex64)
     for k0 in range(0, pairs, batch):
         k1 = min(pairs, k0 + batch)
-        # the template's zero padding skipped in its row transforms (g of the n_fft rows hold data):
-        # the same numbers as rfft2 with s=(n_fft, n_fft), in fewer transforms
-        fa = sfft.fft(sfft.rfft(blocks_a[k0:k1], n_fft, axis=-1, workers=threads), n_fft, axis=-2,
-                      workers=threads)
-        fb = sfft.rfft2(blocks_b[k0 + 1:k1 + 1, rs, cs], s=(n_fft, n_fft), workers=threads)
-        np.conj(fa, out=fa)
-        fa *= fb
-        part = fa.sum(axis=0)
-        spectrum = part if spectrum is None else spectrum.__iadd__(part)
+        for i0 in range(0, nby, band):
+            i1 = min(nby, i0 + band)
+            # the template's zero padding skipped in its row transforms (g of the n_fft rows hold data):
+            # the same numbers as rfft2 with s=(n_fft, n_fft), in fewer transforms
+            fa = sfft.fft(sfft.rfft(blocks_a[k0:k1, i0:i1], n_fft, axis=-1, workers=threads), n_fft, axis=-2,
+                          workers=threads)
+            fb = sfft.rfft2(blocks_b[k0 + 1:k1 + 1, rs[i0:i1], cs], s=(n_fft, n_fft), workers=threads)
+            np.conj(fa, out=fa)
+            fa *= fb
+            part = fa.sum(axis=0)
+            if k0 == 0:
+                spectrum[i0:i1] = part
+            else:
+                spectrum[i0:i1] += part
     block_planes = sfft.irfft(sfft.ifft(spectrum, n_fft, axis=-2, workers=threads)[..., :lags, :], n_fft,
                               axis=-1, workers=threads)[..., :lags].astype(np.float64)
     raw = np.zeros((ny, nx, lags, lags))
