@@ -131,8 +131,9 @@ def ensemble_correlation(frames, rows, cols, window, search, threads=None):
     50 %), and a window's plane is the sum of its blocks' planes. Linear in the frames, so the
     means come out exactly: since ``a - mean a`` sums to zero, ``mean b`` drops out, and
     ``sum (a - mean a) b(x + lag) = sum a b(x + lag) - mean a * (box sum of b at the lag)``, box
-    sums read from summed-area tables. All blocks of a frame pair, and several pairs, go through
-    one batched single-precision FFT (``scipy.fft``, ``threads`` workers, default the CPU count);
+    sums read from summed-area tables. The blocks of several pairs go through batched
+    single-precision FFTs (``scipy.fft``, ``threads`` workers, default the CPU count; a band of
+    block rows a call, :data:`CHUNK_BLOCKS`);
     the pairs' spectra are summed before the one inverse transform (ensemble correlation), and
     only the lags the peak search reads are transformed back.
     """
