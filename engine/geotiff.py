@@ -337,7 +337,8 @@ class FrameStackWriter:
         self.predictor = predictor
         #: False: tiles stored uncompressed (and tiles that are all nodata not stored at all), for speed:
         #: ZSTD level 1 is most of the CPU time of an RGB frame (about 39 ms of a 2000 x 1500 px frame,
-        #: uncompressed 8 ms) and makes real footage about 45 % smaller (benchmarks/results/georeference.md)
+        #: uncompressed 8 ms); the raw stack of real footage is 1.4 times larger (Navizence: 6.6 against
+        #: 4.8 MB a frame, benchmarks/results/georeference.md)
         self.compress = bool(compress)
         #: band nodata value (the georeferenced stack uses 0: cells the camera does not see)
         self.nodata = nodata

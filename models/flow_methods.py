@@ -98,9 +98,9 @@ class NetworkFlow(methods.WindowFlow):
     window_step_strides = 1
     #: the reading depends a little on where a cell lies in its tile (no context beyond the edge, and a
     #: window's later frames bring pattern in from outside): two tile grids half a step apart, the
-    #: windows split between them in consecutive runs of whole orientation cycles, the maps averaged (engine/velocity/tiling.py). On the Navizence
-    #: clip that took the speed's dependence on the tile phase from 0.961-1.034 to 0.985-1.005 at the
-    #: same cost (benchmarks/results/tile_seams.md)
+    #: windows split between them in consecutive runs of whole orientation cycles, the maps averaged
+    #: (engine/velocity/tiling.py). On the Navizence clip that took the speed's dependence on the tile
+    #: phase from 0.961-1.034 to 0.985-1.007 (benchmarks/results/tile_seams.md)
     tile_grids = 2
 
     #: the frames' encodings of this run (made on first use, see _network_flows)

@@ -97,3 +97,20 @@ def test_local_maxima_of_the_planes_are_scipys_with_ties_and_edges():
         plane = np.round(rng.normal(size=shape), 1)  # rounded: many equal neighbours
         want = plane >= ndimage.maximum_filter(plane, footprint=neighbours, mode="constant", cval=-np.inf)
         assert np.array_equal(plane >= lspiv._max_3x3(plane), want)
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 64])
+def test_transforms_in_bands_of_block_rows_give_the_same_bytes(monkeypatch, chunk):
+    """The transform calls cover bands of block rows (``CHUNK_BLOCKS`` blocks at most, to keep their
+    buffers small); every block is transformed on its own and the pairs summed in the same groups,
+    so any banding gives the planes, energies and field of one call over all blocks, bit for bit."""
+    frames = _stacks()["channel profile, 3 frames"]
+    rows = lspiv._window_starts(frames.shape[1], 32, 16, 16)
+    cols = lspiv._window_starts(frames.shape[2], 32, 16, 16)
+    monkeypatch.setattr(lspiv, "CHUNK_BLOCKS", 10 ** 9)
+    whole = lspiv.ensemble_correlation(frames, rows, cols, 32, 16, threads=1)
+    field = lspiv.correlate_window(frames, threads=1)
+    monkeypatch.setattr(lspiv, "CHUNK_BLOCKS", chunk)
+    banded = lspiv.ensemble_correlation(frames, rows, cols, 32, 16, threads=1)
+    assert all(np.array_equal(a, b) for a, b in zip(whole, banded))
+    assert lspiv.correlate_window(frames, threads=1).tobytes() == field.tobytes()

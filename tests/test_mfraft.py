@@ -45,6 +45,17 @@ def test_forward_returns_one_flow_per_iteration_at_input_size_not_divisible_by_8
     assert all(torch.isfinite(f).all() for f in flows)
 
 
+def test_the_final_flow_alone_is_the_last_of_all_iterations_bit_for_bit(small):
+    """At inference only the last iteration is upsampled, and the mask head is skipped before it: the
+    flow is the same bytes as the last of all iterations' flows."""
+    torch.manual_seed(1)
+    frames = torch.rand(2, 4, 3, 64, 72) * 255
+    with torch.no_grad():
+        every = small(frames, iterations=4, all_iterations=True)
+        final = small(frames, iterations=4, all_iterations=False)
+    assert len(final) == 1 and torch.equal(final[0], every[-1])
+
+
 def test_gray_frames_equal_the_same_frames_replicated_to_rgb(small):
     gray = torch.rand(1, 3, 1, 64, 64) * 255
     with torch.no_grad():

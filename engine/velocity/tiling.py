@@ -87,7 +87,8 @@ def tile_plans(shape, tile_size, overlap, mask, windows, grids=1, cycle=1):
     ``g / grids`` of the tile step. Consecutive windows, not cycles dealt in turn: windows that share
     frames then go through the same tiles, where a network reuses those frames' encodings (dealt in
     turn, the windows one cycle apart, the nearest in the same orientation, always fell in the other
-    grid: on the Navizence stack every window took 297 s against 262 s with one grid). One grid (all
+    grid; on a crop of the Navizence stack at every window: 79.6 / 69.5 s against 92.9 / 75.6 s, two
+    runs each, benchmarks/results/mfraft_speed.md). One grid (all
     windows) where there are fewer than ``grids`` whole cycles, or where the raster fits in one tile
     (nothing to move).
     """
