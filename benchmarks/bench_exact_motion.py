@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Known-answer motion: how each method reads a texture that moves by an exact displacement.
 
-    python3 benchmarks/bench_exact_motion.py [--weights candidate.safetensors] [--output results/exact_motion.md]
+    python3 benchmarks/bench_exact_motion.py [--weights candidate.safetensors] [--iterations 24,40]
+                                             [--output results/exact_motion.md]
 
 Scenes, none drawn by the exact-motion training generator (``models/exact_motion.py``) so that weights
 fine-tuned on it are judged on textures they never saw:
@@ -31,6 +32,7 @@ the size of the window it is given. (The bundled weights, trained on 64 px crops
 import argparse
 import math
 import os
+import shlex
 import sys
 import time
 
@@ -116,7 +118,7 @@ def to_grey(frames):
     return np.clip(128.0 + 30.0 * frames, 0, 255).astype(np.float32)
 
 
-def methods(weights):
+def methods(weights, iterations=()):
     from riverflow.engine.velocity import preprocess
     from riverflow.engine.velocity.classical import dis_window, farneback_window
     from riverflow.models.flow_methods import NetworkFlow
@@ -127,14 +129,16 @@ def methods(weights):
             return fn(preprocess.prepare_window(frames, static, True))
         return run
 
-    def network(path):
-        net = NetworkFlow(path, "cpu", 12, symmetries=4)
+    def network(path, steps=12):
+        net = NetworkFlow(path, "cpu", steps, symmetries=4)
 
         def run(frames, static):
             return net(preprocess.prepare_window(frames, None, True))
         return run, net.sequence_length
 
     table = {"MF-RAFT (bundled)": network(default_model_path())}
+    for steps in iterations:  # does the reading still change after the engine's 12 update steps?
+        table[f"MF-RAFT (bundled, {steps} iterations)"] = network(default_model_path(), steps)
     for label, path in weights:
         table[label] = network(path)
     table["DIS"] = (classical(dis_window), None)
@@ -154,6 +158,8 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--weights", action="append", default=[], metavar="LABEL=PATH",
                    help="more MF-RAFT weights to judge beside the bundled ones (repeatable)")
+    p.add_argument("--iterations", default="", metavar="N,N",
+                   help="the bundled weights again with these update-iteration counts (the engine uses 12)")
     p.add_argument("--output", default=RESULT)
     args = p.parse_args(argv)
     from package_link import import_checkout
@@ -162,7 +168,7 @@ def main(argv=None):
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # NetworkFlow's device selection reads it
     weights = [tuple(w.split("=", 1)) if "=" in w else (f"MF-RAFT ({os.path.basename(w)})", w) for w in args.weights]
-    table = methods(weights)
+    table = methods(weights, [int(n) for n in args.iterations.split(",") if n.strip()])
     images, size = scenes()
     rng = np.random.default_rng(1)
     bed = spectral(rng, size)
@@ -204,7 +210,8 @@ def write(rows, labels, output, seconds, sizes=()):
     scenes_ = list(dict.fromkeys(r[0] for r in rows))
     lines = ["# Known-answer motion: speed read / true displacement",
              "",
-             f"`python3 benchmarks/bench_exact_motion.py` ({time.strftime('%Y-%m-%d')}, {seconds:.0f} s). "
+             f"`python3 benchmarks/bench_exact_motion.py{''.join(' ' + shlex.quote(a) for a in sys.argv[1:])}` "
+             f"({time.strftime('%Y-%m-%d')}, {seconds:.0f} s). "
              "Uniform motion at 17 deg, one 128 px tile, the plugin's preprocessing per method (see the "
              "script). 1.000 is right.",
              "",
