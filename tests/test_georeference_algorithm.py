@@ -56,6 +56,24 @@ def test_algorithm_writes_stack_gcp_residuals_and_footprint(run_alg, survey, tmp
     assert 0.97 * full < area <= full
 
 
+def test_compress_stack_off_reaches_the_file_and_keeps_the_pixels(run_alg, survey, tmp_path):
+    """COMPRESS_STACK from the toolbox to the GeoTIFF: off writes an uncompressed stack with the same
+    pixels, frame for frame, as the default ZSTD stack."""
+    from osgeo import gdal
+
+    common = {"INPUT": survey["video"], "GCPS": survey["points"], "CAMERA": survey["camera"], "RESOLUTION": 0.02,
+              "EXTENT": _extent(survey["scene"]), "STABILIZE": False}
+    packed = run_alg("riverflow:georeferencevideo", dict(common, OUTPUT=str(tmp_path / "zstd.tif")))["OUTPUT"]
+    raw = run_alg("riverflow:georeferencevideo", dict(common, COMPRESS_STACK=False,
+                                                      OUTPUT=str(tmp_path / "raw.tif")))["OUTPUT"]
+    structure = {p: gdal.Open(p).GetMetadata("IMAGE_STRUCTURE") for p in (packed, raw)}
+    assert structure[packed].get("COMPRESSION") == "ZSTD" and "COMPRESSION" not in structure[raw]
+    a, b = FrameStack(packed), FrameStack(raw)
+    assert a.frame_count == b.frame_count == 4
+    for k in range(4):
+        assert np.array_equal(a.read_frame(k), b.read_frame(k))
+
+
 def test_water_mask_layer_is_accepted_and_geographic_crs_refused(run_alg, survey, tmp_path):
     from qgis.core import QgsFeature, QgsGeometry, QgsPointXY, QgsProcessingException, QgsVectorLayer
 
