@@ -2,7 +2,7 @@
 """Known-answer motion: how each method reads a texture that moves by an exact displacement.
 
     python3 benchmarks/bench_exact_motion.py [--weights candidate.safetensors] [--iterations 24,40]
-                                             [--output results/exact_motion.md]
+                                             [--scales 0.5,1,2] [--output results/exact_motion.md]
 
 Scenes, none drawn by the exact-motion training generator (``models/exact_motion.py``) so that weights
 fine-tuned on it are judged on textures they never saw:
@@ -27,6 +27,10 @@ A second table reads the same motion (spectral and navizence textures, 1.5 / 3 /
 64, 96, 128 and 192 px for every network: a network's reading of a translation must not depend on
 the size of the window it is given. (The bundled weights, trained on 64 px crops, read about 1.0 at
 64 px and 1.12-1.20 at the 128 px the engine runs them at: the cause of their speed bias.)
+
+With ``--scales``, a third table reads the Navizence texture resampled by each factor (as a camera at
+another height would see the same river), on one tile: a network's reading must not depend on the
+texture's scale in pixels either. ``--iterations`` adds the bundled weights at other update-step counts.
 """
 
 import argparse
@@ -51,6 +55,8 @@ RING = 16
 WINDOWS = (64, 96, 128, 192)
 WINDOW_SCENES = ("spectral", "navizence")
 WINDOW_DISPLACEMENTS = (1.5, 3.0, 6.0)
+#: the scale table (--scales): the Navizence crop resampled by each factor, then moved by these
+SCALE_DISPLACEMENTS = (1.5, 3.0, 6.0)
 
 
 def spectral(rng, size, length=4.0):
@@ -83,6 +89,18 @@ def navizence(size):
     # the river fills the middle of this clip's frames; the crop avoids banks and the frame border
     r0, c0 = h // 2 - size // 2, w // 2 - size // 2
     img = gray[r0:r0 + size, c0:c0 + size]
+    return (img - img.mean()) / img.std()
+
+
+def rescaled(image, factor, size=300):
+    """``image`` resampled by ``factor`` (area averaging down, cubic up), centre ``size`` px, unit variance:
+    the same river texture as a camera at another height (or another RESOLUTION) would show it."""
+    import cv2
+
+    interp = cv2.INTER_AREA if factor < 1 else cv2.INTER_CUBIC
+    img = cv2.resize(image.astype(np.float32), None, fx=factor, fy=factor, interpolation=interp)
+    c = (img.shape[0] - size) // 2
+    img = img[c:c + size, c:c + size].astype(np.float64)
     return (img - img.mean()) / img.std()
 
 
@@ -160,6 +178,8 @@ def main(argv=None):
                    help="more MF-RAFT weights to judge beside the bundled ones (repeatable)")
     p.add_argument("--iterations", default="", metavar="N,N",
                    help="the bundled weights again with these update-iteration counts (the engine uses 12)")
+    p.add_argument("--scales", default="", metavar="F,F",
+                   help="also read the Navizence texture resampled by these factors (a table by texture scale)")
     p.add_argument("--output", default=RESULT)
     args = p.parse_args(argv)
     from package_link import import_checkout
@@ -203,10 +223,20 @@ def main(argv=None):
                     speed = np.hypot(*run(to_grey(move(images[scene], d, n, w)), None)[:2]) / d
                     sizes.append((label, scene, d, w, float(np.median(speed))))
                     print(f"{label:28s} {scene:10s} {d:3.1f} px  window {w:3d}  {sizes[-1][-1]:.3f}", flush=True)
-    write(rows, list(table), args.output, time.time() - began, sizes)
+    by_scale = []
+    factors = [float(f) for f in args.scales.split(",") if f.strip()]
+    source = navizence(720) if factors else None
+    for factor in factors if source is not None else ():
+        image = rescaled(source, factor)
+        for label, (run, n) in table.items():
+            for d in SCALE_DISPLACEMENTS:
+                frames = to_grey(move(image, d, n or 6))
+                by_scale.append((label, factor, d, ratios(run(frames, None), d)[0]))
+                print(f"{label:28s} scale {factor:4.2f} {d:3.1f} px  {by_scale[-1][-1]:.3f}", flush=True)
+    write(rows, list(table), args.output, time.time() - began, sizes, by_scale)
 
 
-def write(rows, labels, output, seconds, sizes=()):
+def write(rows, labels, output, seconds, sizes=(), by_scale=()):
     scenes_ = list(dict.fromkeys(r[0] for r in rows))
     lines = ["# Known-answer motion: speed read / true displacement",
              "",
@@ -239,6 +269,18 @@ def write(rows, labels, output, seconds, sizes=()):
             cells = []
             for w in WINDOWS:
                 v = [r[4] for r in sizes if r[0] == label and r[3] == w]
+                cells.append(f"{min(v):.3f}-{max(v):.3f}")
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    if by_scale:
+        factors = list(dict.fromkeys(r[1] for r in by_scale))
+        lines += ["", "**Reading by texture scale** (the Navizence crop resampled by each factor before it is "
+                  "moved: <1 finer texture in pixels, as from higher up or at a coarser RESOLUTION; lowest-highest "
+                  "ratio over " + " / ".join(f"{d:g}" for d in SCALE_DISPLACEMENTS) + " px per stride):", "",
+                  "| method | " + " | ".join(f"x{f:g}" for f in factors) + " |", "|---|" + "---|" * len(factors)]
+        for label in dict.fromkeys(r[0] for r in by_scale):
+            cells = []
+            for f in factors:
+                v = [r[3] for r in by_scale if r[0] == label and r[1] == f]
                 cells.append(f"{min(v):.3f}-{max(v):.3f}")
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
     os.makedirs(os.path.dirname(output), exist_ok=True)
