@@ -372,14 +372,15 @@ def _train_epoch(net, model, optimizer, data, recipe, epoch, dist, autocast, pro
         # the loss in float32 whatever the forward pass ran in
         predictions = [p.float() for p in predictions]
         loss = sequence_loss(predictions, flow, valid, recipe.gamma)
-        if not math.isfinite(float(loss)):
-            raise RiverFlowError(f"The training loss became {float(loss)} in epoch {epoch + 1}. Lower "
+        value = float(loss.detach())  # detached: PyTorch 2.6+ warns when a graph's tensor becomes a number
+        if not math.isfinite(value):
+            raise RiverFlowError(f"The training loss became {value} in epoch {epoch + 1}. Lower "
                                  "LEARNING_RATE, or check the dataset's flow targets.")
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), GRAD_CLIP)
         optimizer.step()
-        loss_sum += float(loss)
+        loss_sum += value
         batches += 1
         add_sums(sums, flow_error_sums(predictions[-1].detach(), flow, valid))
         progress.update(0.9 * (b + 1) / max(batches_total, 1),

@@ -116,7 +116,7 @@ def main(argv=None):
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), GRAD_CLIP)
         optimizer.step()
-        losses.append(float(loss))
+        losses.append(float(loss.detach()))
         e = flow_error_sums(predictions[-1].detach(), batch["flow"], batch["valid"])
         for k, v in e.items():
             sums[k] = sums.get(k, 0.0) + float(v)
