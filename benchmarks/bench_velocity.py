@@ -66,6 +66,10 @@ CORE = textwrap.dedent("""
     sys.path[:0] = [{root!r}]
     import numpy as np
     from riverflow.engine.velocity import lspiv
+    try:  # the engine's median over windows (since 2026-12-22); NumPy's before
+        from riverflow.engine.velocity.windows import nanmedian_over_windows as median_over_pairs
+    except ImportError:
+        median_over_pairs = lambda a: np.nanmedian(a, axis=0)  # noqa: E731
     # imports are not timed, as for the peers (OpenCV: the summed-area tables)
     import cv2, scipy.fft, scipy.ndimage  # noqa: F401
     frames = np.load({frames!r}).astype(np.float32)
@@ -79,7 +83,7 @@ CORE = textwrap.dedent("""
         fields = np.stack([lspiv.correlate_window(frames[[a, b]]) for a, b in pairs])
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            dx, dy = np.nanmedian(fields[:, 0], axis=0), np.nanmedian(fields[:, 1], axis=0)
+            dx, dy = median_over_pairs(fields[:, 0]), median_over_pairs(fields[:, 1])
     sec = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     np.save({npy!r}, np.stack([dx, dy]))

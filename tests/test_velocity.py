@@ -8,6 +8,7 @@ Truth: a texture moved by a known displacement per stack frame
 import os
 import sys
 import types
+import warnings
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from riverflow.engine.velocity.run import estimate_velocity
 import riverflow.models.flow_methods  # noqa: E402,F401 (registers MF-RAFT and RAFT with the engine)
 from riverflow.engine.velocity.vectors import azimuth, vector_points
 from riverflow.engine.units import pixels_to_velocity
-from riverflow.engine.velocity.windows import combine_windows, time_windows
+from riverflow.engine.velocity.windows import combine_windows, nanmedian_over_windows, time_windows
 
 from velocity_fixtures import (C2_WEIGHTS, median_epe_against_truth, moving_frames, shear_field,
                                synthetic_survey_stack, texture, write_stack)
@@ -53,6 +54,31 @@ def test_median_over_windows_ignores_one_spoilt_window_and_reports_spread():
     assert np.allclose(dx, 1.0) and np.allclose(dy, 0.0)
     assert valid[0, 0] == pytest.approx(0.75) and valid[1, 1] == 1.0
     assert std[1, 1] == pytest.approx(np.std([1, 1, 1, np.hypot(50, 50)]), rel=1e-5)
+
+
+@pytest.mark.parametrize("windows", [1, 2, 5, 24])
+def test_the_median_over_windows_is_numpys_nanmedian_bit_for_bit(windows):
+    """The fast median gives NumPy's nanmedian's bits: odd and even counts of finite values, cells
+    with none (NaN), infinities, ties, float32 and float64. (A zero may come out with the other sign
+    where windows hold both -0.0 and 0.0, which sort as equals: the ties row has such cells.)"""
+    rng = np.random.default_rng(windows)
+    for dtype in (np.float32, np.float64):
+        a = rng.standard_normal((windows, 2, 40, 30)).astype(dtype)
+        a[rng.random(a.shape) < 0.3] = np.nan
+        a[:, :, :4, :4] = np.nan  # no window gives a value
+        a[: (windows + 1) // 2, :, 5, 5] = np.inf
+        a[:, :, 6, 6] = 0.25  # every window the same
+        a[:, :, 7, :] = np.round(a[:, :, 7, :])  # ties
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            expected = np.nanmedian(a, axis=0)
+        got = nanmedian_over_windows(a)
+        assert got.dtype == expected.dtype and got.shape == expected.shape
+        assert np.array_equal(np.isnan(got), np.isnan(expected))
+        nonzero = ~np.isnan(expected) & (expected != 0)
+        assert np.array_equal(got[nonzero].view(np.uint8), expected[nonzero].view(np.uint8))
+        assert (got[expected == 0] == 0).all()
+        assert np.isnan(got[:, :4, :4]).all() and (got[:, 6, 6] == dtype(0.25)).all()
 
 
 def test_azimuth_is_clockwise_from_north_towards():

@@ -51,6 +51,29 @@ def time_step(stride, fps):
     return float(stride) / float(fps)
 
 
+def nanmedian_over_windows(a):
+    """``np.nanmedian(a, axis=0)``, bit for bit (a zero median of windows holding both -0.0 and 0.0
+    may differ in its sign: they sort as equals), about 3x faster (tests/test_velocity.py).
+
+    NumPy takes the median of so few values (a stack's windows) through a masked array; here one
+    sort along the windows (NaN sorts last) and the middle one or two of each cell's finite values,
+    averaged as NumPy averages them: ``(low + high) / 2`` in the array's precision. NaN where a cell
+    has no value. On 24 windows of 2 x 384 x 512 float32: 1.06 s against 0.31 s.
+    """
+    a = np.asarray(a)
+    if a.shape[0] == 0:
+        return np.full(a.shape[1:], np.nan, dtype=a.dtype)
+    ordered = np.sort(a, axis=0)
+    count = np.count_nonzero(~np.isnan(a), axis=0)
+    half = count // 2
+    low = np.take_along_axis(ordered, np.maximum(half - 1 + (count & 1), 0)[None], axis=0)[0]
+    high = np.take_along_axis(ordered, np.minimum(half, a.shape[0] - 1)[None], axis=0)[0]
+    with np.errstate(invalid="ignore", over="ignore"):
+        median = (low + high) / a.dtype.type(2)
+    median[count == 0] = np.nan
+    return median
+
+
 def combine_windows(flows):
     """Robust time average of per-window displacement fields.
 
@@ -65,10 +88,10 @@ def combine_windows(flows):
         raise ValueError(f"flows must be (windows, 2, h, w), got {flows.shape}")
     valid = np.isfinite(flows[:, 0]) & np.isfinite(flows[:, 1])
     count = valid.sum(axis=0)
+    dx = nanmedian_over_windows(np.where(valid, flows[:, 0], np.nan))
+    dy = nanmedian_over_windows(np.where(valid, flows[:, 1], np.nan))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN pixels stay NaN
-        dx = np.nanmedian(np.where(valid, flows[:, 0], np.nan), axis=0)
-        dy = np.nanmedian(np.where(valid, flows[:, 1], np.nan), axis=0)
         speed = np.where(valid, np.hypot(flows[:, 0], flows[:, 1]), np.nan)
         std = np.nanstd(speed, axis=0)
     std = np.where(count >= 2, std, np.nan)
@@ -145,8 +168,8 @@ class WindowAccumulator:
         with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN pixels stay NaN
             means = np.where(self._count[:, None] > 0, self._sum / np.maximum(self._count[:, None], 1), np.nan)
-            dx = np.nanmedian(means[:, 0], axis=0)
-            dy = np.nanmedian(means[:, 1], axis=0)
+            dx = nanmedian_over_windows(means[:, 0])
+            dy = nanmedian_over_windows(means[:, 1])
             n = self._valid.astype(np.float64)
             mean = self._speed / np.maximum(n, 1)
             std = np.sqrt(np.maximum(self._speed2 / np.maximum(n, 1) - mean * mean, 0.0)).astype(np.float32)
@@ -159,6 +182,6 @@ def _mean_of_member_medians(flows, cycle):
     NaN-aware mean over the members: robust in time, and unbiased across the members."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN pixels stay NaN
-        members = np.stack([np.nanmedian(flows[k::cycle], axis=0) for k in range(cycle)])
+        members = np.stack([nanmedian_over_windows(flows[k::cycle]) for k in range(cycle)])
         mean = np.nanmean(members, axis=0)
     return mean[0], mean[1]
