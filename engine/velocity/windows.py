@@ -56,7 +56,7 @@ def nanmedian_over_windows(a):
     may differ in its sign: they sort as equals), about 3x faster (tests/test_velocity.py).
 
     NumPy takes the median of so few values (a stack's windows) through a masked array; here one
-    sort along the windows (NaN sorts last) and the middle one or two of each cell's finite values,
+    sort along the windows (NaN sorts last) and the middle one or two of each cell's non-NaN values,
     averaged as NumPy averages them: ``(low + high) / 2`` in the array's precision. NaN where a cell
     has no value. On 24 windows of 2 x 384 x 512 float32: 1.06 s against 0.31 s.
     """
