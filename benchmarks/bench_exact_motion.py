@@ -236,6 +236,18 @@ def main(argv=None):
     write(rows, list(table), args.output, time.time() - began, sizes, by_scale)
 
 
+def _range_rows(records, columns, column, value):
+    """Table rows, one per label (``record[0]``): the lowest-highest ``record[value]`` of each column."""
+    out = []
+    for label in dict.fromkeys(r[0] for r in records):
+        cells = []
+        for c in columns:
+            v = [r[value] for r in records if r[0] == label and r[column] == c]
+            cells.append(f"{min(v):.3f}-{max(v):.3f}")
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    return out
+
+
 def write(rows, labels, output, seconds, sizes=(), by_scale=()):
     scenes_ = list(dict.fromkeys(r[0] for r in rows))
     lines = ["# Known-answer motion: speed read / true displacement",
@@ -265,24 +277,14 @@ def write(rows, labels, output, seconds, sizes=(), by_scale=()):
                   "navizence textures, " + " / ".join(f"{d:g}" for d in WINDOW_DISPLACEMENTS) + " px per "
                   "stride; the engine runs the networks on " f"{TILE} px tiles):", "",
                   "| network | " + " | ".join(f"{w} px" for w in WINDOWS) + " |", "|---|" + "---|" * len(WINDOWS)]
-        for label in dict.fromkeys(r[0] for r in sizes):
-            cells = []
-            for w in WINDOWS:
-                v = [r[4] for r in sizes if r[0] == label and r[3] == w]
-                cells.append(f"{min(v):.3f}-{max(v):.3f}")
-            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines += _range_rows(sizes, WINDOWS, column=3, value=4)
     if by_scale:
         factors = list(dict.fromkeys(r[1] for r in by_scale))
         lines += ["", "**Reading by texture scale** (the Navizence crop resampled by each factor before it is "
                   "moved: <1 finer texture in pixels, as from higher up or at a coarser RESOLUTION; lowest-highest "
                   "ratio over " + " / ".join(f"{d:g}" for d in SCALE_DISPLACEMENTS) + " px per stride):", "",
                   "| method | " + " | ".join(f"x{f:g}" for f in factors) + " |", "|---|" + "---|" * len(factors)]
-        for label in dict.fromkeys(r[0] for r in by_scale):
-            cells = []
-            for f in factors:
-                v = [r[3] for r in by_scale if r[0] == label and r[1] == f]
-                cells.append(f"{min(v):.3f}-{max(v):.3f}")
-            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines += _range_rows(by_scale, factors, column=1, value=3)
     os.makedirs(os.path.dirname(output), exist_ok=True)
     with open(output, "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")
