@@ -148,7 +148,10 @@ def methods(weights, iterations=()):
         return run
 
     def network(path, steps=12):
-        net = NetworkFlow(path, "cpu", steps, symmetries=4)
+        # the weights on the window's own pixels (NETWORK_SCALE 1): these tables are about what the weights
+        # read by window size and texture scale; the engine's default 1.5 for the bundled weights is the
+        # scale table's x1.5 column at a window 2/3 the size
+        net = NetworkFlow(path, "cpu", steps, symmetries=4, scale=1.0)
 
         def run(frames, static):
             return net(preprocess.prepare_window(frames, None, True))

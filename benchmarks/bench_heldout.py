@@ -49,11 +49,12 @@ HELDOUT_DURATION = 1.0
 SMALL_DURATION = 1.6
 #: classical methods: one tile over the whole held-out grid (about 760 x 670 cells), no tile seams
 TILE_SIZE = 800
-#: networks: tiles at the scale they were trained on (64 px crops of 96 px patches). On one 800 px tile
-#: the all-pairs correlation offers matches far beyond any training displacement and the two-frame
-#: network put 1 % of the cells above 16 m/s; 128 px tiles with 32 px blended overlap avoid that.
-NETWORK_TILE = 128
-NETWORK_OVERLAP = 32
+#: networks: the engine's own tiles (TILE_SIZE 0, TILE_OVERLAP -1: the network sees 128 px tiles, 32 px
+#: overlap, at the trained patch scale: 85 / 21 stack px at NETWORK_SCALE 1.5, 128 / 32 at 1). On one 800 px
+#: tile the all-pairs correlation offers matches far beyond any training displacement and the two-frame
+#: network put 1 % of the cells above 16 m/s. --network-tile SIZE/OVERLAP gives others (stack px).
+NETWORK_TILE = None
+NETWORK_OVERLAP = None
 BUNDLED = os.path.join(REPO, "models", "mfraft_bundled.safetensors")
 RAFT2 = os.path.join(REPO, "models", "raft2_baseline.safetensors")
 #: --weights / --two-frame-weights: bundled path -> the file evaluated in its place
@@ -70,6 +71,8 @@ METHODS = {
     "MF-RAFT (adapted)": ("mf-raft", BUNDLED, ("none", True), 4, {"adaptation_steps": -1}),
     "MF-RAFT": ("mf-raft", BUNDLED, ("none", True), 4, {}),
     "MF-RAFT (1 pass)": ("mf-raft", BUNDLED, ("none", True), 1, {}),
+    # the network on the stack's own pixels (NETWORK_SCALE 1), the default before 2026-12-22
+    "MF-RAFT (scale 1)": ("mf-raft", BUNDLED, ("none", True), 4, {"network_scale": 1.0}),
     "RAFT 2-frame (adapted)": ("raft", RAFT2, ("none", True), 4, {"adaptation_steps": -1}),
     "RAFT 2-frame (1 pass)": ("raft", RAFT2, ("none", True), 1, {}),
     "MF-RAFT (median background)": ("mf-raft", BUNDLED, ("median", True), 4, {}),
@@ -86,11 +89,13 @@ METHODS = {
 #: 17 m/s (compare_rasters refuses such a raster)
 DEFAULT_METHODS = ("MF-RAFT (adapted)", "MF-RAFT", "DIS", "Farneback", "LSPIV")
 #: the velocity engine's network defaults changed (w1: every window, orientations spread over the windows;
-#: w2: two tile grids with the windows dealt to them in turn): outputs cached under an older key are not reused
-ENGINE_TAG = "w2"
+#: w2: two tile grids with the windows dealt to them in turn; w3: NETWORK_SCALE auto, the shipped weights see
+#: the tiles at 1.5 x): outputs cached under an older key are not reused
+ENGINE_TAG = "w3"
 #: the rule of ADAPTATION_STEPS -1 changed (auto adapts only where the pattern travels 16 px or more over
-#: the stack, engine/velocity/run.py): adapted outputs cached before it are not reused
-ADAPTATION_TAG = "a2"
+#: the stack, engine/velocity/run.py; a3: and not at all for weights run at a NETWORK_SCALE other than 1):
+#: adapted outputs cached before it are not reused
+ADAPTATION_TAG = "a3"
 
 
 def log(msg):
@@ -191,7 +196,7 @@ def run_method(label, name, sdir, stack, stack_digest, stride, mask):
     if weights:
         if not os.path.exists(weights):
             return None, None
-        key += "_" + digest(weights) + f"_t{NETWORK_TILE}{'' if NETWORK_OVERLAP == 32 else f'o{NETWORK_OVERLAP}'}"
+        key += "_" + digest(weights) + (f"_t{NETWORK_TILE}o{NETWORK_OVERLAP}" if NETWORK_TILE else "_tauto")
         key += f"_p{passes}_{ENGINE_TAG}"
         key += "".join(f"_{k[:5]}{v}" for k, v in sorted(extra.items()))
         if "adaptation_steps" in extra:
@@ -262,7 +267,7 @@ def main(argv=None):
                    help="clip length of the 30 fps presets in seconds (the small preset's scaled alike); longer "
                         "clips give the temporal background more of the moving pattern to average out")
     p.add_argument("--network-tile", default=None, metavar="SIZE/OVERLAP",
-                   help=f"the networks' TILE_SIZE and TILE_OVERLAP in px (default {NETWORK_TILE}/{NETWORK_OVERLAP}, "
+                   help="the networks' TILE_SIZE and TILE_OVERLAP in stack px (default: the engine's, "
                         "the plugin's for the bundled weights)")
     args = p.parse_args(argv)
     DURATION["value"] = args.duration
@@ -332,8 +337,9 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT):
              f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {DURATION['value']:g} s at 30 fps "
              f"(`small`: 256 x 160 px, {SMALL_DURATION * DURATION['value'] / HELDOUT_DURATION:g} s at 10 fps); georeferenced with "
              "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
-             "`engine.velocity.run.estimate_velocity` (networks on 128 px tiles with 32 px overlap, the others on "
-             "one tile; MF-RAFT: 6-frame windows starting one stride apart, each run in one of its 4 mirror "
+             "`engine.velocity.run.estimate_velocity` (networks on the engine's tiles: the network sees 128 px with 32 px "
+             "overlap, at NETWORK_SCALE auto 1.5 for the bundled weights (85 stack px resampled, the flow area-averaged "
+             "back) or 1 in the '(scale 1)' rows; the others on one tile; MF-RAFT: 6-frame windows starting one stride apart, each run in one of its 4 mirror "
              "orientations in turn and the orientations averaged over the windows (the default), or one pass; "
              "'(adapted)': after the toolbox's default self-supervised adaptation to the stack (ADAPTATION_STEPS "
              "-1); RAFT, DIS, Farneback, LSPIV: pair windows one stride apart, median over the windows; every "

@@ -33,6 +33,7 @@ import json
 import math
 import os
 import platform
+import re
 import sys
 import time
 
@@ -59,8 +60,9 @@ WATER = [(0, 330), (200, 300), (400, 240), (600, 140), (800, 60), (1000, 40), (1
          (0, 760)]
 #: ground that does not move: (label, column range, row range)
 STATIC = [("gravel bar", (1300, 1800), (580, 740)), ("rocky left bank", (0, 700), (880, 1060))]
-#: the networks' tile step at the plugin's defaults (128 px tiles, 32 px overlap): the phase of a cell in it
-NETWORK_TILE_STEP = 96
+#: the networks' tile (px the network sees) and its overlap at the plugin's defaults: in stack px that is
+#: this / NETWORK_SCALE (85 px tiles, 21 px overlap, a 64 px step at the bundled weights' 1.5)
+NETWORK_TILE = 128
 #: "fast water": cells where the mean of DIS and Farneback exceeds this (m/s), for the ratios to them
 FAST = 1.5
 #: label -> (engine method, extra keyword arguments)
@@ -71,11 +73,24 @@ METHODS = {
     "MF-RAFT (every window)": ("mf-raft", {}),
     "MF-RAFT": ("mf-raft", {"window_step": WINDOW_STEP}),
     "MF-RAFT (1 pass)": ("mf-raft", {"window_step": WINDOW_STEP, "symmetries": 1}),
+    # the network on the stack's own pixels (NETWORK_SCALE 1), the default before 2026-12-22
+    "MF-RAFT (every window, scale 1)": ("mf-raft", {"network_scale": 1.0}),
+    "MF-RAFT (scale 1)": ("mf-raft", {"window_step": WINDOW_STEP, "network_scale": 1.0}),
     "RAFT 2-frame (1 pass)": ("raft", {"window_step": WINDOW_STEP, "symmetries": 1}),
     "LSPIV": ("lspiv", {}),
     "Farneback": ("farneback", {}),
     "DIS": ("dis", {}),
 }
+
+
+def tile_step(label):
+    """The networks' tile step (stack px) for the row ``label``: a network row's own NETWORK_SCALE, the
+    default (the bundled weights' scale) for the other rows."""
+    from riverflow.models.flow_methods import SHIPPED_NETWORK_SCALE
+
+    scale = METHODS.get(label, (None, {}))[1].get("network_scale", SHIPPED_NETWORK_SCALE)
+    tile = int(round(NETWORK_TILE / scale))
+    return tile - max(16, tile // 4)
 
 
 def log(msg):
@@ -246,7 +261,8 @@ def main(argv=None):
     static = [(name, rasterize_polygons(grid, [polygon_wkt([to_map(c, r, args.gsd) for c, r in
                                                             box_points(cols, rows)])]))
               for name, cols, rows in STATIC]
-    labels = [m.strip() for m in args.methods.split(",") if m.strip()]
+    # commas inside a label's parentheses ("MF-RAFT (adapted, every window)") do not separate labels
+    labels = [m.strip() for m in re.split(r",(?![^()]*\))", args.methods) if m.strip()]
     fields, rows = {}, []
     peers = run_peers(args.peers_python, stack, key, grid) if args.peers_python else {}
     for label in labels + list(peers):
@@ -271,11 +287,11 @@ def main(argv=None):
         # a network that reads low near tile edges shows a dip at the phases of the tile overlaps
         ref = np.mean([fields[lab].speed for lab in classical], axis=0)
         fast = water & (ref > FAST)
-        phase = np.arange(grid.width) % NETWORK_TILE_STEP
         for row in rows:
+            step = tile_step(row["method"])
+            phase = np.arange(grid.width) % step
             ratio = fields[row["method"]].speed / ref
-            by_phase = [np.nanmedian(ratio[:, phase == k][fast[:, phase == k]])
-                        for k in range(0, NETWORK_TILE_STEP, 8)]
+            by_phase = [np.nanmedian(ratio[:, phase == k][fast[:, phase == k]]) for k in range(0, step, 8)]
             row["ratio"] = float(np.nanmedian(ratio[fast]))
             row["phase_range"] = (float(np.nanmin(by_phase)), float(np.nanmax(by_phase)))
     labels = labels + list(peers)
@@ -325,7 +341,9 @@ def write_markdown(args, rows, pairs, labels, grid, size):
         lines += ["", "## Speed relative to the classical methods, and tile seams", "",
                   f"Over the fast water (mean of DIS and Farneback above {FAST:g} m/s): the median ratio of each "
                   "method's speed to that mean, and the lowest and highest of the medians taken by the column's "
-                  f"phase in the networks' {NETWORK_TILE_STEP} px tile step (phases 0-32: the tile overlaps). A "
+                  f"phase in the networks' tile step ({tile_step('DIS')} px at the default NETWORK_SCALE, phases "
+                  f"0-{tile_step('DIS') // 3}: the tile overlaps; {tile_step('MF-RAFT (scale 1)')} px, phases 0-32, "
+                  "for the '(scale 1)' rows). A "
                   "spread there that the classical methods do not show is a tile seam.", "",
                   "| Method | speed / mean(DIS, Farneback) | by tile phase: lowest-highest |", "|---|---|---|"]
         for r in rows:

@@ -37,6 +37,8 @@ RESULT = os.path.join(REPO, "benchmarks", "results", "test_survey_seeds.md")
 #: label -> (engine method, extra keyword arguments); the tests' settings
 METHODS = {
     "MF-RAFT": ("mf-raft", {}),
+    # the network on the stack's own pixels (NETWORK_SCALE 1), the default before 2026-12-22
+    "MF-RAFT (scale 1)": ("mf-raft", {"network_scale": 1.0}),
     "RAFT 2-frame": ("raft", {}),
     "DIS": ("dis", {}),
     "Farneback": ("farneback", {}),
@@ -82,7 +84,8 @@ def main(argv=None):
         for stride in strides:
             for label in labels:
                 method, kw = METHODS[label]
-                out = os.path.join(WORK, f"small_{seed}", f"{method}_s{stride}.tif")
+                tag = label.lower().replace(" ", "_").replace("(", "").replace(")", "")
+                out = os.path.join(WORK, f"small_{seed}", f"{tag}_s{stride}.tif")
                 t = time.time()
                 estimate_velocity(stack, method, out, frame_stride=stride, mask=mask, device="cpu", **kw)
                 rows.setdefault((seed, stride), {})[label] = score(out, truth)
@@ -102,7 +105,8 @@ def write_markdown(rows, seeds, strides, labels, output):
              "Surveys: `create_survey(preset=\"small\", seed)` as in `tests/test_velocity.py` (seed 0 is the "
              "test's), 12 frames at 10 fps, 0.05 m/px, mean surface speed about 0.41 m/s (0.8 px per frame). "
              "Velocity with the plugin's defaults (networks: raw frames, contrast normalisation, MF-RAFT "
-             "averaged over 4 mirror images; DIS, Farneback, LSPIV: temporal-median background removed; LSPIV "
+             "averaged over 4 mirror images, seeing the tiles at NETWORK_SCALE auto, 1.5 for the bundled weights; "
+             "'(scale 1)': on the stack's own pixels; DIS, Farneback, LSPIV: temporal-median background removed; LSPIV "
              "16 px windows, 8 px search). Cell: median EPE_phys over the water the camera sees (m/s) / median "
              "along-flow speed divided by the true speed.", ""]
     lines += ["| seed | stride | " + " | ".join(labels) + " | best |",

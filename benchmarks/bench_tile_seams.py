@@ -57,19 +57,19 @@ def shifted_stack(stack, shift):
     return out
 
 
-def network_speed(stack, key, tile, overlap, grids=None):
+def network_speed(stack, key, tile, overlap, grids=None, scale=0.0):
     from riverflow.engine.geotiff import read_velocity_raster
     from riverflow.engine.velocity.run import estimate_velocity
     import riverflow.models.flow_methods  # noqa: F401 (registers MF-RAFT with the engine)
 
     import bench_real_footage
 
-    out = os.path.join(WORK, f"mfraft_{key}_t{tile}o{overlap}g{grids or 'default'}.tif")
+    out = os.path.join(WORK, f"mfraft_{key}_t{tile}o{overlap}g{grids or 'default'}s{scale:g}.tif")
     if not os.path.exists(out):
         began = time.time()
         estimate_velocity(stack, "mf-raft", out, frame_stride=bench_real_footage.STRIDE, device="cpu",
                           window_step=bench_real_footage.WINDOW_STEP, tile_size=tile, tile_overlap=overlap,
-                          tile_grids=grids)
+                          tile_grids=grids, network_scale=scale)
         print(f"MF-RAFT tile {tile}/{overlap} x{grids or 'default'} on {os.path.basename(stack)}: "
               f"{time.time() - began:.0f} s", flush=True)
     return read_velocity_raster(out).speed
@@ -84,13 +84,21 @@ def phase_of_columns(width, tile, overlap):
     return phase
 
 
-def exact_motion_reading(tile):
-    """(lowest, highest) median reading of an exact translation by MF-RAFT on a ``tile`` px window."""
+def exact_motion_reading(tile, scale=0.0):
+    """(lowest, highest) median reading of an exact translation by MF-RAFT on a ``tile`` px window, seen at
+    NETWORK_SCALE ``scale`` (0: the engine's auto)."""
     import bench_exact_motion as exact
+    from riverflow.engine.velocity import preprocess
+    from riverflow.models.flow_methods import NetworkFlow
+    from riverflow.models.inference import default_model_path
 
     exact.WINDOWS = tuple(sorted(set(exact.WINDOWS) | {tile}))
     images, _ = exact.scenes()
-    run, n = exact.methods([])["MF-RAFT (bundled)"]
+    net = NetworkFlow(default_model_path(), "cpu", 12, symmetries=4, scale=scale)
+    n = net.sequence_length
+
+    def run(frames, static):
+        return net(preprocess.prepare_window(frames, None, True))
     readings = []
     for scene in exact.WINDOW_SCENES:
         if scene not in images:
@@ -105,6 +113,10 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--tiles", default="128/32x1,128/32,192/64x1,192/64",
                    help="TILE_SIZE/TILE_OVERLAP[xGRIDS], comma separated (no xGRIDS: the network's default)")
+    p.add_argument("--network-scale", type=float, default=0.0,
+                   help="NETWORK_SCALE of every run (0: the engine's auto, 1.5 for the bundled weights; the rows "
+                        "before 2026-12-22 ran at 1)")
+    p.add_argument("--output", default=RESULT)
     args = p.parse_args(argv)
     from package_link import package_root
 
@@ -124,8 +136,9 @@ def main(argv=None):
         tile, overlap = (int(v) for v in size.split("/"))
         grids = int(grids) if grids else None
         shift = int(round(SHIFT_OF_STEP * (tile - overlap)))
-        first = network_speed(stack, key, tile, overlap, grids)
-        second = network_speed(shifted_stack(stack, shift), key + f"_shift{shift}", tile, overlap, grids)
+        first = network_speed(stack, key, tile, overlap, grids, args.network_scale)
+        second = network_speed(shifted_stack(stack, shift), key + f"_shift{shift}", tile, overlap, grids,
+                               args.network_scale)
         ratio = first[:, shift:] / second
         keep = fast[:, shift:] & np.isfinite(ratio)
         phase = phase_of_columns(first.shape[1], tile, overlap)[shift:]
@@ -133,7 +146,7 @@ def main(argv=None):
         for k in range(0, tile - overlap, PHASE_BIN):
             cells = keep & ((phase >= k) & (phase < k + PHASE_BIN))[None, :]
             bins.append(float(np.median(ratio[cells])))
-        low, high = exact_motion_reading(tile)
+        low, high = exact_motion_reading(tile, args.network_scale)
         rows.append({"tile": tile, "overlap": overlap, "grids": grids, "shift": shift, "bins": bins,
                      "difference": float(np.median(np.abs(ratio[keep] - 1.0))),
                      "consensus": float(np.nanmedian(first[fast] / reference[fast])), "exact": (low, high)})
@@ -147,7 +160,8 @@ def _grids(r):
 
 def write_markdown(rows, args):
     lines = ["# Tile seams of MF-RAFT on real footage, against itself", "",
-             f"Command: `/usr/bin/python3 benchmarks/bench_tile_seams.py --tiles {args.tiles}` "
+             f"Command: `/usr/bin/python3 benchmarks/bench_tile_seams.py --tiles {args.tiles} --network-scale "
+             f"{args.network_scale:g}` "
              f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); machine: {platform.machine()}, "
              f"{os.cpu_count()} CPU cores, no GPU.", "",
              "The Navizence stack and the same stack cropped by a quarter of the tile step (the tile grid that "
@@ -157,7 +171,8 @@ def write_markdown(rows, args):
              "reads 1.000 in every bin. Grids: 1 = one tile grid; 2 = two grids half a step apart, the windows "
              "dealt to them in turn and the maps averaged (the networks' default since 2026-12-22; each window "
              "still runs once). 'Exact translation': the reading of a known uniform motion on a window of the "
-             "tile size (spectral and Navizence textures, 1.5 / 3 / 6 px per stride; 1.000 is right).", "",
+             "tile size (spectral and Navizence textures, 1.5 / 3 / 6 px per stride; 1.000 is right). Tile and "
+             "overlap in stack px; the network sees them resampled by the NETWORK_SCALE of the command.", "",
              "| tile / overlap (px) | grids | shift (px) | ratio by phase: lowest-highest | median \\|difference\\| | "
              "speed / mean(DIS, Farneback) | exact translation read | cost per cell (tile area / step area) |",
              "|---|---|---|---|---|---|---|---|"]
@@ -169,9 +184,9 @@ def write_markdown(rows, args):
     lines += ["", "Ratio by phase, every bin:", ""]
     for r in rows:
         lines.append(f"- {r['tile']} / {r['overlap']}, grids {_grids(r)}: " + ", ".join(f"{b:.3f}" for b in r["bins"]))
-    with open(RESULT, "w", encoding="utf-8") as f:
+    with open(args.output, "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")
-    print("wrote", RESULT)
+    print("wrote", args.output)
 
 
 if __name__ == "__main__":

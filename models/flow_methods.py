@@ -44,6 +44,21 @@ DEFAULT_SYMMETRIES = 4
 #: and the median, the displacement they read best
 SHIPPED_TRAINED_DISPLACEMENT = (0.3, 8.0, 1.4)
 
+#: NETWORK_SCALE 0 (auto) for the bundled MF-RAFT weights: the network sees each tile resampled to 1.5 x
+#: the stack's resolution, and its flow comes back to the stack's cells by area averaging. These weights
+#: read low where the moving texture is fine in pixels and where the textured window is small (an exact
+#: translation of real river texture: 0.950-0.976 of the truth as it is, 0.981-1.033 resampled x1.5;
+#: windows of 96 / 128 / 192 px: 0.89-1.00 / 0.95-1.02 / 1.02-1.03, benchmarks/results/exact_motion.md).
+#: At 1.5 the held-out surveys' error fell in 8 of 10 cases and lies below DIS's and Farneback's in all
+#: 10 (fast 0.137 -> 0.111 m/s, DIS 0.114; small, a 4 m river 80 px wide, 0.080 -> 0.061, DIS 0.074;
+#: calm 0.046 -> 0.048, DIS 0.067; benchmarks/results/heldout.md), and the Navizence clip reads 0.970 of
+#: the classical methods instead of 0.934 (real_footage.md), for 1.7-1.9 x the time. Other weights (the
+#: two-frame baseline too, not measured at 1.5): their metadata's ``network_scale`` (adapted copies
+#: record theirs), else 1, the pixels they were trained on.
+SHIPPED_NETWORK_SCALE = 1.5
+#: NETWORK_SCALE range offered (0 = auto)
+NETWORK_SCALE_RANGE = (0.5, 3.0)
+
 
 def inference_module():
     """``models.inference``, or a clear error naming what is missing."""
@@ -68,6 +83,46 @@ def transform_frames(frames, mirror_x, mirror_y, transpose):
     if mirror_y:
         frames = frames[:, ::-1]
     return np.ascontiguousarray(frames)
+
+
+def resample_frames(frames, rows, cols):
+    """Frames (N, h, w) resampled to (N, rows, cols) by bicubic interpolation (the network's view of a
+    tile at NETWORK_SCALE)."""
+    import cv2
+
+    return np.stack([cv2.resize(np.ascontiguousarray(f, dtype=np.float32), (cols, rows),
+                                interpolation=cv2.INTER_CUBIC) for f in frames])
+
+
+def flow_to_tile(flow, rows, cols):
+    """A flow (2, H, W) in px of the resampled tile, back on the tile's (rows, cols) cells: each cell the
+    area average of the flow over it, the displacements scaled from the resampled pixels to the tile's."""
+    import cv2
+
+    h, w = flow.shape[1:]
+    if (h, w) == (rows, cols):
+        return flow
+    dx = cv2.resize(np.ascontiguousarray(flow[0]), (cols, rows), interpolation=cv2.INTER_AREA) * (cols / w)
+    dy = cv2.resize(np.ascontiguousarray(flow[1]), (cols, rows), interpolation=cv2.INTER_AREA) * (rows / h)
+    return np.stack([dx, dy]).astype(np.float32)
+
+
+class _ResampledSampler:
+    """An adaptation sampler whose crops the network sees at its NETWORK_SCALE (as at inference)."""
+
+    def __init__(self, sampler, scale):
+        self.sampler = sampler
+        self.scale = float(scale)
+        self.candidates = sampler.candidates
+        self.input_frames = sampler.input_frames
+
+    def draw(self, rng, crop):
+        import cv2
+
+        frames, loss_frames, water = self.sampler.draw(rng, crop)
+        rows, cols = (int(round(n * self.scale)) for n in frames.shape[1:])
+        water = cv2.resize(water.astype(np.uint8), (cols, rows), interpolation=cv2.INTER_NEAREST).astype(bool)
+        return resample_frames(frames, rows, cols), resample_frames(loss_frames, rows, cols), water
 
 
 def flow_back(flow, mirror_x, mirror_y, transpose):
@@ -105,8 +160,10 @@ class NetworkFlow(methods.WindowFlow):
 
     #: the frames' encodings of this run (made on first use, see _network_flows)
     encodings = None
+    #: NETWORK_SCALE in use (set from the weights in __init__): the network sees tiles resampled by it
+    scale = 1.0
 
-    def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1):
+    def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1, scale=0.0):
         super().__init__(None)
         if int(symmetries) not in SYMMETRY_PASSES:
             raise RiverFlowError(f"Orientation averaging with {symmetries} passes is not offered; choose 1, 4 or 8.")
@@ -135,6 +192,9 @@ class NetworkFlow(methods.WindowFlow):
         self.path = path
         # the shipped weights: the training range the velocity log advises on is theirs, not other weights'
         self.shipped = os.path.realpath(path) in {os.path.realpath(p) for p in shipped if p}
+        # NETWORK_SCALE auto's 1.5 was measured for the bundled MF-RAFT weights only (not the two-frame
+        # baseline, which keeps the stack's own pixels)
+        self.shipped_mfraft = bool(shipped[0]) and os.path.realpath(path) == os.path.realpath(shipped[0])
         self.trained_displacement = SHIPPED_TRAINED_DISPLACEMENT if self.shipped else None
         # FRAME_STRIDE 0 aims at the median of the training targets (other weights: the same guess)
         self.target_displacement = SHIPPED_TRAINED_DISPLACEMENT[2]
@@ -154,9 +214,32 @@ class NetworkFlow(methods.WindowFlow):
                 f"MODEL {path} does not state the sequence length it was trained for (metadata: "
                 f"{sorted(weights_metadata)}). Re-export it with riverflow:trainmodel.") from err
         self.sequence_length = 2 if pairwise else self.model_sequence_length
-        self.tile_size = self.preferred_tile_size
+        self.scale = self._scale(scale, weights_metadata)
+        # the tile in stack pixels: the network sees it at its preferred size once resampled by the scale
+        self.tile_size = max(32, int(round(self.preferred_tile_size / self.scale)))
         self.metadata = {"RIVERFLOW_MODEL": self.path, "RIVERFLOW_ITERATIONS": self.iterations,
-                         "RIVERFLOW_SYMMETRY_PASSES": len(self.passes)}
+                         "RIVERFLOW_SYMMETRY_PASSES": len(self.passes), "RIVERFLOW_NETWORK_SCALE": f"{self.scale:g}"}
+
+    def _scale(self, scale, weights_metadata):
+        """NETWORK_SCALE: given (0.5-3), or auto (0): the bundled MF-RAFT weights' 1.5, other weights' own
+        metadata ``network_scale`` (adapted copies record it), else 1."""
+        scale = float(scale or 0.0)
+        low, high = NETWORK_SCALE_RANGE
+        if scale == 0.0:
+            if self.shipped_mfraft:
+                return SHIPPED_NETWORK_SCALE
+            try:
+                scale = float(weights_metadata.get("network_scale", 1.0))
+            except (TypeError, ValueError):
+                scale = 1.0
+            return scale if low <= scale <= high else 1.0
+        if not low <= scale <= high:
+            raise RiverFlowError(f"NETWORK_SCALE is {scale:g}; give 0 (auto) or a factor between {low:g} and "
+                                 f"{high:g} (1 = the stack's own resolution).")
+        return scale
+
+    def _network_size(self, rows, cols):
+        return int(round(rows * self.scale)), int(round(cols * self.scale))
 
     def adapt(self, sampler, options, tiles, windows, progress):
         """Self-supervised adaptation of a copy of the weights to this stack (``models.adaptation``).
@@ -174,9 +257,11 @@ class NetworkFlow(methods.WindowFlow):
         if steps < 0:
             passes = 1 if self.window_cycle(windows) > 1 else len(self.passes)
             calls = 1 if not self.pairwise else max(1, self.sequence_length - 1)
-            scale = (self.tile_size / 128.0) ** 2
+            scale = (self.tile_size * self.scale / 128.0) ** 2
             steps = adaptation.auto_steps(tiles * windows * passes * calls * scale)
         model = adaptation.adapted_copy(self.model)
+        if self.scale != 1.0:
+            sampler = _ResampledSampler(sampler, self.scale)
         report = adaptation.adapt_network(model, sampler, steps, seed=options.seed, progress=progress,
                                           device=self.device)
         if report.adapted:
@@ -199,7 +284,7 @@ class NetworkFlow(methods.WindowFlow):
                    recipe=weights.get("recipe"), metrics=weights.get("metrics"),
                    extra={"adapted_from": os.path.basename(self.path), "adaptation_stack": stack_path,
                           "adaptation_steps": report.steps, "adaptation_loss_first": first,
-                          "adaptation_loss_last": last})
+                          "adaptation_loss_last": last, "network_scale": self.scale})
 
     def window_cycle(self, windows):
         # one orientation per window, in turn (see __call__): the engine averages the orientations
@@ -237,7 +322,7 @@ class NetworkFlow(methods.WindowFlow):
         one forward pass of the network (``inference.batch_size``), counting every orientation and pair."""
         per_window = (1 if self.rotate_orientations else len(self.passes)) * (
             max(1, self.sequence_length - 1) if self.pairwise else 1)
-        return max(1, int(self.inference.batch_size(rows, cols)) // per_window)
+        return max(1, int(self.inference.batch_size(*self._network_size(rows, cols))) // per_window)
 
     def __call__(self, frames, window=0, windows=1):
         """The flow of one window (see :meth:`orientations_of`)."""
@@ -253,10 +338,14 @@ class NetworkFlow(methods.WindowFlow):
         of the run's ``windows``, each mapped back from its orientation(s) and averaged over them (and,
         pairwise, over its pairs). Every network input of the call goes through
         ``inference.predict_flows`` together (batched)."""
-        inputs, owners = [], []
+        inputs, owners, sizes = [], [], []
         for j, (number, frames) in enumerate(zip(methods.window_numbers(numbers, len(windows_frames)),
                                                  windows_frames)):
             frames = np.asarray(frames, dtype=np.float32)
+            sizes.append(frames.shape[1:])
+            seen_size = self._network_size(*frames.shape[1:])
+            if seen_size != frames.shape[1:]:
+                frames = resample_frames(frames, *seen_size)
             for orientation in self.orientations_of(number, windows):
                 seen = transform_frames(frames, *orientation) if any(orientation) else frames
                 parts = [seen[k:k + 2] for k in range(len(seen) - 1)] if self.pairwise else [seen]
@@ -272,8 +361,8 @@ class NetworkFlow(methods.WindowFlow):
                 flow = flow_back(flow, *orientation)
             total[j] = flow if total[j] is None else total[j] + flow
             counts[j] += 1
-        return [(t / c).astype(np.float32) if c > 1 else np.ascontiguousarray(t, dtype=np.float32)
-                for t, c in zip(total, counts)]
+        return [flow_to_tile((t / c).astype(np.float32) if c > 1 else np.ascontiguousarray(t, dtype=np.float32),
+                             *size) for t, c, size in zip(total, counts, sizes)]
 
     def _network_flows(self, inputs):
         """The network on each input (N, h, w), batched: a list of flows (2, h, w) in px per step. The
@@ -293,7 +382,7 @@ class _NetworkMethod(methods.FlowMethod):
     def open(self, options, progress):
         symmetries = DEFAULT_SYMMETRIES if options.symmetries is None else int(options.symmetries)
         network = NetworkFlow(options.model_path, options.device, options.iterations, pairwise=self.pairwise,
-                              symmetries=symmetries)
+                              symmetries=symmetries, scale=options.network_scale)
         n = options.sequence_length or network.sequence_length
         if not self.pairwise and n != network.model_sequence_length:
             progress.info(f"SEQUENCE_LENGTH {n} differs from the {network.model_sequence_length} frames the model "

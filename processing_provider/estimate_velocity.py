@@ -1,7 +1,7 @@
 """riverflow:estimatevelocity: surface velocity from a frame stack (INTERFACE.md)."""
 
 from qgis.core import (QgsFeatureRequest, QgsProcessing, QgsProcessingException,
-                       QgsProcessingParameterBoolean, QgsProcessingParameterEnum,
+                       QgsProcessingParameterBoolean, QgsProcessingParameterDefinition, QgsProcessingParameterEnum,
                        QgsProcessingParameterFeatureSink, QgsProcessingParameterFeatureSource,
                        QgsProcessingParameterFile, QgsProcessingParameterFileDestination,
                        QgsProcessingParameterNumber, QgsProcessingOutputNumber, QgsProcessingOutputString,
@@ -83,8 +83,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "It needs a stack long enough for the surface pattern to move well beyond its own size; on very "
             "short stacks choose none.<br>"
             "<b>Contrast normalisation</b> (on): local mean / standard deviation normalisation of each frame.<br>"
-            "<b>Tile size</b> (px; 0 = auto: about the model's training patch size for the networks, 128 px for "
-            "the bundled weights, 512 px for the classical methods) and <b>tile overlap</b> (px; -1 = auto: a "
+            "<b>Tile size</b> (px of the stack; 0 = auto: for the networks about the model's training patch size as "
+            "the network sees it, 128 px for the bundled weights, which at their NETWORK_SCALE 1.5 is 85 px of the "
+            "stack; 512 px for the classical methods) and <b>tile overlap</b> (px; -1 = auto: a "
             "quarter of the tile for the networks, 64 px otherwise): rasters are "
             "processed in overlapping tiles blended with smooth weights; memory grows with the tile size, not "
             "with the raster.<br>"
@@ -112,7 +113,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "chooses a step count costing about as long as the inference, and does not adapt where the surface "
             "pattern travels less than about 16 px over the whole clip: there the background still holds the "
             "pattern, and a loss that sees the static bed reads the motion low (the log says so; give a positive "
-            "count to adapt anyway). The log shows the loss step by step. A stack with too little textured water "
+            "count to adapt anyway). Auto does not adapt the bundled MF-RAFT weights at their NETWORK_SCALE 1.5 either: "
+            "there adapting read the speed 4-15 % low on the held-out test surveys and on real white water. The "
+            "log shows the loss step by step. A stack with too little textured water "
             "to learn from is measured with the unadapted weights, and the log says so.<br>"
             "<b>Adapted network weights</b> (optional .safetensors): the adapted weights, with the stack, steps "
             "and loss in their metadata; give them as MODEL (with ADAPTATION_STEPS 0) for later flights over the "
@@ -121,6 +124,14 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "median ratio of the network's along-flow speed to DIS's over the water is logged and returned as "
             "CONSENSUS_RATIO, with a warning outside 0.9-1.1, where independent methods stop agreeing and neither "
             "speed should be trusted unchecked.<br>"
+            "<b>Network scale</b> (networks, advanced; 0 = auto, the default): the networks see each tile "
+            "resampled by this factor (bicubic) and their flow comes back to the stack's cells by area averaging. "
+            "Auto is 1.5 for the bundled MF-RAFT weights, which read low on texture that is fine in pixels and on "
+            "narrow water (on the held-out synthetic surveys 1.5 lowered the error in 8 of 10 cases and put it "
+            "below DIS's and Farneback's in all 10, for 1.7-1.9 x the time), and the weights' own setting (1 = "
+            "the stack's resolution) for other weights, from riverflow:trainmodel or the two-frame baseline; "
+            "adapted weights (OUTPUT_MODEL) keep the scale they were adapted at. 1 gives the behaviour before "
+            "2026-12-22. TILE_SIZE is in stack pixels: the network sees TILE_SIZE x the scale.<br>"
             "<b>Velocity vectors as CSV</b> (optional): x, y, u, v, speed, direction, speed_std, valid_fraction, "
             "one row per arrow point, the CRS (WKT) in a first '# CRS:' line.<br>"
             "<b>Velocity raster as NetCDF</b> (optional): CF-1.8 NetCDF with coordinates x, y (cell centres) and "
@@ -177,6 +188,11 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             optional=True, createByDefault=False))
         self.addParameter(QgsProcessingParameterBoolean(
             "CONSENSUS_CHECK", "Consensus check against DIS (networks)", defaultValue=True))
+        scale = QgsProcessingParameterNumber(
+            "NETWORK_SCALE", "Network scale (networks; 0 = auto: 1.5 for the bundled weights)",
+            QgsProcessingParameterNumber.Double, 0.0, minValue=0.0, maxValue=3.0)
+        scale.setFlags(scale.flags() | QgsProcessingParameterDefinition.FlagAdvanced)
+        self.addParameter(scale)
         self.addParameter(QgsProcessingParameterFileDestination(
             "OUTPUT_CSV", "Velocity vectors as CSV (optional)", "CSV files (*.csv)", optional=True,
             createByDefault=False))
@@ -223,7 +239,8 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             window_step=self.parameterAsInt(parameters, "WINDOW_STEP", context),
             adaptation_steps=self.parameterAsInt(parameters, "ADAPTATION_STEPS", context),
             adapted_model_path=self.optional_file_output(parameters, "OUTPUT_MODEL", context),
-            consensus_check=self.parameterAsBool(parameters, "CONSENSUS_CHECK", context))
+            consensus_check=self.parameterAsBool(parameters, "CONSENSUS_CHECK", context),
+            network_scale=self.parameterAsDouble(parameters, "NETWORK_SCALE", context))
 
     def optional_file_output(self, parameters, name, context):
         """An optional file destination: its path, or None when left empty."""

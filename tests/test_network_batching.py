@@ -53,23 +53,28 @@ def test_batch_size_is_bounded_by_the_correlation_memory():
     assert inference.batch_size(768, 768) == 1
 
 
-@pytest.mark.parametrize("passes", [1, 4])
-def test_a_network_s_batched_windows_equal_each_window_run_in_its_orientation(passes):
+@pytest.mark.parametrize("passes,scale", [(1, 1.0), (4, 1.0), (4, 1.5)])
+def test_a_network_s_batched_windows_equal_each_window_run_in_its_orientation(passes, scale):
     """NetworkFlow.flows on 6 windows: window k in orientation k mod passes, mapped back, exactly what
-    predict_flow gives on that window's mirrored frames, mapped back by hand."""
-    net = flow_methods.NetworkFlow(symmetries=passes, iterations=4)
+    predict_flow gives on that window's mirrored frames, mapped back by hand (at NETWORK_SCALE 1.5: on
+    the frames resampled to 96 px, the flow brought back to the 64 px tile)."""
+    net = flow_methods.NetworkFlow(symmetries=passes, iterations=4, scale=scale)
     frames = textured((64, 64), (2, 1), 5 + 6)
     windows = [frames[s:s + 6] for s in range(6)]
     batched = net.flows(windows, 0, len(windows))
+    size = int(round(64 * scale))
     for k, window in enumerate(windows):
         fx, fy, tr = flow_methods.SYMMETRY_PASSES[passes][k % passes]
-        seen = flow_methods.transform_frames(window, fx, fy, tr)
+        resampled = flow_methods.resample_frames(window, size, size) if scale != 1.0 else window
+        seen = flow_methods.transform_frames(resampled, fx, fy, tr)
         by_hand = flow_methods.flow_back(inference.predict_flow(net.model, seen, 4), fx, fy, tr)
+        by_hand = flow_methods.flow_to_tile(by_hand.astype(np.float32), 64, 64)
+        assert batched[k].shape == (2, 64, 64)
         assert np.abs(batched[k] - by_hand).max() < 1e-4
 
 
 def test_fewer_windows_than_orientations_average_every_orientation_of_each_window():
-    net = flow_methods.NetworkFlow(symmetries=4, iterations=4)
+    net = flow_methods.NetworkFlow(symmetries=4, iterations=4, scale=1.0)
     window = textured((64, 64), (1, 2), 6)
     by_hand = np.mean([flow_methods.flow_back(inference.predict_flow(
         net.model, flow_methods.transform_frames(window, *o), 4), *o) for o in flow_methods.SYMMETRY_PASSES[4]],

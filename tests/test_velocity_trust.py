@@ -227,7 +227,8 @@ def test_auto_adaptation_is_not_run_where_the_loss_would_still_see_the_static_la
     background, so a photometric loss would compare frames that still hold whatever does not move, and
     such a loss is smallest at zero motion (held-out calm surveys: adapted 0.78 / 0.83 of the true speed,
     unadapted 0.93 / 1.03). ADAPTATION_STEPS -1 (auto) says so and uses the weights as they are; a
-    positive step count still adapts."""
+    positive step count still adapts. (At NETWORK_SCALE 1: at the bundled weights' own 1.5 auto does not
+    adapt at all, the next test.)"""
     pytest.importorskip("torch")
     from osgeo import gdal
 
@@ -235,11 +236,35 @@ def test_auto_adaptation_is_not_run_where_the_loss_would_still_see_the_static_la
     write_stack(path, moving_frames((128, 128), 12, 0.5, 0.33, seed=3), res=0.02, fps=20.0)
     logs = []
     res = estimate_velocity(path, "mf-raft", str(tmp_path / "v.tif"), frame_stride=1, symmetries=1,
-                            adaptation_steps=-1, progress=Progress(info=logs.append))
+                            adaptation_steps=-1, network_scale=1.0, progress=Progress(info=logs.append))
     assert res.adaptation is None
     (line,) = [m for m in logs if m.startswith("Self-supervised adaptation not run")]
     assert "travels about 7 px" in line and "ADAPTATION_STEPS > 0" in line
     assert gdal.Open(str(tmp_path / "v.tif")).GetMetadataItem("RIVERFLOW_ADAPTATION_STEPS") == "0"
+    forced = estimate_velocity(path, "mf-raft", str(tmp_path / "w.tif"), frame_stride=1, symmetries=1,
+                               adaptation_steps=2, network_scale=1.0, progress=Progress(info=logs.append))
+    assert forced.adaptation.adapted and forced.adaptation.steps == 2
+
+
+def test_auto_adaptation_leaves_the_bundled_weights_alone_at_their_network_scale(tmp_path):
+    """At NETWORK_SCALE 1.5 (auto for the bundled weights) adapting read the speed low: held-out fast
+    surveys 1.009 / 0.998 -> 0.961 / 0.956 of the truth, Navizence 0.970 -> 0.819 of the classical
+    methods. A clip whose pattern travels far (30 px) is therefore not adapted by auto, and the log says
+    why; a positive step count adapts, on crops resampled as the network sees them."""
+    pytest.importorskip("torch")
+    from osgeo import gdal
+
+    path = str(tmp_path / "far.tif")
+    write_stack(path, moving_frames((128, 128), 12, 2.4, 1.6, seed=3), res=0.02, fps=20.0)
+    logs = []
+    res = estimate_velocity(path, "mf-raft", str(tmp_path / "v.tif"), frame_stride=1, symmetries=1,
+                            adaptation_steps=-1, progress=Progress(info=logs.append))
+    assert res.adaptation is None
+    (line,) = [m for m in logs if m.startswith("Self-supervised adaptation not run")]
+    assert "NETWORK_SCALE 1.5" in line and "ADAPTATION_STEPS > 0" in line
+    ds = gdal.Open(str(tmp_path / "v.tif"))
+    assert ds.GetMetadataItem("RIVERFLOW_ADAPTATION_STEPS") == "0"
+    assert ds.GetMetadataItem("RIVERFLOW_NETWORK_SCALE") == "1.5"
     forced = estimate_velocity(path, "mf-raft", str(tmp_path / "w.tif"), frame_stride=1, symmetries=1,
                                adaptation_steps=2, progress=Progress(info=logs.append))
     assert forced.adaptation.adapted and forced.adaptation.steps == 2
@@ -420,10 +445,12 @@ def _translated(texture, d, n, tile, angle_deg=17.0):
 def test_the_bundled_network_reads_an_exact_translation_at_its_tile_size():
     """Gaussian-spectrum noise (correlation length 4 px) and sparse Gaussian spots, textures no training
     generator makes, moved by exactly 3 px per stride at 17 deg, read on one tile of the size the engine
-    gives the network (128 px) with the plugin's preprocessing and 4 orientation passes: measured 1.017
-    (spots) and 1.032 (noise) of the displacement, and 1.045 / 1.047 on a 192 px window. The weights
-    bundled before (C2_WEIGHTS, trained on 64 px crops) read the noise 1.136 at 128 px and
-    1.166 at 192 px (benchmarks/results/exact_motion.md: the same over more textures)."""
+    gives the network (85 stack px, seen by the network as 128 px at the bundled weights' NETWORK_SCALE
+    1.5) with the plugin's preprocessing and 4 orientation passes: measured 1.023 (spots) and 1.038
+    (noise) of the displacement, and 1.037 / 1.034 on a window 1.5 x larger (at NETWORK_SCALE 1 on 128 /
+    192 px: 1.017 / 1.032 and 1.045 / 1.047). The weights bundled before (C2_WEIGHTS, trained on 64 px
+    crops) read the noise 1.136 at 128 px and 1.166 at 192 px (benchmarks/results/exact_motion.md: the
+    same over more textures)."""
     pytest.importorskip("torch")
     from riverflow.engine.velocity import preprocess
     from riverflow.models.flow_methods import NetworkFlow
@@ -439,12 +466,13 @@ def test_the_bundled_network_reads_an_exact_translation_at_its_tile_size():
     for cy, cx in rng.uniform(0, size, (540, 2)):
         spots += np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / 8.0)
     net = NetworkFlow(default_model_path(), "cpu", 12, symmetries=4)
-    assert net.preferred_tile_size == 128
+    assert net.preferred_tile_size == 128 and net.scale == 1.5 and net.tile_size == 85
+    tile, larger = net.tile_size, int(round(1.5 * net.tile_size))
     for texture in (spots, spectral):
         texture = ((texture - texture.mean()) / texture.std()).astype(np.float32)
         readings = {}
-        for tile in (128, 192):
-            flow = net(preprocess.prepare_window(_translated(texture, 3.0, net.sequence_length, tile), None, True))
-            readings[tile] = float(np.median(np.hypot(flow[0], flow[1]))) / 3.0
-        assert readings[128] == pytest.approx(1.0, abs=0.05), readings
-        assert readings[192] == pytest.approx(readings[128], abs=0.04), readings
+        for size in (tile, larger):
+            flow = net(preprocess.prepare_window(_translated(texture, 3.0, net.sequence_length, size), None, True))
+            readings[size] = float(np.median(np.hypot(flow[0], flow[1]))) / 3.0
+        assert readings[tile] == pytest.approx(1.0, abs=0.05), readings
+        assert readings[larger] == pytest.approx(readings[tile], abs=0.04), readings

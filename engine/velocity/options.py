@@ -81,6 +81,7 @@ class VelocityOptions:
     adaptation_steps: int = 0          # ADAPTATION_STEPS (networks; -1 = auto, 0 = off)
     adapted_model_path: Optional[str] = None  # OUTPUT_MODEL (networks; the adapted weights)
     consensus_check: bool = False      # CONSENSUS_CHECK (networks: DIS on the same windows)
+    network_scale: float = 0.0         # NETWORK_SCALE (networks: tiles resampled by it; 0 = the weights')
     seed: int = 0                      # seed of the adaptation's sampling and of nothing else
 
     def normalised(self):
@@ -109,7 +110,8 @@ class VelocityOptions:
             tile_overlap=int(self.tile_overlap) if self.tile_overlap is not None and self.tile_overlap >= 0 else None,
             tile_grids=int(self.tile_grids) if self.tile_grids else None,
             window_step=int(self.window_step) if self.window_step and self.window_step > 0 else 0,
-            adaptation_steps=int(self.adaptation_steps), seed=int(self.seed))
+            adaptation_steps=int(self.adaptation_steps), seed=int(self.seed),
+            network_scale=float(self.network_scale or 0.0))
 
     @classmethod
     def from_keywords(cls, method="mf-raft", **keywords):

@@ -297,6 +297,11 @@ def _estimate(stack, output_path, options, mask, progress):
                       f"{(tile_size - tile_overlap) // len(plans)} px apart with the windows in turn "
                       f"({', '.join(str(len(p[0])) for p in plans)} tiles): the maps are averaged, so that "
                       "where a cell lies in its tile does not show as seams.")
+    scale = float(getattr(estimator, "scale", 1.0))
+    if scale != 1.0:
+        progress.info(f"Network scale {scale:g}: the network sees each {tile_size} px tile resampled to "
+                      f"{int(round(tile_size * scale))} px, and its flow is averaged back onto the stack's cells "
+                      "(NETWORK_SCALE).")
     estimator.check_tile(tiles[0], grid)
     nodata = stack.nodata
     if nodata is None:
@@ -684,6 +689,18 @@ def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress,
     # themselves at zero motion), but only where the surface pattern travels well beyond its own size
     # over the stack: otherwise the median still holds the pattern, subtracting it leaves mostly noise,
     # and the loss learns nothing (a 1 s clip of calm water moves ~6 px).
+    scale = float(getattr(estimator, "scale", 1.0))
+    if options.adaptation_steps < 0 and scale != 1.0:
+        # Measured with the bundled weights at their NETWORK_SCALE 1.5: adapting pulled the speed low, on
+        # the held-out fast surveys from 1.009 / 0.998 to 0.961 / 0.956 of the truth and on the Navizence
+        # clip from 0.970 to 0.819 of the classical methods (benchmarks/results/heldout.md,
+        # real_footage.md). Auto therefore leaves such weights as they are.
+        progress.info(f"Self-supervised adaptation not run (ADAPTATION_STEPS -1, auto): the network sees the "
+                      f"stack at NETWORK_SCALE {scale:g}, where adapting the bundled weights read the speed 4-15 % "
+                      "low on test surveys and real footage. The weights are used as they are; give ADAPTATION_STEPS "
+                      "> 0 to adapt anyway, or NETWORK_SCALE 1.")
+        estimator.metadata["RIVERFLOW_ADAPTATION_STEPS"] = 0
+        return None
     per_frame = probe.per_frame if probe is not None else probe_displacement(stack, mask, nodata, _read_frames)
     travel = per_frame * (stack.frame_count - 1)
     loss_background = "median" if np.isfinite(travel) and travel >= ADAPTATION_MIN_TRAVEL_PX else "none"
