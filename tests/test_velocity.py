@@ -737,20 +737,20 @@ def test_synthetic_survey_mfraft_beats_lspiv_and_the_two_frame_baseline_of_the_s
 SURVEY_SEEDS = (0, 1, 2, 3, 4, 5)
 
 
-def test_synthetic_surveys_bundled_mfraft_beats_farneback_and_lspiv_at_the_networks_stride(tmp_path):
+def test_synthetic_surveys_bundled_mfraft_beats_the_classical_methods_at_the_networks_stride(tmp_path):
     """MF-RAFT against the classical methods on six 'small' surveys (seeds 0-5) at FRAME_STRIDE 2:
-    1.6 px per stride, near the median of the networks' training targets (1.4 px). Measured (mean over the seeds of each survey's
-    median EPE_phys, m/s): MF-RAFT 0.065, DIS 0.067, Farneback 0.070, LSPIV 0.094; MF-RAFT below
-    Farneback and DIS in 4 of 6 seeds, below LSPIV in 6. Not so at stride 1 (0.8 px per stride):
-    MF-RAFT 0.067, Farneback 0.060, DIS 0.053, LSPIV 0.112, Farneback and DIS below MF-RAFT in every
-    seed; and Farneback at stride 1 (0.060) stays below MF-RAFT at stride 2 (0.065)
-    (benchmarks/results/test_survey_seeds.md)."""
+    1.6 px per stride, near the median of the networks' training targets (1.4 px). Measured (mean over
+    the seeds of each survey's median EPE_phys, m/s) at the bundled weights' NETWORK_SCALE 1.5: MF-RAFT
+    0.047, DIS 0.067, Farneback 0.070, LSPIV 0.095, MF-RAFT below each in 6 of 6 seeds; along-flow
+    0.94-1.02 of the truth. On the stack's own pixels (NETWORK_SCALE 1, the default before 2026-12-22)
+    MF-RAFT read 0.062, below DIS in 4 seeds, 0.91-0.98 of the truth. At stride 1 (0.8 px per stride)
+    0.051 against DIS 0.053 and Farneback 0.060 (scale 1: 0.082) (benchmarks/results/test_survey_seeds.md)."""
     pytest.importorskip("torch")
     from riverflow.models.inference import default_model_path
 
     if not os.path.isfile(default_model_path() or ""):
         pytest.skip(f"bundled MF-RAFT weights not in this checkout ({default_model_path()})")
-    errors = {"mf-raft": [], "farneback": [], "lspiv": []}
+    errors = {"mf-raft": [], "dis": [], "farneback": [], "lspiv": []}
     for seed in SURVEY_SEEDS:
         folder = tmp_path / f"seed{seed}"
         folder.mkdir()
@@ -762,4 +762,4 @@ def test_synthetic_surveys_bundled_mfraft_beats_farneback_and_lspiv_at_the_netwo
             errors[method].append(median_epe_against_truth(out, truth))
     mean = {m: float(np.mean(e)) for m, e in errors.items()}
     assert mean["mf-raft"] < 0.075, errors  # 1 px per stride here is 0.25 m/s: 0.075 m/s is 0.3 px
-    assert mean["mf-raft"] < mean["farneback"] and mean["mf-raft"] < mean["lspiv"], mean
+    assert mean["mf-raft"] < min(mean["dis"], mean["farneback"], mean["lspiv"]), mean
