@@ -52,7 +52,7 @@ SHIPPED_TRAINED_DISPLACEMENT = (0.3, 8.0, 1.4)
 #: At 1.5 the held-out surveys' error fell in 8 of 10 cases and lies below DIS's and Farneback's in all
 #: 10 (fast 0.137 -> 0.111 m/s, DIS 0.114; small, a 4 m river 80 px wide, 0.080 -> 0.061, DIS 0.074;
 #: calm 0.046 -> 0.048, DIS 0.067; benchmarks/results/heldout.md), and the Navizence clip reads 0.970 of
-#: the classical methods instead of 0.934 (real_footage.md), for 1.7-1.9 x the time. Other weights (the
+#: the classical methods instead of 0.934 (real_footage.md), for 1.5-1.9 x the time. Other weights (the
 #: two-frame baseline too, not measured at 1.5): their metadata's ``network_scale`` (adapted copies
 #: record theirs), else 1, the pixels they were trained on.
 SHIPPED_NETWORK_SCALE = 1.5

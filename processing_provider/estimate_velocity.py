@@ -128,7 +128,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "resampled by this factor (bicubic) and their flow comes back to the stack's cells by area averaging. "
             "Auto is 1.5 for the bundled MF-RAFT weights, which read low on texture that is fine in pixels and on "
             "narrow water (on the held-out synthetic surveys 1.5 lowered the error in 8 of 10 cases and put it "
-            "below DIS's and Farneback's in all 10, for 1.7-1.9 x the time), and the weights' own setting (1 = "
+            "below DIS's and Farneback's in all 10, for 1.5-1.9 x the time), and the weights' own setting (1 = "
             "the stack's resolution) for other weights, from riverflow:trainmodel or the two-frame baseline; "
             "adapted weights (OUTPUT_MODEL) keep the scale they were adapted at. 1 gives the behaviour before "
             "2026-12-22. TILE_SIZE is in stack pixels: the network sees TILE_SIZE x the scale.<br>"
