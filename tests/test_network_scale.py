@@ -18,7 +18,7 @@ from riverflow.engine.geotiff import read_velocity_raster  # noqa: E402
 from riverflow.engine.velocity.run import estimate_velocity  # noqa: E402
 import riverflow.models.flow_methods as flow_methods  # noqa: E402 (registers MF-RAFT and RAFT with the engine)
 
-from velocity_fixtures import moving_frames, write_stack  # noqa: E402
+from velocity_fixtures import best_whole_pixel_shift, moving_frames, write_stack  # noqa: E402
 
 
 def test_a_uniform_flow_comes_back_scaled_by_the_size_ratio_and_unchanged_at_scale_one():
@@ -40,14 +40,8 @@ def shift_matcher(monkeypatch):
     seen = []
 
     def best_shift(frames):
-        a, b = np.asarray(frames[0], dtype=np.float64), np.asarray(frames[1], dtype=np.float64)
         seen.append(np.asarray(frames).shape)
-        m = 8
-        cost = {(dx, dy): np.mean(np.abs(b[m + dy:b.shape[0] - m + dy, m + dx:b.shape[1] - m + dx]
-                                         - a[m:a.shape[0] - m, m:a.shape[1] - m]))
-                for dx in range(-5, 6) for dy in range(-5, 6)}
-        dx, dy = min(cost, key=cost.get)
-        return np.stack([np.full(a.shape, dx), np.full(a.shape, dy)]).astype(np.float32)
+        return best_whole_pixel_shift(frames, reach=5)
 
     monkeypatch.setattr(inference, "predict_flows",
                         lambda model, windows, iterations=12, device="cpu", cache=None: [

@@ -22,8 +22,8 @@ from riverflow.engine.velocity.vectors import azimuth, vector_points
 from riverflow.engine.units import pixels_to_velocity
 from riverflow.engine.velocity.windows import combine_windows, nanmedian_over_windows, time_windows
 
-from velocity_fixtures import (C2_WEIGHTS, median_epe_against_truth, moving_frames, shear_field,
-                               synthetic_survey_stack, texture, write_stack)
+from velocity_fixtures import (C2_WEIGHTS, best_whole_pixel_shift, median_epe_against_truth, moving_frames,
+                               shear_field, synthetic_survey_stack, texture, write_stack)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -465,18 +465,10 @@ def test_orientation_averaging_keeps_the_answer_of_an_orientation_free_matcher(t
 
     from riverflow.models import inference
 
-    def best_shift(model, frames, iterations=12, device="cpu"):
-        a, b = np.asarray(frames[0], dtype=np.float64), np.asarray(frames[1], dtype=np.float64)
-        m = 8  # compare the interior only, where every shift in +-4 px stays inside the frame
-        cost = {(dx, dy): np.mean(np.abs(b[m + dy:b.shape[0] - m + dy, m + dx:b.shape[1] - m + dx]
-                                         - a[m:a.shape[0] - m, m:a.shape[1] - m]))
-                for dx in range(-4, 5) for dy in range(-4, 5)}
-        dx, dy = min(cost, key=cost.get)
-        return np.stack([np.full(a.shape, dx), np.full(a.shape, dy)]).astype(np.float32)
-
+    # the interior only (8 px margin), where every shift in +-4 px stays inside the frame
     monkeypatch.setattr(inference, "predict_flows",
                         lambda model, windows, iterations=12, device="cpu", cache=None: [
-                            best_shift(model, frames) for frames in windows])
+                            best_whole_pixel_shift(frames, reach=4) for frames in windows])
     torch.save({"metadata": {"sequence_length": 3}, "state_dict": {}}, tmp_path / "m.pt")
     write_stack(tmp_path / "s.tif", moving_frames((64, 96), 7, 2.0, -1.0), res=0.02, fps=20.0)
     estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"), model_path=str(tmp_path / "m.pt"),

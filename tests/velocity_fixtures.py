@@ -74,6 +74,19 @@ def moving_frames(shape, frames, dx, dy, seed=0, margin=80, static=None, static_
     return out
 
 
+def best_whole_pixel_shift(frames, reach=4, margin=8):
+    """A stand-in for a network that cares neither about orientation nor scale: the whole-pixel shift
+    (dx, dy) within +-``reach`` px that best matches frame 1 to frame 0 (mean absolute difference over the
+    interior ``margin`` px in from the edges), returned as a uniform flow (2, h, w)."""
+    a, b = np.asarray(frames[0], dtype=np.float64), np.asarray(frames[1], dtype=np.float64)
+    m = margin
+    cost = {(dx, dy): np.mean(np.abs(b[m + dy:b.shape[0] - m + dy, m + dx:b.shape[1] - m + dx]
+                                     - a[m:a.shape[0] - m, m:a.shape[1] - m]))
+            for dx in range(-reach, reach + 1) for dy in range(-reach, reach + 1)}
+    dx, dy = min(cost, key=cost.get)
+    return np.stack([np.full(a.shape, dx), np.full(a.shape, dy)]).astype(np.float32)
+
+
 def write_stack(path, frames, res=0.01, fps=25.0, x0=500000.0, y0=6100000.0, crs_epsg=32634, nodata=None,
                 with_fps=True):
     """Write frames as a frame stack GeoTIFF; ``with_fps=False`` strips RIVERFLOW_FPS."""
