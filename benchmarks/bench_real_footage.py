@@ -83,14 +83,21 @@ METHODS = {
 }
 
 
-def tile_step(label):
-    """The networks' tile step (stack px) for the row ``label``: a network row's own NETWORK_SCALE, the
-    default (the bundled weights' scale) for the other rows."""
+def tile_and_overlap(label):
+    """The networks' tile and overlap (stack px) for the row ``label``, as the engine sets them
+    (``NetworkFlow.tile_size`` and ``tile_overlap_for``): a network row's own NETWORK_SCALE, the default
+    (the bundled weights' scale) for the other rows."""
     from riverflow.models.flow_methods import SHIPPED_NETWORK_SCALE
 
     scale = METHODS.get(label, (None, {}))[1].get("network_scale", SHIPPED_NETWORK_SCALE)
     tile = int(round(NETWORK_TILE / scale))
-    return tile - max(16, tile // 4)
+    return tile, max(16, tile // 4)
+
+
+def tile_step(label):
+    """The networks' tile step (stack px) for the row ``label``."""
+    tile, overlap = tile_and_overlap(label)
+    return tile - overlap
 
 
 def log(msg):
@@ -342,8 +349,8 @@ def write_markdown(args, rows, pairs, labels, grid, size):
                   f"Over the fast water (mean of DIS and Farneback above {FAST:g} m/s): the median ratio of each "
                   "method's speed to that mean, and the lowest and highest of the medians taken by the column's "
                   f"phase in the networks' tile step ({tile_step('DIS')} px at the default NETWORK_SCALE, phases "
-                  f"0-{tile_step('DIS') // 3}: the tile overlaps; {tile_step('MF-RAFT (scale 1)')} px, phases 0-32, "
-                  "for the '(scale 1)' rows). A "
+                  f"0-{tile_and_overlap('DIS')[1]}: the tile overlaps; {tile_step('MF-RAFT (scale 1)')} px, phases "
+                  f"0-{tile_and_overlap('MF-RAFT (scale 1)')[1]}, for the '(scale 1)' rows). A "
                   "spread there that the classical methods do not show is a tile seam.", "",
                   "| Method | speed / mean(DIS, Farneback) | by tile phase: lowest-highest |", "|---|---|---|"]
         for r in rows:
