@@ -17,6 +17,7 @@ orientations of the same footage and its median speed 0.80-1.00 of the truth,
 while the 4-flip average gave 0.060 m/s (8: 0.062) whatever the orientation.
 """
 
+import math
 import os
 
 import numpy as np
@@ -56,8 +57,25 @@ SHIPPED_TRAINED_DISPLACEMENT = (0.3, 8.0, 1.4)
 #: two-frame baseline too, not measured at 1.5): their metadata's ``network_scale`` (adapted copies
 #: record theirs), else 1, the pixels they were trained on.
 SHIPPED_NETWORK_SCALE = 1.5
+#: ... except where the moving texture is coarse. Resampled by 1.5, a coarse texture looks coarser still
+#: than any the weights were shown to read right, and they read it fast: the exact translation of real river
+#: texture resampled x2 read 1.01-1.06 (exact_motion.md); a synthetic scene of sparse debris 8-20 px across
+#: (grain 6.8 px) read 1.090 of the true along-flow speed at 1.5 (benchmarks/results/unseen_scenes.md).
+#: Auto therefore keeps the grain the network sees (``engine.velocity.texture``: the half-width of the
+#: moving pattern's autocorrelation) at or below this many of its pixels, the coarsest at which 1.5 was
+#: measured to read right (the held-out `fast` survey: grain 4.2 px, x 1.5 = 6.3 px, 1.009 / 0.998 of the
+#: truth; the other held-out surveys 3.0-3.8 px, Navizence 2.9 px), and never goes below 1 (no measurement
+#: there, and it would make the displacements smaller than the stack's pixels).
+SHIPPED_MAX_NETWORK_GRAIN_PX = 6.3
 #: NETWORK_SCALE range offered (0 = auto)
 NETWORK_SCALE_RANGE = (0.5, 3.0)
+
+
+def texture_scale(grain):
+    """NETWORK_SCALE auto of the bundled MF-RAFT weights for a surface texture of ``grain`` px: 1.5, or less
+    (to 1, to the nearest 0.05) where 1.5 would show the network a grain above SHIPPED_MAX_NETWORK_GRAIN_PX."""
+    scale = min(SHIPPED_NETWORK_SCALE, max(1.0, SHIPPED_MAX_NETWORK_GRAIN_PX / float(grain)))
+    return round(scale * 20.0) / 20.0
 
 
 def inference_module():
@@ -162,6 +180,8 @@ class NetworkFlow(methods.WindowFlow):
     encodings = None
     #: NETWORK_SCALE in use (set from the weights in __init__): the network sees tiles resampled by it
     scale = 1.0
+    #: NETWORK_SCALE auto with the bundled MF-RAFT weights: the texture's grain may lower it (fit_to_texture)
+    scale_follows_texture = False
 
     def __init__(self, model_path=None, device="auto", iterations=12, pairwise=False, symmetries=1, scale=0.0):
         super().__init__(None)
@@ -214,11 +234,35 @@ class NetworkFlow(methods.WindowFlow):
                 f"MODEL {path} does not state the sequence length it was trained for (metadata: "
                 f"{sorted(weights_metadata)}). Re-export it with riverflow:trainmodel.") from err
         self.sequence_length = 2 if pairwise else self.model_sequence_length
-        self.scale = self._scale(scale, weights_metadata)
+        self.metadata = {"RIVERFLOW_MODEL": self.path, "RIVERFLOW_ITERATIONS": self.iterations,
+                         "RIVERFLOW_SYMMETRY_PASSES": len(self.passes)}
+        self._use_scale(self._scale(scale, weights_metadata))
+        self.scale_follows_texture = float(scale or 0.0) == 0.0 and self.shipped_mfraft
+
+    def _use_scale(self, scale):
+        self.scale = float(scale)
         # the tile in stack pixels: the network sees it at its preferred size once resampled by the scale
         self.tile_size = max(32, int(round(self.preferred_tile_size / self.scale)))
-        self.metadata = {"RIVERFLOW_MODEL": self.path, "RIVERFLOW_ITERATIONS": self.iterations,
-                         "RIVERFLOW_SYMMETRY_PASSES": len(self.passes), "RIVERFLOW_NETWORK_SCALE": f"{self.scale:g}"}
+        self.metadata["RIVERFLOW_NETWORK_SCALE"] = f"{self.scale:g}"
+
+    def fit_to_texture(self, grain):
+        """NETWORK_SCALE auto for the bundled weights: 1.5, lowered (to 1 at least) so that the grain the
+        network sees stays at or below SHIPPED_MAX_NETWORK_GRAIN_PX. Other weights and a given scale keep theirs."""
+        if not self.scale_follows_texture:
+            return None
+        grain = float(grain)
+        if not (np.isfinite(grain) and grain > 0):
+            return (f"Network scale {self.scale:g} (NETWORK_SCALE auto): the surface texture's grain could not be "
+                    "measured, so the bundled weights' 1.5 is used.")
+        fitted = texture_scale(grain)
+        self._use_scale(fitted)
+        if fitted >= SHIPPED_NETWORK_SCALE:
+            return (f"Network scale {fitted:g} (NETWORK_SCALE auto): the surface texture's grain is {grain:.1f} px, "
+                    f"{grain * fitted:.1f} px as the network sees it.")
+        return (f"Network scale {fitted:g} (NETWORK_SCALE auto): the surface texture is coarse (grain {grain:.1f} px), "
+                f"so the stack is enlarged less than the bundled weights' 1.5, which would show the network a "
+                f"coarser texture ({grain * SHIPPED_NETWORK_SCALE:.1f} px) than it was shown to read right "
+                f"({SHIPPED_MAX_NETWORK_GRAIN_PX:g} px).")
 
     def _scale(self, scale, weights_metadata):
         """NETWORK_SCALE: given (0.5-3), or auto (0): the bundled MF-RAFT weights' 1.5, other weights' own

@@ -113,7 +113,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "chooses a step count costing about as long as the inference, and does not adapt where the surface "
             "pattern travels less than about 16 px over the whole clip: there the background still holds the "
             "pattern, and a loss that sees the static bed reads the motion low (the log says so; give a positive "
-            "count to adapt anyway). Auto does not adapt the bundled MF-RAFT weights at their NETWORK_SCALE 1.5 either: "
+            "count to adapt anyway). Auto does not adapt the bundled MF-RAFT weights at their auto NETWORK_SCALE either: "
             "there adapting read the speed 4-15 % low on the held-out test surveys and on real white water. The "
             "log shows the loss step by step. A stack with too little textured water "
             "to learn from is measured with the unadapted weights, and the log says so.<br>"
@@ -128,7 +128,9 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
             "resampled by this factor (bicubic) and their flow comes back to the stack's cells by area averaging. "
             "Auto is 1.5 for the bundled MF-RAFT weights, which read low on texture that is fine in pixels and on "
             "narrow water (on the held-out synthetic surveys 1.5 lowered the error in 8 of 10 cases and put it "
-            "below DIS's and Farneback's in all 10, for 1.5-1.9 x the time), and the weights' own setting (1 = "
+            "below DIS's and Farneback's in all 10, for 1.5-1.9 x the time), less (down to 1) where the moving "
+            "texture is coarse in pixels (large foam rafts or debris, a low flight, a fine RESOLUTION), which at "
+            "1.5 they read fast: the log gives the texture's grain and the scale it chose; and the weights' own setting (1 = "
             "the stack's resolution) for other weights, from riverflow:trainmodel or the two-frame baseline; "
             "adapted weights (OUTPUT_MODEL) keep the scale they were adapted at. 1 gives the behaviour before "
             "2026-12-22. TILE_SIZE is in stack pixels: the network sees TILE_SIZE x the scale.<br>"
@@ -189,7 +191,7 @@ class EstimateVelocityAlgorithm(RiverFlowAlgorithm):
         self.addParameter(QgsProcessingParameterBoolean(
             "CONSENSUS_CHECK", "Consensus check against DIS (networks)", defaultValue=True))
         scale = QgsProcessingParameterNumber(
-            "NETWORK_SCALE", "Network scale (networks; 0 = auto: 1.5 for the bundled weights)",
+            "NETWORK_SCALE", "Network scale (networks; 0 = auto: 1.5 for the bundled weights, less on coarse texture)",
             QgsProcessingParameterNumber.Double, 0.0, minValue=0.0, maxValue=3.0)
         scale.setFlags(scale.flags() | QgsProcessingParameterDefinition.FlagAdvanced)
         self.addParameter(scale)

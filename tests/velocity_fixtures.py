@@ -54,12 +54,12 @@ def shear_field(shape, peak=1.2, base=0.3, angle_deg=20.0):
     return speed * np.cos(a), speed * np.sin(a)
 
 
-def moving_frames(shape, frames, dx, dy, seed=0, margin=80, static=None, static_weight=0.0):
-    """Frames (frames, h, w) of a texture moved by (dx, dy) px per frame (scalars or arrays)."""
+def moving_frames(shape, frames, dx, dy, seed=0, margin=80, static=None, static_weight=0.0, grain=1.5):
+    """Frames (frames, h, w) of a texture (blur ``grain`` px) moved by (dx, dy) px per frame (scalars or arrays)."""
     import cv2
 
     h, w = shape
-    big = texture((h + 2 * margin, w + 2 * margin), seed)
+    big = texture((h + 2 * margin, w + 2 * margin), seed, grain)
     dx = np.broadcast_to(np.asarray(dx, dtype=np.float64), shape)
     dy = np.broadcast_to(np.asarray(dy, dtype=np.float64), shape)
     cols, rows = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))

@@ -44,7 +44,8 @@ class WindowFlow:
     * ``largest_displacement``: px per stride beyond which the method stops reading well;
     * ``metadata``: extra ``RIVERFLOW_*`` items for the velocity raster.
 
-    The engine calls :meth:`start_tile` before each tile's first window, then :meth:`flows` on up to
+    After the motion check the engine hands the surface texture's grain to :meth:`fit_to_texture`
+    (a network picks the scale it sees the stack at); then it tiles. The engine calls :meth:`start_tile` before each tile's first window, then :meth:`flows` on up to
     :meth:`window_batch` windows at a time (a network runs them in one forward pass); a classical
     method answers them one by one.
     """
@@ -76,6 +77,11 @@ class WindowFlow:
         of the run's ``windows``: a network runs them in one batch."""
         return [self(frames, k, windows) for k, frames in zip(window_numbers(numbers, len(windows_frames)),
                                                              windows_frames)]
+
+    def fit_to_texture(self, grain):
+        """The surface texture's grain (px, ``texture.texture_grain``; NaN: unknown) is known: a method
+        that reads differently by texture scale adapts to it here. Returns a log line, or None."""
+        return None
 
     def start_tile(self):
         """A new tile begins (a network drops what it kept of the previous tile's frames)."""

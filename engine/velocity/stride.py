@@ -40,6 +40,7 @@ import numpy as np
 
 from ..errors import RiverFlowError
 from . import preprocess
+from .texture import texture_grain
 from .tiling import plan_tiles
 
 #: probe: pairs spread over the stack, on one tile of at most this size (px)
@@ -77,6 +78,8 @@ class ProbeTile:
         self.stack, self.nodata, self._read = stack, nodata, read_frames
         frames, _ = read_frames(stack, preprocess.background_frames(stack.frame_count), self.tile, None)
         self.background = preprocess.temporal_background(frames, "median")
+        #: the surface texture's grain (px, ``texture.texture_grain``): NETWORK_SCALE auto reads it
+        self.grain = texture_grain(frames, self.background, self.water)
         del frames
         # The median of a stack over which the surface pattern travels little still holds that pattern:
         # subtracted, it would pull the probe itself towards zero. Such stacks are probed as they are.
@@ -133,6 +136,11 @@ class MotionProbe:
         if stride not in self._readings:
             self._readings[stride] = self._tile.displacement(stride)
         return self._readings[stride]
+
+    @property
+    def grain(self):
+        """The surface texture's grain over the probe's water (px; NaN where it could not be measured)."""
+        return getattr(self._tile, "grain", math.nan)
 
     @property
     def found_motion(self):
