@@ -17,7 +17,8 @@ splines. The truth raster is that ``u(n)``.
 
 The stack (nadir, north-up, known GSD; no georeferencing, which has its own benchmark) goes through
 ``engine.velocity.run.estimate_velocity`` with the toolbox's defaults (FRAME_STRIDE auto, background
-auto, adaptation auto, 4 orientation passes, every window) and the water polygon as MASK; scored
+auto, adaptation auto, 4 orientation passes, every window; the consensus check off, as it changes no
+speed) and the water polygon as MASK; scored
 over the water cells against the truth: EPE_phys (m/s) and the along-flow speed ratio (median over
 the faster 70 % of the cells, the held-out table's definition). Writes
 ``benchmarks/results/unseen_scenes.md``; stacks and outputs under ``benchmarks/_work/unseen/``.
@@ -289,7 +290,8 @@ def write(rows, args):
              "a straight channel at a random angle, the surface advected exactly by a shear profile from 0 at the "
              "banks to the centre-line speed; foam streaks, low-contrast boils, dense round seeding, sparse coarse "
              "debris; static gravel banks, sky gradient, glare, noise, a texture that fades from one realisation "
-             "to another. Every method at the toolbox's defaults (FRAME_STRIDE auto) with the water as MASK. "
+             "to another. Every method at the toolbox's defaults (FRAME_STRIDE auto; CONSENSUS_CHECK off, which "
+             "changes no speed) with the water as MASK. "
              "Cells: the water; along-flow ratio over the faster 70 % (1.000 is right).", "",
              "| scene | centre-line speed (m/s) | px per frame | " + " | ".join(labels) + " |",
              "|---|---|---|" + "---|" * len(labels)]
