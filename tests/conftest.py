@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -89,3 +90,26 @@ def qgis_process(qgis_process_env):
         return json.loads(out[start:])
 
     return run
+
+
+@pytest.fixture
+def shift_matcher(monkeypatch):
+    """A stand-in network for the bundled weights: the whole-pixel shift that best matches frame 1 to frame 0,
+    everywhere (``velocity_fixtures.best_whole_pixel_shift``); the list it returns records the shapes of the
+    windows it is fed."""
+    pytest.importorskip("torch")
+    from riverflow.models import inference
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from velocity_fixtures import best_whole_pixel_shift
+
+    seen = []
+
+    def best_shift(frames):
+        seen.append(np.asarray(frames).shape)
+        return best_whole_pixel_shift(frames, reach=5)
+
+    monkeypatch.setattr(inference, "predict_flows",
+                        lambda model, windows, iterations=12, device="cpu", cache=None: [
+                            best_shift(frames) for frames in windows])
+    return seen

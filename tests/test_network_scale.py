@@ -18,7 +18,7 @@ from riverflow.engine.geotiff import read_velocity_raster  # noqa: E402
 from riverflow.engine.velocity.run import estimate_velocity  # noqa: E402
 import riverflow.models.flow_methods as flow_methods  # noqa: E402 (registers MF-RAFT and RAFT with the engine)
 
-from velocity_fixtures import best_whole_pixel_shift, moving_frames, write_stack  # noqa: E402
+from velocity_fixtures import moving_frames, write_stack  # noqa: E402
 
 
 def test_a_uniform_flow_comes_back_scaled_by_the_size_ratio_and_unchanged_at_scale_one():
@@ -28,25 +28,6 @@ def test_a_uniform_flow_comes_back_scaled_by_the_size_ratio_and_unchanged_at_sca
     np.testing.assert_allclose(back[0], 2.0, rtol=1e-6)
     np.testing.assert_allclose(back[1], -1.0, rtol=1e-6)
     assert flow_methods.flow_to_tile(flow, 96, 144) is flow
-
-
-@pytest.fixture
-def shift_matcher(monkeypatch):
-    """A stand-in network: the whole-pixel shift that best matches frame 1 to frame 0, everywhere; it
-    records the shapes it is fed."""
-    pytest.importorskip("torch")
-    from riverflow.models import inference
-
-    seen = []
-
-    def best_shift(frames):
-        seen.append(np.asarray(frames).shape)
-        return best_whole_pixel_shift(frames, reach=5)
-
-    monkeypatch.setattr(inference, "predict_flows",
-                        lambda model, windows, iterations=12, device="cpu", cache=None: [
-                            best_shift(frames) for frames in windows])
-    return seen
 
 
 def _run(tmp_path, name, **kw):

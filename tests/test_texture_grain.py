@@ -60,25 +60,6 @@ def test_the_bundled_weights_scale_comes_down_only_on_a_coarse_texture():
     assert texture_scale(40.0) == 1.0
 
 
-@pytest.fixture
-def shift_matcher(monkeypatch):
-    pytest.importorskip("torch")
-    from riverflow.models import inference
-
-    from velocity_fixtures import best_whole_pixel_shift
-
-    seen = []
-
-    def best_shift(frames):
-        seen.append(np.asarray(frames).shape)
-        return best_whole_pixel_shift(frames, reach=5)
-
-    monkeypatch.setattr(inference, "predict_flows",
-                        lambda model, windows, iterations=12, device="cpu", cache=None: [
-                            best_shift(frames) for frames in windows])
-    return seen
-
-
 def test_auto_runs_the_bundled_weights_at_scale_one_on_a_coarse_texture_and_says_why(tmp_path, shift_matcher):
     from osgeo import gdal
 

@@ -56,15 +56,17 @@ def texture_grain(frames, background, water=None):
         moving -= weight * (moving[keep].mean())
         spectrum = np.fft.rfft2(moving, s=shape)
         total += np.fft.irfft2(spectrum * np.conj(spectrum), s=shape)
-    autocorrelation = np.fft.fftshift(total / np.maximum(pairs, 1.0))
-    dy, dx = np.mgrid[-h:h, -w:w]
+    # only the lags up to MAX_LAG matter: the window of the (centred) autocorrelation around lag 0
+    lag = min(MAX_LAG, h - 1, w - 1)
+    autocorrelation = np.fft.fftshift(total / np.maximum(pairs, 1.0))[h - lag:h + lag + 1, w - lag:w + lag + 1]
+    dy, dx = np.mgrid[-lag:lag + 1, -lag:lag + 1]
     exact = np.hypot(dy, dx)
     ring = np.rint(exact).astype(int)
-    near = ring <= MAX_LAG
-    counts = np.maximum(np.bincount(ring[near], minlength=MAX_LAG + 1), 1)
-    profile = np.bincount(ring[near], weights=autocorrelation[near], minlength=MAX_LAG + 1) / counts
-    radius = np.bincount(ring[near], weights=exact[near], minlength=MAX_LAG + 1) / counts
-    squared = np.bincount(ring[near], weights=exact[near] ** 2, minlength=MAX_LAG + 1) / counts
+    near = ring <= lag
+    counts = np.maximum(np.bincount(ring[near], minlength=lag + 1), 1)
+    profile = np.bincount(ring[near], weights=autocorrelation[near], minlength=lag + 1) / counts
+    radius = np.bincount(ring[near], weights=exact[near], minlength=lag + 1) / counts
+    squared = np.bincount(ring[near], weights=exact[near] ** 2, minlength=lag + 1) / counts
     # lag 0 without the noise's share: the autocorrelation of a smooth pattern is quadratic in r near 0,
     # extrapolated from the rings at 1 and 2 px (their mean r^2)
     peak = (squared[2] * profile[1] - squared[1] * profile[2]) / (squared[2] - squared[1])
@@ -73,7 +75,7 @@ def texture_grain(frames, background, water=None):
     profile = profile / peak
     below = np.nonzero(profile[1:] < 0.5)[0]
     if below.size == 0:
-        return float(MAX_LAG)
+        return float(lag)
     k = int(below[0]) + 1
     if k == 1:
         return float(radius[1])
