@@ -53,6 +53,9 @@ METHODS = {
     # scene here), as before NETWORK_SCALE existed; and the same without adaptation
     "MF-RAFT (scale 1)": ("mf-raft", {"network_scale": 1.0}),
     "MF-RAFT (scale 1 unadapted)": ("mf-raft", {"network_scale": 1.0, "adaptation_steps": 0}),
+    # the default scale with 60 adaptation steps forced (auto declines for the bundled weights); not in the
+    # default --methods
+    "MF-RAFT (adapted 60 steps)": ("mf-raft", {"adaptation_steps": 60}),
     "DIS": ("dis", {}),
     "Farneback": ("farneback", {}),
     "LSPIV": ("lspiv", {}),
@@ -240,7 +243,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--kinds", default=",".join(KINDS))
     p.add_argument("--speeds", default=",".join(str(v) for v in SPEEDS), help="centre-line speeds, m/s")
-    p.add_argument("--methods", default=",".join(METHODS))
+    p.add_argument("--methods", default=",".join(m for m in METHODS if "60 steps" not in m))
     p.add_argument("--seed", type=int, default=7)
     p.add_argument("--output", default=RESULT)
     args = p.parse_args(argv)
