@@ -694,14 +694,15 @@ def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress,
     # over the stack: otherwise the median still holds the pattern, subtracting it leaves mostly noise,
     # and the loss learns nothing (a 1 s clip of calm water moves ~6 px).
     scale = float(getattr(estimator, "scale", 1.0))
-    if options.adaptation_steps < 0 and (scale != 1.0 or getattr(estimator, "scale_follows_texture", False)):
+    auto_scale = bool(getattr(estimator, "scale_follows_texture", False))  # classical methods have neither
+    if options.adaptation_steps < 0 and (scale != 1.0 or auto_scale):
         # Measured with the bundled weights at their NETWORK_SCALE 1.5: adapting pulled the speed low, on
         # the held-out fast surveys from 1.009 / 0.998 to 0.961 / 0.956 of the truth and on the Navizence
         # clip from 0.970 to 0.819 of the classical methods (benchmarks/results/heldout.md,
         # real_footage.md). Auto therefore leaves such weights as they are, also where the auto scale
         # came down to 1 on a coarse texture (the same weights, the same auto).
         progress.info(f"Self-supervised adaptation not run (ADAPTATION_STEPS -1, auto): the network sees the "
-                      f"stack at NETWORK_SCALE {scale:g}{' (auto)' if getattr(estimator, 'scale_follows_texture', False) else ''}, "
+                      f"stack at NETWORK_SCALE {scale:g}{' (auto)' if auto_scale else ''}, "
                       "where adapting the bundled weights read the speed 4-15 % low on test surveys and real footage. "
                       "The weights are used as they are; give ADAPTATION_STEPS > 0 to adapt anyway, or NETWORK_SCALE 1.")
         estimator.metadata["RIVERFLOW_ADAPTATION_STEPS"] = 0

@@ -140,7 +140,7 @@ class MotionProbe:
     @property
     def grain(self):
         """The surface texture's grain over the probe's water (px; NaN where it could not be measured)."""
-        return getattr(self._tile, "grain", math.nan)
+        return getattr(self._tile, "grain", math.nan)  # (a tile stand-in of the tests may not measure it)
 
     @property
     def found_motion(self):
