@@ -11,7 +11,7 @@ in turn, the background rule, the consensus and known-answer checks with DIS; no
 adaptation), with a timer around each of these, so the table says where the time goes:
 
 * network: ``models.inference.predict_flow(s)`` (the forward passes);
-* DIS referee: the consensus check's DIS on the same windows, the background weight's
+* DIS referee: the consensus check's DIS pass (frame pairs at the run's stride), the background weight's
   DIS pass and the known-answer check (``classical.dis_window``);
 * pre-processing: ``preprocess.prepare_window`` (background, contrast);
 * reading: ``FrameStack.read_frame``.

@@ -97,9 +97,29 @@ def test_consensus_ratio_of_a_field_against_itself_is_one_and_scales_with_the_sp
     dx, dy = rng.normal(1.0, 0.3, (30, 30)), rng.normal(-0.5, 0.3, (30, 30))
     assert consensus_ratio(dx, dy, dx, dy) == pytest.approx(1.0)
     assert consensus_ratio(1.27 * dx, 1.27 * dy, dx, dy) == pytest.approx(1.27)
-    # a cross-flow component does not count; motionless reference cells are left out
-    assert consensus_ratio(np.full(4, 1.0), np.full(4, 3.0), np.full(4, 1.0), np.zeros(4)) == pytest.approx(1.0)
-    assert np.isnan(consensus_ratio(np.ones(3), np.ones(3), np.zeros(3), np.zeros(3)))
+    # symmetric: the reference against the method is the inverse
+    assert consensus_ratio(dx, dy, 1.27 * dx, 1.27 * dy) == pytest.approx(1 / 1.27)
+    # the same speed 10 degrees apart in direction is the same along-flow speed; nothing moving: no ratio
+    a, b = np.radians(5.0), np.radians(-5.0)
+    ones = np.ones((8, 8))
+    assert consensus_ratio(np.cos(a) * ones, np.sin(a) * ones, np.cos(b) * ones, np.sin(b) * ones) == pytest.approx(1.0)
+    assert np.isnan(consensus_ratio(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)))
+
+
+def test_a_reference_noisy_cell_by_cell_does_not_bias_the_consensus_ratio():
+    """A river 1 px per stride at the centre line, 0 at the banks; the method reads 0.9 of it exactly, the
+    reference the truth plus noise of 0.4 px per component in every cell (DIS on slow, weakly textured
+    water). The ratio of medians on the smoothed common direction reads 0.9; the median of the
+    cell-by-cell ratios on the reference's own direction, the rule until 2026-12-24, read low."""
+    rng = np.random.default_rng(3)
+    rows, cols = 120, 160
+    across = np.abs(np.linspace(-1.0, 1.0, rows))[:, None] * np.ones((1, cols))
+    truth = np.sqrt(np.clip(1.0 - across ** 4, 0.0, None))
+    ref_dx, ref_dy = truth + rng.normal(0, 0.4, truth.shape), rng.normal(0, 0.4, truth.shape)
+    assert consensus_ratio(0.9 * truth, 0.0 * truth, ref_dx, ref_dy) == pytest.approx(0.9, abs=0.02)
+    ref = np.hypot(ref_dx, ref_dy)
+    old_rule = np.median((0.9 * truth * ref_dx / ref / ref)[ref > 0.1])
+    assert old_rule < 0.8
 
 
 def test_consensus_warning_speaks_of_speeds_and_what_to_do():

@@ -80,7 +80,7 @@ class VelocityOptions:
     symmetries: Optional[int] = None   # ORIENTATION_AVERAGING (networks; passes 1, 4 or 8)
     adaptation_steps: int = 0          # ADAPTATION_STEPS (networks; -1 = auto, 0 = off)
     adapted_model_path: Optional[str] = None  # OUTPUT_MODEL (networks; the adapted weights)
-    consensus_check: bool = False      # CONSENSUS_CHECK (networks: DIS on the same windows)
+    consensus_check: bool = False      # CONSENSUS_CHECK (networks: DIS on the same frame pairs)
     network_scale: float = 0.0         # NETWORK_SCALE (networks: tiles resampled by it; 0 = the weights')
     seed: int = 0                      # seed of the adaptation's sampling and of nothing else
 

@@ -17,7 +17,7 @@ from ..geotiff import FrameStack, write_velocity_raster
 from ..progress import NO_PROGRESS
 from . import preprocess
 from .methods import flow_method
-from .options import VelocityOptions
+from .options import DEFAULT_TILE_OVERLAP, VelocityOptions
 from .tiling import TileBlender, tile_plans
 from .vectors import vector_points
 from .water_mask import check_overlap
@@ -326,19 +326,23 @@ def _estimate(stack, output_path, options, mask, progress):
         progress = progress.sub(ADAPTATION_SHARE, 1.0)
     referee = None
     if estimator.is_network and options.consensus_check:
-        # the consensus check: DIS on the same windows, after its own pre-processing (median background)
+        # the consensus check: DIS over the same stack at the same stride, as the toolbox runs DIS
+        # (``_referee_flow``)
         referee = flow_method("dis").open(options, progress)
-        if bg_frames is None:
-            bg_frames = preprocess.background_frames(stack.frame_count)
 
     # SUBTRACT_BACKGROUND auto for a network: the median is removed only where the pattern travels far
     # enough, cell by cell (slow water and the banks keep their raw frames)
     local_travel = (estimator.background_min_travel_px
                     if options.background == "auto" and background != "none" and options.contrast else None)
     with _opencv_single_threaded(estimator.is_network):
-        fields, referee_fields = _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, mask,
-                                                  nodata, background, bg_frames, options.contrast, method.label,
-                                                  progress, local_travel, stride)
+        fields = _flow_over_tiles(stack, estimator, plans, windows, tile_overlap, mask, nodata, background, bg_frames,
+                                  options.contrast, method.label,
+                                  progress.sub(0.0, REFEREE_SHARE) if referee is not None else progress,
+                                  local_travel, stride)
+    referee_fields = None
+    if referee is not None:
+        referee_fields = _referee_flow(stack, referee, mask, nodata, stride, options.contrast,
+                                       progress.sub(REFEREE_SHARE, 1.0))
     dx, dy = fields["dx"], fields["dy"]
     inside = np.ones(grid.shape, dtype=bool) if mask is None else mask
     where = "the water" if mask is not None else "the whole stack (no MASK)"
@@ -353,8 +357,9 @@ def _estimate(stack, output_path, options, mask, progress):
             progress.info(message)
     consensus = translation = math.nan
     if referee is not None:
-        consensus = consensus_ratio(dx[inside], dy[inside], referee_fields["dx"][inside],
-                                    referee_fields["dy"][inside])
+        outside = ~inside
+        consensus = consensus_ratio(*(np.where(outside, np.nan, f[k]) for f in (fields, referee_fields)
+                                      for k in ("dx", "dy")))
         for message in consensus_messages(consensus, method.label):
             progress.info(message)
         translation = _translation_check(stack, estimator, referee, mask, nodata, tile_size, n, options, dx, dy,
@@ -384,31 +389,26 @@ def _estimate(stack, output_path, options, mask, progress):
                           grid.crs_wkt, adaptation, consensus, motion, stride_reason, tuple(warnings))
 
 
-def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, mask, nodata, background, bg_frames,
+def _flow_over_tiles(stack, estimator, plans, windows, tile_overlap, mask, nodata, background, bg_frames,
                      contrast, label, progress, local_travel=None, stride=1):
-    """Every window through the method (and the DIS referee of the consensus check) on the tiles of its
-    grid (``plans``: ``[(tiles, window numbers)]``, ``tiling.tile_plans``), the windows aggregated per tile
-    (median and spread), each grid's tiles blended, the grids averaged. Returns the method's
-    ``{"dx", "dy", "std", "valid"}`` full-raster arrays and the referee's ``{"dx", "dy"}`` (None without)."""
+    """Every window through the method on the tiles of its grid (``plans``: ``[(tiles, window numbers)]``,
+    ``tiling.tile_plans``), the windows aggregated per tile (median and spread), each grid's tiles blended,
+    the grids averaged. Returns the ``{"dx", "dy", "std", "valid"}`` full-raster arrays."""
     grid = stack.grid
     # each grid's maps, kept as plain arrays once its tiles are blended: one grid's blender at a time
-    maps, referee_maps = [], []
+    maps = []
     cycle = estimator.window_cycle(len(windows))
     total = max(1, sum(len(tiles) * (len(numbers) + (1 if bg_frames is not None else 0)) for tiles, numbers in plans))
     done = 0
     for p, (tiles, numbers) in enumerate(plans):
         where = f"grid {p + 1}/{len(plans)}, " if len(plans) > 1 else ""
         blender = TileBlender(grid.shape, ("dx", "dy", "std", "valid"), tile_overlap)
-        referee_blender = TileBlender(grid.shape, ("dx", "dy"), tile_overlap) if referee is not None else None
         for t, tile in enumerate(tiles):
             tile_mask = mask[tile.slices] if mask is not None else None
-            bg = referee_bg = None
+            bg = None
             if bg_frames is not None:
                 frames, _ = _read_frames(stack, bg_frames, tile, None)
-                if background != "none":
-                    bg = preprocess.temporal_background(frames, background)
-                if referee is not None:
-                    referee_bg = bg if background == "median" else preprocess.temporal_background(frames, "median")
+                bg = preprocess.temporal_background(frames, background)
                 del frames
                 if bg is not None and local_travel is not None:
                     bg = bg * _background_weight(stack, windows[0], tile, nodata, bg, stride, local_travel)
@@ -416,7 +416,6 @@ def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, ma
                 progress.update(done / total, "temporal background")
             estimator.start_tile()
             fields = WindowAccumulator(len(numbers), (tile.rows, tile.cols), cycle=cycle)
-            referee_fields = WindowAccumulator(len(numbers), (tile.rows, tile.cols)) if referee is not None else None
             batch = max(1, int(estimator.window_batch(tile.rows, tile.cols)))
             batch = -(-len(numbers) // -(-len(numbers) // batch))  # even batches: 9 windows as 5 + 4, not 8 + 1
             for first in range(0, len(numbers), batch):
@@ -425,28 +424,32 @@ def _flow_over_tiles(stack, estimator, referee, plans, windows, tile_overlap, ma
                 chunk = numbers[first:first + batch]
                 frames = _BatchFrames(stack, tile, nodata, [windows[i] for i in chunk])
                 flows = estimator.flows(frames.prepared(bg, contrast), chunk, len(windows))
-                ready = frames.prepared(referee_bg, contrast) if referee is not None else None
                 for j, (flow, invalid) in enumerate(zip(flows, frames.invalid)):
-                    i = chunk[j]
                     fields.add(_window_field(flow, label, tile, invalid, tile_mask))
-                    if referee is not None:
-                        referee_fields.add(_window_flow(referee, ready[j], (i, len(windows)), tile, invalid,
-                                                        tile_mask, "DIS"))
                     done += 1
-                    progress.update(done / total, f"{where}tile {t + 1}/{len(tiles)}, window {i + 1}/{len(windows)}")
+                    progress.update(done / total, f"{where}tile {t + 1}/{len(tiles)}, window {chunk[j] + 1}/"
+                                                  f"{len(windows)}")
             dx, dy, std, valid = fields.result()
             del fields
             blender.add(tile, {"dx": dx, "dy": dy, "std": std, "valid": valid})
-            if referee is not None:
-                rdx, rdy, _, _ = referee_fields.result()
-                referee_blender.add(tile, {"dx": rdx, "dy": rdy})
-                del referee_fields
         maps.append({name: blender.result(name) for name in ("dx", "dy", "std", "valid")})
         del blender
-        if referee is not None:
-            referee_maps.append({name: referee_blender.result(name) for name in ("dx", "dy")})
-            del referee_blender
-    return _average_grids(maps), (_average_grids(referee_maps) if referee is not None else None)
+    return _average_grids(maps)
+
+
+def _referee_flow(stack, referee, mask, nodata, stride, contrast, progress):
+    """The consensus check's reference: DIS over the whole stack at the network's stride, run as the
+    toolbox runs DIS (every frame pair one stride apart, median over the pairs, its own tiles, the
+    temporal median removed). Not on the network's windows: a DIS window of N frames is the mean of
+    its N-1 pairs, and on slow, weakly textured water one failed pair in the mean spoils the window;
+    on the held-out calm survey DIS on MF-RAFT's 6-frame windows read 1.66 x the truth and the check
+    reported MF-RAFT at 0.48 x DIS, where MF-RAFT read 0.94 x the truth and DIS on pairs 0.99 x.
+    Returns ``{"dx", "dy", "std", "valid"}``."""
+    pairs = time_windows(stack.frame_count, 2, stride, stride)
+    plans = tile_plans(stack.grid.shape, referee.tile_size, DEFAULT_TILE_OVERLAP, mask, len(pairs))
+    return _flow_over_tiles(stack, referee, plans, pairs, DEFAULT_TILE_OVERLAP, mask, nodata, "median",
+                            preprocess.background_frames(stack.frame_count), contrast, "DIS",
+                            progress, None, stride)
 
 
 def _average_grids(maps):
@@ -520,13 +523,6 @@ def _translation_check(stack, estimator, referee, mask, nodata, tile_size, n, op
     for message in translation_check.messages(ratio, reference, label, math.hypot(mdx, mdy)):
         progress.info(message)
     return ratio
-
-
-def _window_flow(estimator, prepared, which, tile, invalid, tile_mask, label):
-    """One window's field (2, h, w) from an estimator, NaN where the data or the water end.
-
-    ``which``: (index, count) of the window in the run."""
-    return _window_field(estimator(prepared, *which), label, tile, invalid, tile_mask)
 
 
 def _window_field(flow, label, tile, invalid, tile_mask):
@@ -680,6 +676,9 @@ def motion_messages(ratio, probe, stride, label):
 ADAPTATION_MIN_TRAVEL_PX = 16.0
 #: share of the progress bar the adaptation takes when it runs
 ADAPTATION_SHARE = 0.5
+#: share of the velocity step's progress bar the network's pass takes when the consensus check runs
+#: (the rest: the DIS reference, a few % of the network's time)
+REFEREE_SHARE = 0.95
 
 
 def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress, probe=None, background="none"):
@@ -751,19 +750,55 @@ def _adapt(stack, estimator, options, n, mask, nodata, tiles, windows, progress,
 CONSENSUS_RANGE = (0.9, 1.1)
 
 
-def consensus_ratio(dx, dy, ref_dx, ref_dy):
-    """Median over the cells of (the method's displacement along the reference's direction) / |reference|.
+#: the common flow direction of the consensus check is averaged over about this many cells (Gaussian sigma)
+CONSENSUS_DIRECTION_SIGMA = 4.0
+#: the consensus check compares the faster water: the slowest 30 % of the compared cells are left out
+CONSENSUS_SLOW_SHARE = 0.3
+#: ... and cells whose mean along-flow displacement is below this (px per stride), whose direction is noise
+CONSENSUS_MIN_DISPLACEMENT_PX = 0.1
 
-    Cells where the reference moves less than 0.1 px per stride do not count (their direction is noise).
-    NaN when no cell qualifies.
+
+def consensus_ratio(dx, dy, ref_dx, ref_dy, sigma=CONSENSUS_DIRECTION_SIGMA):
+    """How many times the reference's along-flow speed the method reads (NaN when no cell qualifies).
+
+    Both fields are projected on their common direction, the mean of the two vectors averaged over
+    about ``sigma`` cells (2-D fields; NaN cells do not count); over the cells where that averaged mean
+    is at least 0.1 px per stride, the faster 70 % of them, the ratio is the median of the method's
+    projection over the median of the reference's.
+
+    Why not the median of the cell-by-cell ratios (the rule until 2026-12-24): a reference that is
+    noisy cell by cell (DIS on slow or weakly textured water) sits in the denominator, and that median
+    reads low: on the held-out calm survey it gave 0.84 / 0.84 (strides 3 / 5) where the two fields'
+    along-flow speeds against the truth stood at 0.95 / 0.98 of each other; on 11 cases its mean
+    error was 4.2 %, at most 14.6 %. This rule: 0.7 %, at most 5.4 %, on 22 surveys and scenes with
+    exact truth (``benchmarks/results/trust_checks.md``).
+    Symmetric: swapping the fields inverts the ratio, and a difference in direction alone does not
+    read as one in speed.
     """
     dx, dy, ref_dx, ref_dy = (np.asarray(a, dtype=np.float64) for a in (dx, dy, ref_dx, ref_dy))
-    ref = np.hypot(ref_dx, ref_dy)
-    ok = np.isfinite(dx) & np.isfinite(dy) & np.isfinite(ref) & (ref > 0.1)
+    ok = np.isfinite(dx) & np.isfinite(dy) & np.isfinite(ref_dx) & np.isfinite(ref_dy)
+    ex, ey = np.where(ok, dx + ref_dx, 0.0), np.where(ok, dy + ref_dy, 0.0)
+    if ex.ndim == 2 and sigma:
+        import cv2
+
+        ex = cv2.GaussianBlur(ex, (0, 0), float(sigma))
+        ey = cv2.GaussianBlur(ey, (0, 0), float(sigma))
+    norm = np.hypot(ex, ey)
+    ok &= norm > 0
     if not ok.any():
         return math.nan
-    along = (dx[ok] * ref_dx[ok] + dy[ok] * ref_dy[ok]) / ref[ok]
-    return float(np.median(along / ref[ok]))
+    ex, ey = ex[ok] / norm[ok], ey[ok] / norm[ok]
+    along = dx[ok] * ex + dy[ok] * ey
+    ref_along = ref_dx[ok] * ex + ref_dy[ok] * ey
+    # the cells are chosen by the smoothed mean of the two fields, not cell by cell: chosen by a noisy
+    # field's own values, the cells where its noise adds to the speed would be chosen, and its median rise
+    mean = 0.5 * norm[ok]
+    keep = mean >= CONSENSUS_MIN_DISPLACEMENT_PX
+    if not keep.any():
+        return math.nan
+    keep &= mean >= np.quantile(mean[keep], CONSENSUS_SLOW_SHARE)
+    reference = float(np.median(ref_along[keep]))
+    return float(np.median(along[keep])) / reference if reference > 0 else math.nan
 
 
 def consensus_messages(ratio, label):
@@ -772,7 +807,7 @@ def consensus_messages(ratio, label):
         return [f"Consensus check: DIS found too little motion over the water to compare {label} with."]
     low, high = CONSENSUS_RANGE
     line = (f"Consensus check: {label} reads {ratio:.2f} times the along-flow speed of DIS (a classical optical "
-            "flow run on the same windows), median over the water.")
+            "flow run on the same frames at the same stride, frame pair by frame pair), median over the water.")
     if low <= ratio <= high:
         return [line]
     side = "faster" if ratio > high else "slower"

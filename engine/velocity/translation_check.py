@@ -3,13 +3,18 @@
 A velocity map has no ground truth, but one test with a known answer can always be built from
 the stack itself: take one frame of the wettest tile, move it by the displacement the run found
 (same length, same direction, per stride) with cubic resampling, and read the moved frames with
-the same method and preprocessing. A method that reads ``r`` times that exact displacement on the
-river's own texture carries a scale error of about ``r - 1`` there, whatever the water does; DIS
-read on the same frames shows what an unbiased reading looks like (within 0.98-1.08 on the
-known-answer benchmark, ``benchmarks/results/exact_motion.md``).
+the same method and preprocessing. A method with a plain scale error reads ``r`` times that exact
+displacement and carries the same ``r - 1`` on the river (a method that reads 1.2 x everything
+reads 1.2 here); DIS read on the same frames shows what an unbiased reading looks like.
 
 It cannot see what the translation leaves out: a static bed or glare (the moved frame carries
-its bed along), waves, shear, renewal of the pattern. It measures the method, not the river.
+its bed along), waves, shear, renewal of the pattern. It measures the method on this texture,
+not the river, and for the bundled MF-RAFT weights the two differ: on 22 surveys and scenes with
+exact truth the check and the network's along-flow ratio on the real flow differed by 4.6 % on
+average and up to 12 % (correlation 0.49), and at a 0.95-1.05 band it would have warned wrongly
+in 7 and missed 4 (``benchmarks/results/trust_checks.md``). It therefore warns only outside
+0.85-1.15, beyond anything that gap reached, and the consensus check (DIS on the real flow, within
+0.7 % of the truth's ratio there) is the one to read first.
 """
 
 import math
@@ -24,8 +29,9 @@ MIN_DISPLACEMENT_PX = 0.2
 #: cells this far (px) beyond the longest shift from the tile edge count (the resampling reflects
 #: at the border, which is not a translation)
 EDGE_MARGIN_PX = 8
-#: a ratio outside this band is reported as a warning
-WARN_BAND = (0.95, 1.05)
+#: a ratio outside this band is reported as a warning: beyond the 12 % by which the check and the speed
+#: error on the real flow differed on surveys with exact truth (see above)
+WARN_BAND = (0.85, 1.15)
 
 
 def translated_frames(frame, dx, dy, count):
@@ -42,11 +48,12 @@ def translated_frames(frame, dx, dy, count):
 
 
 def along_ratio(flow, dx, dy, keep):
-    """Median of the flow's component along (dx, dy), divided by |(dx, dy)|, over ``keep``: the
-    consensus check's ratio (``run.consensus_ratio``) against a uniform reference."""
-    from .run import consensus_ratio
-
-    return consensus_ratio(flow[0][keep], flow[1][keep], np.full(int(keep.sum()), dx), np.full(int(keep.sum()), dy))
+    """Median of the flow's component along the known displacement (dx, dy), divided by its length, over
+    ``keep``: the direction is known here, so nothing else is projected on."""
+    d = math.hypot(dx, dy)
+    along = (flow[0][keep] * dx + flow[1][keep] * dy) / d
+    along = along[np.isfinite(along)]
+    return float(np.median(along)) / d if along.size else math.nan
 
 
 def check(estimator, referee, stack, mask, nodata, read_frames, tile_size, n, contrast, dx, dy):
@@ -91,6 +98,8 @@ def messages(ratio, reference, label, d):
         return [line]
     side = "fast" if ratio > high else "slow"
     return [line, f"Warning: {label} reads a plain translation of this river's texture {abs(ratio - 1) * 100:.0f} % "
-                  f"too {side}. Its speeds here likely carry a scale error of that order (a static bed or glare, "
-                  "which the check leaves out, can add to it or cancel it). Compare with DIS or LSPIV before "
-                  "relying on a discharge from it."]
+                  f"too {side}: it does not read this texture right. Its speeds may be off by a similar amount "
+                  "(on surveys with exact truth this check and the speed error differed by up to 12 %: a static "
+                  "bed, glare, shear and the renewal of the pattern, which the check leaves out, add to it or "
+                  "cancel it). Read the consensus check, and compare with DIS or LSPIV before relying on a "
+                  "discharge from it."]
