@@ -61,14 +61,9 @@ def cases(sets):
                 yield "held-out", f"{preset} / stride {stride}", stack, mask, stride, \
                     (lambda path, truth=truth: heldout.along_ratio(path, truth))
     if "unseen" in sets:
-        os.makedirs(unseen.WORK, exist_ok=True)
         for kind in unseen.KINDS:
             for i, umax in enumerate(unseen.SPEEDS):
-                scene = unseen.Scene(kind, umax, seed=7 * 100 + unseen.KINDS.index(kind) * 10 + i)
-                stack = os.path.join(unseen.WORK, f"{kind}_{umax:g}_{scene.seed}.tif")
-                if not os.path.exists(stack):
-                    unseen.render(scene, stack + ".tmp.tif")
-                    os.replace(stack + ".tmp.tif", stack)
+                scene, stack = unseen.scene_stack(kind, i, umax)
                 yield "unseen", f"{kind} {umax:g} m/s", stack, scene.truth()[2], 0, \
                     (lambda path, scene=scene: unseen.score(path, scene)["along"])
 

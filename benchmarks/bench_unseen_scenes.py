@@ -222,6 +222,18 @@ def render(scene, path):
 # Benchmark
 # --------------------------------------------------------------------------
 
+def scene_stack(kind, i, umax, seed=7):
+    """The ``i``-th speed ``umax`` (m/s) scene of ``kind`` for the run ``seed``, and its stack under WORK,
+    rendered when it is not there yet (written aside, then moved into place)."""
+    scene = Scene(kind, umax, seed=seed * 100 + KINDS.index(kind) * 10 + i)
+    stack = os.path.join(WORK, f"{kind}_{umax:g}_{scene.seed}.tif")
+    if not os.path.exists(stack):
+        os.makedirs(WORK, exist_ok=True)
+        render(scene, stack + ".tmp.tif")
+        os.replace(stack + ".tmp.tif", stack)
+    return scene, stack
+
+
 def score(path, scene):
     from riverflow.engine.geotiff import read_velocity_raster
 
@@ -254,12 +266,9 @@ def main(argv=None):
     rows = []
     for kind in args.kinds.split(","):
         for i, umax in enumerate(float(v) for v in args.speeds.split(",")):
-            scene = Scene(kind, umax, seed=args.seed * 100 + KINDS.index(kind) * 10 + i)
-            stack = os.path.join(WORK, f"{kind}_{umax:g}_{scene.seed}.tif")
             began = time.time()
-            water = render(scene, stack + ".tmp.tif") if not os.path.exists(stack) else scene.truth()[2]
-            if os.path.exists(stack + ".tmp.tif"):
-                os.replace(stack + ".tmp.tif", stack)
+            scene, stack = scene_stack(kind, i, umax, args.seed)
+            water = scene.truth()[2]
             log(f"{kind} {umax:g} m/s ({scene.umax / scene.gsd / scene.fps:.2f} px/frame, theta "
                 f"{scene.theta:.0f} deg): stack {time.time() - began:.0f} s")
             for label in args.methods.split(","):
