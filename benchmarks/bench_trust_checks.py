@@ -19,7 +19,8 @@ Cases: the held-out synthetic surveys of ``bench_heldout.py`` (5 presets x 2 str
 the 12 scenes of ``bench_unseen_scenes.py`` (FRAME_STRIDE auto). The along-flow ratio is the
 held-out table's: the median over the faster 70 % of the water of the velocity projected on the true
 direction over the true speed. Writes ``benchmarks/results/trust_checks.md``; runs are cached under
-``benchmarks/_work/trust/`` (keyed by the case).
+``benchmarks/_work/trust/``, keyed by the case only: delete that folder after changing the engine or
+the weights, or the old runs are scored again.
 """
 
 import argparse

@@ -677,7 +677,8 @@ ADAPTATION_MIN_TRAVEL_PX = 16.0
 #: share of the progress bar the adaptation takes when it runs
 ADAPTATION_SHARE = 0.5
 #: share of the velocity step's progress bar the network's pass takes when the consensus check runs
-#: (the rest: the DIS reference, a few % of the network's time)
+#: (the rest: the DIS reference; on the Navizence stack at stride 2 DIS takes 19 s, MF-RAFT over every
+#: window about 330 s)
 REFEREE_SHARE = 0.95
 
 
