@@ -21,7 +21,8 @@ auto, adaptation auto, 4 orientation passes, every window; the consensus check o
 speed) and the water polygon as MASK; scored
 over the water cells against the truth: EPE_phys (m/s) and the along-flow speed ratio (median over
 the faster 70 % of the cells, the held-out table's definition). Writes
-``benchmarks/results/unseen_scenes.md``; stacks and outputs under ``benchmarks/_work/unseen/``.
+``benchmarks/results/unseen_scenes.md``; stacks and outputs under ``benchmarks/_work/unseen/``, the
+outputs keyed by scene and row label only: delete them after changing the engine or the weights.
 """
 
 import argparse
@@ -42,6 +43,8 @@ sys.path.insert(0, _pkgroot())
 
 WORK = os.path.join(REPO, "benchmarks", "_work", "unseen")
 RESULT = os.path.join(REPO, "benchmarks", "results", "unseen_scenes.md")
+#: the heading of the hand-written reading of the results, kept when the tables are rewritten
+READING = "## Reading"
 KINDS = ("foam", "boils", "seeding", "debris")
 SPEEDS = (0.8, 2.0, 3.5)
 #: label -> (engine method, extra options); everything else the toolbox's defaults
@@ -329,8 +332,14 @@ def write(rows, args):
         lines.append(f"| {label} | {np.mean([abs(r['along'] - 1) for r in mine]):.3f} | "
                      f"{max((r['along'] for r in mine), key=lambda a: abs(a - 1)):.3f} | "
                      f"{100 * np.mean([r['rel'] for r in mine]):.1f} | {np.mean([r['seconds'] for r in mine]):.0f} |")
+    reading = ""  # the hand-written reading of the results is kept when the tables are rewritten
+    if os.path.exists(args.output):
+        with open(args.output, encoding="utf-8") as f:
+            old = f.read()
+        if READING in old:
+            reading = "\n" + old[old.index(READING):]
     with open(args.output, "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
+        f.write("\n".join(lines) + "\n" + reading)
     log(f"wrote {args.output}")
 
 

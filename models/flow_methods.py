@@ -41,9 +41,16 @@ assert tuple(sorted(SYMMETRY_PASSES)) == ORIENTATION_PASSES
 DEFAULT_SYMMETRIES = 4
 
 #: displacement per stride (px) the shipped weights were trained on: 5th and 99th percentiles of the
-#: training targets over valid pixels (models/README.md: 0.3 / 1.37 median / 5.2 at 95 % / 8.0 px),
-#: and the median, the displacement they read best
-SHIPPED_TRAINED_DISPLACEMENT = (0.3, 8.0, 1.4)
+#: training targets over valid pixels (models/README.md: 0.3 / 1.37 median / 5.2 at 95 % / 8.0 px, in
+#: the pixels the network sees), and the displacement per stride (stack px) FRAME_STRIDE 0 aims at.
+#: That aim was the targets' median, 1.4 px, until it was measured: on the 12 unseen scenes of
+#: benchmarks/bench_unseen_scenes.py (another seed than its table's), at the default NETWORK_SCALE,
+#: aiming at 3 px instead of 1.4 lowered the mean EPE from 6.6 % to 5.4 % of the mean speed and the mean
+#: |along-flow ratio - 1| from 0.026 to 0.015 (worst 0.914 -> 0.977: foam streaks at 2 m/s read 0.914 at
+#: 1.7 px per stride and 0.988 at 3.3 px); aiming at 4.5 px read the fast scenes 5-6 % fast (5.8 px,
+#: beyond the trained range as the network sees it at 1.5). A known translation reads the same way:
+#: 0.89-0.92 at 0.5 px, 0.95-1.01 at 1.5 px, 0.95-1.02 at 3 px (benchmarks/results/exact_motion.md).
+SHIPPED_TRAINED_DISPLACEMENT = (0.3, 8.0, 3.0)
 
 #: NETWORK_SCALE 0 (auto) for the bundled MF-RAFT weights: the network sees each tile resampled to 1.5 x
 #: the stack's resolution, and its flow comes back to the stack's cells by area averaging. These weights
@@ -216,7 +223,7 @@ class NetworkFlow(methods.WindowFlow):
         # baseline, which keeps the stack's own pixels)
         self.shipped_mfraft = bool(shipped[0]) and os.path.realpath(path) == os.path.realpath(shipped[0])
         self.trained_displacement = SHIPPED_TRAINED_DISPLACEMENT if self.shipped else None
-        # FRAME_STRIDE 0 aims at the median of the training targets (other weights: the same guess)
+        # FRAME_STRIDE 0 aims at the displacement the bundled weights read best (other weights: the same guess)
         self.target_displacement = SHIPPED_TRAINED_DISPLACEMENT[2]
         try:
             self.model, self.metadata_of_weights = self.inference.load_model(path, device=self.device)

@@ -152,6 +152,45 @@ def test_a_static_pull_that_weighs_less_at_longer_strides_lengthens_the_auto_str
     assert stride == 6
 
 
+class _FastReadings(_Readings):
+    """A stand-in probe tile whose fast water (the probe's 90th percentile) moves ``fast`` x the median."""
+
+    def __init__(self, per_frame, fast):
+        super().__init__(lambda s: per_frame * s)
+        self.fast = {s: fast * per_frame * s for s in range(1, 64)}
+
+
+def test_the_auto_stride_keeps_the_fast_water_within_what_the_method_reads_well():
+    """Navizence-like white water: 1.1 px per frame over the water, 2.5 px in its fastest tenth. Aiming the
+    median at 3 px asks for stride 3, where that tenth would move 7.5 px; a method reading up to 5.3 px
+    (the bundled network's 8 px at NETWORK_SCALE 1.5) gets stride 2 (5.0 px), and says why. Where the fast
+    water is slow enough, or unmeasured, the median's stride stands."""
+    from riverflow.engine.velocity.stride import choose_stride
+
+    probe = MotionProbe(_FastReadings(1.1, 2.5 / 1.1), (3, 6), (3.3, 6.6))
+    assert probe.fast_per_frame == pytest.approx(2.5)
+    stride, reason = choose_stride(probe, 3.0, 100, 6, 8.0 / 1.5)
+    assert stride == 2 and "fastest 10 % of the water moves about 5.0 px per stride" in reason
+    assert choose_stride(probe, 3.0, 100, 6, 8.0)[0] == 3  # 7.5 px is within 8
+    unmeasured = MotionProbe(_Readings(lambda s: 1.1 * s), (3, 6), (3.3, 6.6))
+    assert unmeasured.fast_per_frame != unmeasured.fast_per_frame  # NaN
+    assert choose_stride(unmeasured, 3.0, 100, 6, 8.0 / 1.5)[0] == 3
+    # never below stride 1, however fast
+    assert choose_stride(MotionProbe(_FastReadings(3.0, 4.0), (1, 2), (3.0, 6.0)), 3.0, 100, 6, 5.3)[0] == 1
+
+
+def test_a_networks_trained_range_counts_in_the_pixels_it_sees():
+    """The bundled weights learnt up to 8 px per stride; at NETWORK_SCALE 1.5 they see each stack pixel as
+    1.5, so FRAME_STRIDE auto keeps them within 5.3 stack px; a classical method keeps its own limit."""
+    from types import SimpleNamespace
+
+    from riverflow.models.flow_methods import SHIPPED_TRAINED_DISPLACEMENT
+
+    network = SimpleNamespace(trained_displacement=SHIPPED_TRAINED_DISPLACEMENT, scale=1.5, largest_displacement=8.0)
+    assert velocity_run._largest_displacement(network) == pytest.approx(8.0 / 1.5)
+    assert velocity_run._largest_displacement(SimpleNamespace(trained_displacement=None, largest_displacement=8.0)) == 8.0
+
+
 def test_the_motion_warning_speaks_of_the_water_and_says_what_to_try():
     probe = MotionProbe(_Readings(lambda s: 0.44 * s), (5, 10), (2.2, 4.4))
     ok = motion_messages(1.02, probe, 5, "LSPIV")

@@ -262,9 +262,9 @@ def test_displacement_advice_names_the_stride_that_fits_the_method():
 
     assert advice("mf-raft", 1.4) == ["Displacement per stride over the water: median 1.40 px, "
                                       "95th percentile 1.40 px."]
-    # 0.1 px per stride: 14 strides give the 1.4 px the networks read best
+    # 0.1 px per stride: 30 strides give the 3 px the networks read best
     (_, low) = advice("mf-raft", 0.1)
-    assert "below the 0.3 px" in low and "Raise FRAME_STRIDE (about 14 " in low
+    assert "below the 0.3 px" in low and "Raise FRAME_STRIDE (about 30 would give 3 px" in low
     (_, high) = advice("raft", 10.0, stride=5)
     assert "beyond the 8 px" in high and "Lower FRAME_STRIDE (about 4)" in high
     # the range is the shipped weights': other weights get the report only

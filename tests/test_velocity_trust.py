@@ -354,6 +354,21 @@ def test_auto_stride_brings_the_displacement_near_what_the_method_reads_best(tmp
     assert np.nanmedian(vel.u) == pytest.approx(per_frame * 0.01 * 25.0, rel=0.03)
 
 
+def test_auto_stride_aims_the_bundled_network_at_3_px(tmp_path):
+    """MF-RAFT with the bundled weights: 1.0 px per frame asks for stride 3 (3 px; measured as what these
+    weights read best, benchmarks/results/stride_target.md), not the 1 that the training targets' median
+    (1.4 px) gave; the log says so."""
+    pytest.importorskip("torch")
+    write_stack(tmp_path / "s.tif", moving_frames((96, 96), 40, 1.0, 0.0, seed=5), res=0.01, fps=25.0)
+    logs = []
+    res = estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", str(tmp_path / "v.tif"), frame_stride=0,
+                            background="none", symmetries=1, window_step=12, consensus_check=False,
+                            adaptation_steps=0, progress=Progress(info=logs.append))
+    assert res.frame_stride == 3
+    (line,) = [m for m in logs if m.startswith("FRAME_STRIDE 0 (auto)")]
+    assert "FRAME_STRIDE 3 gives" in line and "about 3 px per stride, what the method reads best" in line
+
+
 def test_auto_stride_keeps_two_windows_on_a_short_stack(tmp_path):
     """0.1 px per frame would want stride 20 for DIS, but 11 frames allow at most stride 5 for two pairs."""
     write_stack(tmp_path / "s.tif", moving_frames((96, 96), 11, 0.1, 0.0, seed=6), res=0.01, fps=25.0)

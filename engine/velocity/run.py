@@ -269,6 +269,11 @@ def _estimate(stack, output_path, options, mask, progress):
     n = options.sequence_length or estimator.sequence_length
     stride = options.frame_stride
     probe = _probe(stack, mask, progress)
+    # NETWORK_SCALE auto of the bundled weights follows the texture's grain (models/flow_methods.py); before
+    # the stride, whose limit is the network's trained range as it sees the stack (_largest_displacement)
+    line = estimator.fit_to_texture(probe.grain if probe is not None else math.nan)
+    if line:
+        progress.info(line)
     if stride == 0:
         stride, stride_reason = _auto_stride(stack, estimator, method.label, n, probe, progress)
         options = dataclasses.replace(options, frame_stride=stride)
@@ -279,10 +284,6 @@ def _estimate(stack, output_path, options, mask, progress):
             for message in pull_messages(probe, stride, _largest_displacement(estimator)):
                 progress.info(message)
     dt = time_step(stride, fps)
-    # NETWORK_SCALE auto of the bundled weights follows the texture's grain (models/flow_methods.py)
-    line = estimator.fit_to_texture(probe.grain if probe is not None else math.nan)
-    if line:
-        progress.info(line)
     background = _background(options, estimator, stack, probe, progress)
     window_step = options.window_step or (estimator.window_step_strides or 0) * stride
     windows = time_windows(stack.frame_count, n, stride, window_step)
@@ -573,8 +574,16 @@ def _probe(stack, mask, progress):
 
 
 def _largest_displacement(estimator):
+    """The longest displacement per stride (stack px) that the method reads well.
+
+    A network's trained range is in the pixels it sees, NETWORK_SCALE times the stack's: at the bundled
+    weights' 1.5, 8 px of training range is 5.3 stack px, and beyond it they read fast (unseen scenes,
+    5.8 stack px per stride: 1.05-1.06 of the truth, EPE 1.5-2.0 x that at 2.9 px;
+    benchmarks/results/stride_target.md)."""
     trained = estimator.trained_displacement
-    return float(trained[1]) if trained else float(estimator.largest_displacement)
+    if not trained:
+        return float(estimator.largest_displacement)
+    return float(trained[1]) / float(getattr(estimator, "scale", 1.0) or 1.0)
 
 
 def _auto_stride(stack, estimator, label, n, probe, progress):

@@ -1,8 +1,8 @@
 """The motion check: how far the water surface moves, measured before any method runs.
 
 Every method reads some displacements per stride better than others: the
-networks the ones they were trained on (about 1.4 px per stride for the
-bundled weights), DIS and Farneback a few pixels, LSPIV a good share of its
+networks a few pixels inside what they were trained on (about 3 px per stride
+of the stack for the bundled weights, measured), DIS and Farneback a few pixels, LSPIV a good share of its
 search area. And every method can follow the wrong thing: the river bed seen
 through calm clear water, fixed glare, or what the background subtraction and
 the stabilisation left, none of which moves with the water.
@@ -58,6 +58,9 @@ PROBE_MIN_TRAVEL_PX = 16.0
 SCALING_TOLERANCE = 0.15
 #: a pull that costs more than this share of the displacement at the chosen stride is avoided / warned about
 PULL_LIMIT = 0.10
+#: the fast water of the probe: this percentile of the displacement over its water. FRAME_STRIDE auto keeps
+#: it within what the method reads well, as well as bringing the median near the method's target
+FAST_PERCENTILE = 90
 
 
 class ProbeTile:
@@ -76,6 +79,8 @@ class ProbeTile:
         else:
             self.tile, self.water = tiles[len(tiles) // 2], None
         self.stack, self.nodata, self._read = stack, nodata, read_frames
+        #: stride -> the FAST_PERCENTILE of the DIS displacement over the water (px per stride)
+        self.fast = {}
         frames, _ = read_frames(stack, preprocess.background_frames(stack.frame_count), self.tile, None)
         self.background = preprocess.temporal_background(frames, "median")
         #: the surface texture's grain (px, ``texture.texture_grain``): NETWORK_SCALE auto reads it
@@ -88,12 +93,14 @@ class ProbeTile:
             self.background = None
 
     def displacement(self, stride):
-        """Median DIS displacement (px per ``stride`` stack frames) over the water; NaN where none."""
+        """Median DIS displacement (px per ``stride`` stack frames) over the water; NaN where none.
+
+        The FAST_PERCENTILE of the displacement at that stride is kept in ``fast[stride]``."""
         count = self.stack.frame_count
         if stride < 1 or stride > count - 1:
             return math.nan
         starts = np.unique(np.linspace(0, count - 1 - stride, min(PROBE_PAIRS, count - stride)).astype(int))
-        found = []
+        found, fast = [], []
         for k in starts:
             pair, invalid = self._read(self.stack, (int(k), int(k) + stride), self.tile, self.nodata)
             prepared = preprocess.prepare_window(pair, self.background, True, invalid if invalid.any() else None)
@@ -102,6 +109,8 @@ class ProbeTile:
             keep = ~invalid if self.water is None else (self.water & ~invalid)
             if keep.any():
                 found.append(float(np.median(d[keep])))
+                fast.append(float(np.percentile(d[keep], FAST_PERCENTILE)))
+        self.fast[int(stride)] = float(np.median(fast)) if fast else math.nan
         return float(np.median(found)) if found else math.nan
 
 
@@ -167,6 +176,15 @@ class MotionProbe:
             return math.nan
         return self.displacements[1] / self.strides[1]
 
+    @property
+    def fast_per_frame(self):
+        """The fast water's motion (px per stack frame, the FAST_PERCENTILE at the longer stride); NaN where
+        it was not measured."""
+        fast = getattr(self._tile, "fast", {}).get(self.strides[1], math.nan)  # (test stand-ins have none)
+        if not self.found_motion or not np.isfinite(fast):
+            return math.nan
+        return fast / self.strides[1]
+
     def expected(self, stride):
         """The surface's displacement at ``stride`` (px)."""
         return self.per_frame * stride
@@ -209,16 +227,30 @@ def largest_stride(frame_count, sequence_length):
 def choose_stride(probe, target, frame_count, sequence_length, largest_displacement):
     """FRAME_STRIDE 0: the stride for the probed motion, and the reason in words.
 
-    Nearest ``target`` px per stride; then, while DIS reads more than PULL_LIMIT less than the
-    surface's motion at that stride (something static pulls it down), half as long again, as long as
-    the displacement stays within ``largest_displacement`` px and the stack leaves two windows.
+    Nearest ``target`` px per stride, but no longer than keeps the fast water (the probe's
+    FAST_PERCENTILE) within ``largest_displacement`` px; then, while DIS reads more than PULL_LIMIT
+    less than the surface's motion at that stride (something static pulls it down), half as long
+    again, as long as the displacement stays within ``largest_displacement`` px and the stack leaves
+    two windows.
     """
     largest = largest_stride(frame_count, sequence_length)
     per_frame = probe.per_frame
     stride = int(min(max(1, round(target / per_frame)), largest))
     reason = f"about {target:g} px per stride, what the method reads best"
+    fast = probe.fast_per_frame
+    if np.isfinite(fast) and fast > 0 and stride > 1 and stride * fast > largest_displacement:
+        # On real white water (Navizence, 1.1 px per frame median, 2.5 px in its fast tenth) the bundled
+        # network read the fast water 0.94 of the classical methods at stride 3, where that tenth moved
+        # about 7.5 px, beyond the 5.3 px it reads well at NETWORK_SCALE 1.5; at stride 2, 0.97-0.99.
+        capped = max(1, int(largest_displacement // fast))
+        if capped < stride:
+            stride = capped
+            reason = (f"shorter than the median's {target:g} px would ask: the fastest "
+                      f"{100 - FAST_PERCENTILE} % of the water moves about {fast * stride:.1f} px per stride "
+                      f"here, and the method reads up to {largest_displacement:.1f} px well")
     first_pull = probe.pull_share(stride)
     lengthened = False
+    # (the pull is a share of the median's displacement, so the lengthening is bounded by the median's)
     while probe.pull_share(stride) > PULL_LIMIT:
         longer = max(stride + 1, int(math.ceil(1.5 * stride)))
         if longer > largest or longer * per_frame > largest_displacement:
