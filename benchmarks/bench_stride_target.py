@@ -68,6 +68,8 @@ def main(argv=None):
     p.add_argument("--speeds", default=",".join(str(v) for v in scenes.SPEEDS), help="centre-line speeds, m/s")
     p.add_argument("--seed", type=int, default=11, help="scene seed (bench_unseen_scenes' table uses 7)")
     p.add_argument("--output", default=RESULT)
+    p.add_argument("--no-real", dest="real", action="store_false",
+                   help="leave out the Navizence clip (real footage, no truth)")
     args = p.parse_args(argv)
     import riverflow.models.flow_methods  # noqa: F401 (registers the networks)
 
@@ -92,10 +94,65 @@ def main(argv=None):
                 scenes.log(f"{kind} {umax:g} m/s, {label}: along {m['along']:.3f}, EPE {m['epe']:.3f} m/s, "
                            f"stride {m['stride']}, {seconds:.0f} s")
             rows.append((kind, umax, umax / scene.gsd / scene.fps, cells))
-    write(rows, columns, args)
+    real = navizence(targets) if args.real else []
+    write(rows, columns, args, real)
 
 
-def write(rows, columns, args):
+def navizence(targets):
+    """MF-RAFT at FRAME_STRIDE auto on the real clip's stack (bench_real_footage.py builds it; no truth):
+    the median ratio of its speed to mean(DIS, Farneback) at that benchmark's stride over the fast water,
+    and its spread over the column phase in the tile step (a seam shows there). [] without the stack."""
+    import bench_real_footage as real
+    from riverflow.engine.geotiff import read_grid, read_velocity_raster
+    from riverflow.engine.velocity.water_mask import rasterize_polygons
+
+    stack = os.path.join(real.WORK, "stack_gsd0.025_res0.05.tif")
+    if not os.path.exists(stack):
+        scenes.log(f"{stack} not found: run benchmarks/bench_real_footage.py first; Navizence left out")
+        return []
+    grid = read_grid(stack)
+    water = rasterize_polygons(grid, [real.polygon_wkt([real.to_map(c, r, 0.025) for c, r in real.WATER])])
+    from riverflow.engine.velocity.run import estimate_velocity
+
+    fields = {}
+    for method in REFERENCES:
+        out = os.path.join(WORK, f"navizence_{method}_s{real.STRIDE}.tif")
+        if not os.path.exists(out):
+            estimate_velocity(stack, method, out, frame_stride=real.STRIDE, device="cpu")
+        fields[method] = read_velocity_raster(out)
+    ref = np.mean([fields[m].speed for m in REFERENCES], axis=0)
+    fast = water & (ref > real.FAST)
+    step = real.tile_step("MF-RAFT")
+    phase = np.arange(grid.width) % step
+    found = []
+    for target in targets:
+        out = os.path.join(WORK, f"navizence_t{target:g}.tif")
+        import riverflow.models.flow_methods as flow_methods
+
+        shipped = flow_methods.SHIPPED_TRAINED_DISPLACEMENT
+        began = time.time()
+        if not os.path.exists(out):
+            try:
+                flow_methods.SHIPPED_TRAINED_DISPLACEMENT = (shipped[0], shipped[1], float(target))
+                # the real-footage benchmark's networks: one window every WINDOW_STEP frames
+                estimate_velocity(stack, "mf-raft", out + ".tmp.tif", frame_stride=0, mask=water,
+                                  window_step=real.WINDOW_STEP, device="cpu", consensus_check=False)
+            finally:
+                flow_methods.SHIPPED_TRAINED_DISPLACEMENT = shipped
+            os.replace(out + ".tmp.tif", out)
+        v = read_velocity_raster(out)
+        ratio = v.speed / ref
+        by_phase = [np.nanmedian(ratio[:, phase == k][fast[:, phase == k]]) for k in range(0, step, 8)]
+        found.append({"target": target, "stride": int(float(v.metadata.get("RIVERFLOW_FRAME_STRIDE", "nan"))),
+                      "ratio": float(np.nanmedian(ratio[fast])), "phase": (float(np.nanmin(by_phase)),
+                                                                           float(np.nanmax(by_phase))),
+                      "median": float(np.nanmedian(v.speed[water & np.isfinite(v.speed)]))})
+        scenes.log(f"Navizence, aim {target:g} px: stride {found[-1]['stride']}, {found[-1]['ratio']:.3f} of the "
+                   f"classical methods ({time.time() - began:.0f} s)")
+    return found
+
+
+def write(rows, columns, args, real=()):
     lines = ["# FRAME_STRIDE auto for MF-RAFT: which displacement per stride to aim at", "",
              f"Command: `OMP_NUM_THREADS=2 /usr/bin/python3 benchmarks/bench_stride_target.py --targets "
              f"{args.targets} --seed {args.seed}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); machine: "
@@ -118,6 +175,15 @@ def write(rows, columns, args):
         along = [m["along"] for m in ms]
         lines.append(f"| {c} | {np.mean([abs(a - 1) for a in along]):.3f} | {min(along):.3f} / {max(along):.3f} | "
                      f"{100 * np.mean([m['rel'] for m in ms]):.1f} | {np.mean([m['seconds'] for m in ms]):.0f} |")
+    if real:
+        lines += ["", "**Navizence** (real white water, no truth; the stack of `bench_real_footage.py`, its water "
+                  "polygon as MASK, its networks' window step): MF-RAFT at FRAME_STRIDE auto against mean(DIS, "
+                  "Farneback) at that benchmark's stride 2, over the water where that mean exceeds 1.5 m/s.", "",
+                  "| aim | stride chosen | MF-RAFT / mean(DIS, Farneback) | by tile phase: lowest-highest | "
+                  "median speed over the water (m/s) |", "|---|---|---|---|---|"]
+        for r in real:
+            lines.append(f"| {r['target']:g} px | {r['stride']} | {r['ratio']:.3f} | {r['phase'][0]:.3f}-"
+                         f"{r['phase'][1]:.3f} | {r['median']:.2f} |")
     reading = ""  # the hand-written reading of the results is kept when the tables are rewritten
     if os.path.exists(args.output):
         with open(args.output, encoding="utf-8") as f:

@@ -295,11 +295,17 @@ def main(argv=None):
     write(rows, args)
 
 
+def methods_argument(methods):
+    """The --methods argument of the command line, where it is not the default's."""
+    default = ",".join(m for m in METHODS if "60 steps" not in m)
+    return "" if methods == default else f' --methods "{methods}"'
+
+
 def write(rows, args):
     labels = list(dict.fromkeys(r["label"] for r in rows))
     lines = ["# Velocity on synthetic scenes the plugin's generator does not make (exact truth)", "",
              f"Command: `OMP_NUM_THREADS=2 /usr/bin/python3 benchmarks/bench_unseen_scenes.py --kinds {args.kinds} "
-             f"--speeds {args.speeds} --seed {args.seed}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); "
+             f"--speeds {args.speeds} --seed {args.seed}{methods_argument(args.methods)}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); "
              f"machine: {platform.machine()}, {os.cpu_count()} CPU cores, no GPU.", "",
              "Scenes rendered by the benchmark itself (its docstring): 448 x 320 px at 0.04 m/px, 30 fps, 1.4 s, "
              "a straight channel at a random angle, the surface advected exactly by a shear profile from 0 at the "
