@@ -267,6 +267,11 @@ def test_displacement_advice_names_the_stride_that_fits_the_method():
     assert "below the 0.3 px" in low and "Raise FRAME_STRIDE (about 30 would give 3 px" in low
     (_, high) = advice("raft", 10.0, stride=5)
     assert "beyond the 8 px" in high and "Lower FRAME_STRIDE (about 4)" in high
+    # the range is in the pixels the network sees: at NETWORK_SCALE 1.5, 6 stack px are 9 of its pixels
+    assert len(advice_of(np.full((4, 4), 6.0), np.zeros((4, 4)), 2, SHIPPED_TRAINED_DISPLACEMENT)) == 1
+    (_, seen) = advice_of(np.full((4, 4), 6.0), np.zeros((4, 4)), 2, SHIPPED_TRAINED_DISPLACEMENT, scale=1.5)
+    assert "beyond the 8 px" in seen and "5.3 px of this stack at NETWORK_SCALE 1.5" in seen
+    assert "Lower FRAME_STRIDE (about 1)" in seen
     # the range is the shipped weights': other weights get the report only
     assert len(displacement_advice("mf-raft", np.full((4, 4), 0.1), np.zeros((4, 4)), 1,
                                    bundled_weights=False)) == 1

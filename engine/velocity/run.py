@@ -76,7 +76,7 @@ def undeclared_fill_fraction(stack):
 LSPIV_SEARCH_MARGIN = 0.75
 
 
-def displacement_advice(dx, dy, stride, trained=None, piv_search=None, where="the water"):
+def displacement_advice(dx, dy, stride, trained=None, piv_search=None, where="the water", scale=1.0):
     """Messages on the displacement per stride found over ``where`` (dx, dy px; NaN = none).
 
     The first message always reports the median and 95th percentile; warnings follow when the
@@ -85,7 +85,9 @@ def displacement_advice(dx, dy, stride, trained=None, piv_search=None, where="th
     * ``trained`` = ``(low, high, target)`` px per stride that a network's weights were trained on
       (``WindowFlow.trained_displacement``; None for weights whose range is unknown): below ``low``
       the sub-pixel steps it reads worst, above ``high`` beyond anything it learnt;
-    * ``piv_search`` (LSPIV): displacements near the edge of the search area.
+    * ``piv_search`` (LSPIV): displacements near the edge of the search area;
+    * ``scale``: the NETWORK_SCALE the network saw the stack at: the trained range is in its pixels, so
+      ``high`` px of it is ``high / scale`` px of the stack.
 
     A suggested FRAME_STRIDE is never the stride in use: at stride 1 the fix for too large a
     displacement is a coarser stack.
@@ -104,13 +106,16 @@ def displacement_advice(dx, dy, stride, trained=None, piv_search=None, where="th
                        "the bundled weights were trained down to; such sub-pixel steps are read least "
                        f"accurately. Raise FRAME_STRIDE (about {better} would give {target:g} "
                        "px per stride).")
-        elif p95 > high:
-            fix = (f"Lower FRAME_STRIDE (about {max(1, int(stride * high / p95))}) or use a coarser frame stack"
+        elif p95 > high / scale:
+            limit = high / scale
+            fix = (f"Lower FRAME_STRIDE (about {max(1, int(stride * limit / p95))}) or use a coarser frame stack"
                    if stride > 1 else
                    "FRAME_STRIDE is already 1: use a coarser frame stack (a larger RESOLUTION when "
-                   f"georeferencing, about {p95 / high:.1f} times the present one)")
+                   f"georeferencing, about {p95 / limit:.1f} times the present one)")
+            seen = "" if scale == 1.0 else (f" ({limit:.1f} px of this stack at NETWORK_SCALE {scale:g}, where they "
+                                             "read fast beyond it)")
             out.append(f"Warning: 5 % of the cells move more than {p95:.1f} px per stride, beyond the {high:g} "
-                       f"px the bundled weights were trained on. {fix}.")
+                       f"px the bundled weights were trained on{seen}. {fix}.")
     elif piv_search:
         # the search area bounds each component, not the magnitude
         component = np.maximum(np.abs(dx), np.abs(dy))
@@ -349,7 +354,7 @@ def _estimate(stack, output_path, options, mask, progress):
     where = "the water" if mask is not None else "the whole stack (no MASK)"
     piv_search = options.piv_search if method.name == "lspiv" else None
     for message in displacement_advice(dx[inside], dy[inside], stride, estimator.trained_displacement, piv_search,
-                                       where):
+                                       where, float(getattr(estimator, "scale", 1.0) or 1.0)):
         progress.info(message)
     motion = math.nan
     if probe is not None:

@@ -239,9 +239,9 @@ def choose_stride(probe, target, frame_count, sequence_length, largest_displacem
     reason = f"about {target:g} px per stride, what the method reads best"
     fast = probe.fast_per_frame
     if np.isfinite(fast) and fast > 0 and stride > 1 and stride * fast > largest_displacement:
-        # On real white water (Navizence, 1.1 px per frame median, 2.5 px in its fast tenth) the bundled
-        # network read the fast water 0.94 of the classical methods at stride 3, where that tenth moved
-        # about 7.5 px, beyond the 5.3 px it reads well at NETWORK_SCALE 1.5; at stride 2, 0.97-0.99.
+        # On real white water (Navizence: the probe reads 1.05 px per frame median, 2.3 px in its fastest
+        # tenth) the bundled network read the fast water 0.94 of the classical methods at stride 3, where that
+        # tenth moved about 7 px, beyond the 5.3 px it reads well at NETWORK_SCALE 1.5; at stride 2, 0.97-0.99.
         capped = max(1, int(largest_displacement // fast))
         if capped < stride:
             stride = capped
