@@ -32,7 +32,6 @@ import bench_unseen_scenes as scenes  # noqa: E402  (puts the plugin's package r
 WORK = os.path.join(os.path.dirname(HERE), "benchmarks", "_work", "stride_target")
 RESULT = os.path.join(os.path.dirname(HERE), "benchmarks", "results", "stride_target.md")
 REFERENCES = ("dis", "farneback")
-READING = "## Reading"
 
 
 def run(stack, water, out, method, target=None):
@@ -184,14 +183,7 @@ def write(rows, columns, args, real=()):
         for r in real:
             lines.append(f"| {r['target']:g} px | {r['stride']} | {r['ratio']:.3f} | {r['phase'][0]:.3f}-"
                          f"{r['phase'][1]:.3f} | {r['median']:.2f} |")
-    reading = ""  # the hand-written reading of the results is kept when the tables are rewritten
-    if os.path.exists(args.output):
-        with open(args.output, encoding="utf-8") as f:
-            old = f.read()
-        if READING in old:
-            reading = "\n" + old[old.index(READING):]
-    with open(args.output, "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n" + reading)
+    scenes.write_keeping_reading(args.output, lines)  # the hand-written reading stays
     scenes.log(f"wrote {args.output}")
 
 

@@ -41,8 +41,6 @@ import bench_heldout as heldout  # noqa: E402
 WORK = os.path.join(REPO, "benchmarks", "_work", "trust")
 RESULT = os.path.join(REPO, "benchmarks", "results", "trust_checks.md")
 SETS = ("heldout", "unseen")
-#: the heading of the hand-written reading of the results, kept when the tables are rewritten
-READING = "## Reading"
 
 
 def log(msg):
@@ -163,15 +161,7 @@ def write(rows, args, consensus_band, check_band):
               f"{100 * np.mean([abs(r['check'] - r['net']) for r in checked]):.1f} % | "
               f"{100 * max(abs(r['check'] - r['net']) for r in checked):.1f} % | {alarms(check_band)} "
               f"({check_band[0]:g}-{check_band[1]:g}) | {alarms((0.95, 1.05))} |"]
-    # the hand-written reading below the tables survives a rerun
-    reading = ""
-    if os.path.exists(args.output):
-        with open(args.output, encoding="utf-8") as f:
-            old = f.read()
-        if READING in old:
-            reading = "\n" + old[old.index(READING):]
-    with open(args.output, "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n" + reading)
+    unseen.write_keeping_reading(args.output, lines)  # the hand-written reading below the tables survives
     log(f"wrote {args.output}")
 
 

@@ -338,15 +338,21 @@ def write(rows, args):
         lines.append(f"| {label} | {np.mean([abs(r['along'] - 1) for r in mine]):.3f} | "
                      f"{max((r['along'] for r in mine), key=lambda a: abs(a - 1)):.3f} | "
                      f"{100 * np.mean([r['rel'] for r in mine]):.1f} | {np.mean([r['seconds'] for r in mine]):.0f} |")
-    reading = ""  # the hand-written reading of the results is kept when the tables are rewritten
-    if os.path.exists(args.output):
-        with open(args.output, encoding="utf-8") as f:
+    write_keeping_reading(args.output, lines)
+    log(f"wrote {args.output}")
+
+
+def write_keeping_reading(path, lines):
+    """Write the generated ``lines`` to ``path``, followed by the hand-written reading of the results
+    (from the READING heading on) that the file held before, if any."""
+    reading = ""
+    if os.path.exists(path):
+        with open(path, encoding="utf-8") as f:
             old = f.read()
         if READING in old:
             reading = "\n" + old[old.index(READING):]
-    with open(args.output, "w", encoding="utf-8") as f:
+    with open(path, "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n" + reading)
-    log(f"wrote {args.output}")
 
 
 if __name__ == "__main__":
