@@ -151,10 +151,24 @@ def navizence(targets):
     return found
 
 
+def _other_options(args):
+    """The scene options a run changed from their defaults, for the table's command line (a table made on
+    other kinds, speeds or without the real clip says so)."""
+    out = ""
+    if args.kinds != ",".join(scenes.KINDS):
+        out += f" --kinds {args.kinds}"
+    if args.speeds != ",".join(str(v) for v in scenes.SPEEDS):
+        out += f" --speeds {args.speeds}"
+    if not args.real:
+        out += " --no-real"
+    return out
+
+
 def write(rows, columns, args, real=()):
     lines = ["# FRAME_STRIDE auto for MF-RAFT: which displacement per stride to aim at", "",
              f"Command: `OMP_NUM_THREADS=2 /usr/bin/python3 benchmarks/bench_stride_target.py --targets "
-             f"{args.targets} --seed {args.seed}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); machine: "
+             f"{args.targets} --seed {args.seed}{_other_options(args)}` "
+             f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); machine: "
              f"{platform.machine()}, {os.cpu_count()} CPU cores, no GPU.", "",
              f"The scenes of `bench_unseen_scenes.py` (foam streaks, low-contrast boils, dense seeding, coarse "
              f"debris; exact shear-flow truth) rendered for seed {args.seed}, not the seed of "
