@@ -3,6 +3,7 @@
 
     python3 benchmarks/bench_exact_motion.py [--weights candidate.safetensors] [--iterations 24,40]
                                              [--scales 0.5,1,2] [--output results/exact_motion.md]
+    python3 benchmarks/bench_exact_motion.py --realisations 5   # results/exact_motion_realisations.md
 
 Scenes, none drawn by the exact-motion training generator (``models/exact_motion.py``) so that weights
 fine-tuned on it are judged on textures they never saw:
@@ -28,6 +29,9 @@ A second table reads the same motion (spectral and navizence textures, 1.5 / 3 /
 the size of the window it is given. (The bundled weights, trained on 64 px crops, read about 1.0 at
 64 px and 1.12-1.20 at the 128 px the engine runs them at: the cause of their speed bias.)
 
+With ``--realisations N`` it writes only the first table, over N draws of the synthetic textures
+(the spread that one draw leaves in a cell; the Navizence crop is one fixed texture).
+
 With ``--scales``, a third table reads the Navizence texture resampled by each factor (as a camera at
 another height would see the same river), on one tile: a network's reading must not depend on the
 texture's scale in pixels either. ``--iterations`` adds the bundled weights at other update-step counts.
@@ -46,6 +50,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.append(os.path.join(REPO, "scripts"))  # package_link: this checkout as the package riverflow
 RESULT = os.path.join(HERE, "results", "exact_motion.md")
+REALISATIONS_RESULT = os.path.join(HERE, "results", "exact_motion_realisations.md")
 CLIP = os.path.join(os.path.dirname(REPO), "shared", "data", "real", "navizence", "navizence_uav_30m.mp4")
 DISPLACEMENTS = (0.5, 1.5, 3.0, 6.0)
 ANGLE = math.radians(17.0)
@@ -175,28 +180,11 @@ def ratios(flow, d):
     return float(np.median(speed)), float(np.median(inner)), float(np.median(speed[ring]))
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--weights", action="append", default=[], metavar="LABEL=PATH",
-                   help="more MF-RAFT weights to judge beside the bundled ones (repeatable)")
-    p.add_argument("--iterations", default="", metavar="N,N",
-                   help="the bundled weights again with these update-iteration counts (the engine uses 12)")
-    p.add_argument("--scales", default="", metavar="F,F",
-                   help="also read the Navizence texture resampled by these factors (a table by texture scale)")
-    p.add_argument("--output", default=RESULT)
-    args = p.parse_args(argv)
-    from package_link import import_checkout
-
-    import_checkout(REPO)
-
-    os.environ.setdefault("OMP_NUM_THREADS", "1")  # NetworkFlow's device selection reads it
-    weights = [tuple(w.split("=", 1)) if "=" in w else (f"MF-RAFT ({os.path.basename(w)})", w) for w in args.weights]
-    table = methods(weights, [int(n) for n in args.iterations.split(",") if n.strip()])
-    images, size = scenes()
-    rng = np.random.default_rng(1)
+def read_scenes(table, images, size, rng, log=True):
+    """[(scene, px per stride, method label, whole-tile ratio, inner, ring)] for every scene and
+    DISPLACEMENTS; ``rng`` draws the static bed of ``spectral + bed``."""
     bed = spectral(rng, size)
     rows = []
-    began = time.time()
     for scene, image in images.items():
         for d in DISPLACEMENTS:
             for label, (run, n) in table.items():
@@ -212,8 +200,80 @@ def main(argv=None):
                     frames = to_grey(move(image, d, n))
                 whole, inner, ring = ratios(run(frames, static), d)
                 rows.append((scene, d, label, whole, inner, ring))
-                print(f"{scene:15s} {d:4.1f} px  {label:28s} {whole:.3f} (inner {inner:.3f}, ring {ring:.3f})",
-                      flush=True)
+                if log:
+                    print(f"{scene:15s} {d:4.1f} px  {label:28s} {whole:.3f} (inner {inner:.3f}, ring {ring:.3f})",
+                          flush=True)
+    return rows
+
+
+def realisations(table, count):
+    """The first table again for ``count`` realisations of the synthetic textures (seeds 0..count-1 of
+    ``scenes``, the bed's seed 1..count; the Navizence crop is one fixed texture): {seed: rows}."""
+    found = {}
+    for seed in range(count):
+        images, size = scenes(seed)
+        found[seed] = read_scenes(table, images, size, np.random.default_rng(seed + 1), log=False)
+        print(f"realisation {seed}: done", flush=True)
+    return found
+
+
+def write_realisations(found, labels, output, count):
+    """Per scene, displacement and method: the lowest-highest ratio over the realisations, and how far
+    one realisation's mean |ratio - 1| lies from another's."""
+    rows = [r for seed in sorted(found) for r in found[seed]]
+    scenes_ = list(dict.fromkeys(r[0] for r in rows))
+    lines = ["# Known-answer motion: how much one texture realisation decides the reading", "",
+             f"`python3 benchmarks/bench_exact_motion.py{''.join(' ' + shlex.quote(a) for a in sys.argv[1:])}` "
+             f"({time.strftime('%Y-%m-%d')}). The first table of `exact_motion.md` for {count} realisations of "
+             "the synthetic textures (`scenes(seed)` for seeds 0-" f"{count - 1}" "; the Navizence crop is one "
+             "fixed texture, so its cells do not spread). Cells: lowest-highest speed read / true displacement "
+             "over the realisations (one 128 px tile each). 1.000 is right.", "",
+             "| scene | px/stride | " + " | ".join(labels) + " |", "|---|---|" + "---|" * len(labels)]
+    for scene in scenes_:
+        for d in DISPLACEMENTS:
+            cells = []
+            for label in labels:
+                v = [r[3] for r in rows if r[0] == scene and r[1] == d and r[2] == label]
+                cells.append(f"{min(v):.3f}-{max(v):.3f}")
+            lines.append(f"| {scene} | {d:g} | " + " | ".join(cells) + " |")
+    lines += ["", "**Mean |ratio - 1|** over the scenes and displacements, one value per realisation "
+              "(lowest-highest):", "", "| method | mean abs error of the ratio |", "|---|---|"]
+    for label in labels:
+        per_seed = [np.mean([abs(r[3] - 1) for r in found[seed] if r[2] == label]) for seed in sorted(found)]
+        lines.append(f"| {label} | {min(per_seed):.3f}-{max(per_seed):.3f} |")
+    os.makedirs(os.path.dirname(output), exist_ok=True)
+    with open(output, "w", encoding="utf-8") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print(f"wrote {output}")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--weights", action="append", default=[], metavar="LABEL=PATH",
+                   help="more MF-RAFT weights to judge beside the bundled ones (repeatable)")
+    p.add_argument("--iterations", default="", metavar="N,N",
+                   help="the bundled weights again with these update-iteration counts (the engine uses 12)")
+    p.add_argument("--scales", default="", metavar="F,F",
+                   help="also read the Navizence texture resampled by these factors (a table by texture scale)")
+    p.add_argument("--realisations", type=int, default=0, metavar="N",
+                   help="only the first table, over N realisations of the synthetic textures (the spread one "
+                        "texture draw leaves); written to results/exact_motion_realisations.md unless --output")
+    p.add_argument("--output", default=RESULT)
+    args = p.parse_args(argv)
+    from package_link import import_checkout
+
+    import_checkout(REPO)
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")  # NetworkFlow's device selection reads it
+    weights = [tuple(w.split("=", 1)) if "=" in w else (f"MF-RAFT ({os.path.basename(w)})", w) for w in args.weights]
+    table = methods(weights, [int(n) for n in args.iterations.split(",") if n.strip()])
+    if args.realisations:
+        write_realisations(realisations(table, args.realisations), list(table),
+                           args.output if args.output != RESULT else REALISATIONS_RESULT, args.realisations)
+        return
+    images, size = scenes()
+    began = time.time()
+    rows = read_scenes(table, images, size, np.random.default_rng(1))
     sizes = []
     for label, (run, n) in table.items():
         if n is None:

@@ -49,7 +49,9 @@ DEFAULT_SYMMETRIES = 4
 #: |along-flow ratio - 1| from 0.026 to 0.015 (worst 0.914 -> 0.977: foam streaks at 2 m/s read 0.914 at
 #: 1.7 px per stride and 0.988 at 3.3 px); aiming at 4.5 px read the fast scenes 5-6 % fast (5.8 px,
 #: beyond the trained range as the network sees it at 1.5). A known translation reads the same way:
-#: 0.89-0.92 at 0.5 px, 0.95-1.01 at 1.5 px, 0.95-1.02 at 3 px (benchmarks/results/exact_motion.md).
+#: 0.89-0.92 at 0.5 px, 0.95-1.01 at 1.5 px, 0.95-1.02 at 3 px (benchmarks/results/exact_motion.md, one
+#: draw of each texture); over 10 draws of the synthetic textures 0.887-1.031 at 0.5 px and 0.991-1.046
+#: at 3 px: the reading depends least on the texture there (exact_motion_realisations.md).
 SHIPPED_TRAINED_DISPLACEMENT = (0.3, 8.0, 3.0)
 
 #: NETWORK_SCALE 0 (auto) for the bundled MF-RAFT weights: the network sees each tile resampled to 1.5 x
