@@ -1,6 +1,6 @@
 """Which displacement per stride DIS and Farneback read best: FRAME_STRIDE auto aimed at several.
 
-One command (QGIS not needed, about 4 minutes)::
+One command (QGIS not needed; about 10 minutes on 2 cores with nothing cached, the scenes rendered)::
 
     OMP_NUM_THREADS=2 /usr/bin/python3 benchmarks/bench_classical_stride_target.py [--targets 2,3,4]
 
