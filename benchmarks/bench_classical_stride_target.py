@@ -33,6 +33,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import bench_unseen_scenes as scenes  # noqa: E402  (puts the plugin's package root on sys.path)
+from markdown_results import write_keeping_reading  # noqa: E402
 import bench_stride_target as networks  # noqa: E402  (its seed-11 stacks)
 
 WORK = os.path.join(HERE, "_work", "classical_stride_target")
@@ -190,7 +191,7 @@ def write(found, real, args, targets, seeds, kinds, speeds):
         for label, stride, f, s in real["sweep"]:
             lines.append(f"| {label} | {stride} | {f:.3f} | {f / first[label][0]:.3f} | {s:.3f} | "
                          f"{s / first[label][1]:.3f} |")
-    scenes.write_keeping_reading(args.output, lines)
+    write_keeping_reading(args.output, lines)
 
 
 def main(argv=None):

@@ -30,6 +30,7 @@ import json
 import math
 import os
 import platform
+import shlex
 import sys
 import time
 
@@ -37,6 +38,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(REPO, "scripts"))
 import train_bundled_weights as recipe  # noqa: E402  (presets, clip size, chain functions)
+from markdown_results import write_keeping_reading  # noqa: E402
 
 WORK = os.path.join(REPO, "benchmarks", "_work", "heldout")
 RESULT = os.path.join(REPO, "benchmarks", "results", "heldout.md")
@@ -311,11 +313,12 @@ def main(argv=None):
         results = results.replace(".json", f"_d{args.duration:g}.json")
     with open(os.path.join(WORK, results), "w", encoding="utf-8") as f:
         json.dump(rows, f, indent=1)
-    write_markdown(rows, seeds, strides, labels, args.output)
+    write_markdown(rows, seeds, strides, labels, args.output, sys.argv[1:] if argv is None else argv)
     log(f"wrote {args.output}")
 
 
-def write_markdown(rows, seeds, strides, labels, output=RESULT):
+def write_markdown(rows, seeds, strides, labels, output=RESULT, command=()):
+    """``command``: the options the benchmark was run with, as typed (its command line)."""
     weights = {}
     for path in (BUNDLED, RAFT2):
         path = WEIGHTS_IN_USE.get(path, path)
@@ -324,10 +327,7 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT):
     title = "the bundled MF-RAFT weights" if not WEIGHTS_IN_USE else "MF-RAFT weights given on the command line"
     lines = [f"# Held-out evaluation of {title}", "",
              "Command: `/usr/bin/python3 benchmarks/bench_heldout.py"
-             + "".join(f" {flag} {os.path.relpath(WEIGHTS_IN_USE[path], REPO)}"
-                       for flag, path in (("--weights", BUNDLED), ("--two-frame-weights", RAFT2))
-                       if path in WEIGHTS_IN_USE)
-             + (f" --duration {DURATION['value']:g}" if DURATION["value"] != HELDOUT_DURATION else "") + "` "
+             + "".join(" " + shlex.quote(a) for a in command) + "` "
              f"(seeds {', '.join(map(str, seeds))}; strides {', '.join(map(str, strides))} at 30 fps, "
              "x0.6 for the 10 fps `small` preset).", "",
              f"Machine: {platform.machine()} {platform.system()}, {os.cpu_count()} CPU cores (shared), no GPU. "
@@ -356,46 +356,79 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT):
              "along-flow speed ratio = median over the faster 70 % of the cells of the method's velocity "
              "projected on the reference direction, divided by the reference speed. Time: CPU wall time of the "
              "velocity step (adaptation included).", ""]
+    # several seeds: a Seed column tells their rows apart
+    several = len(seeds) > 1
+    seed_head, seed_rule = ("Seed | ", "---|") if several else ("", "")
+
+    def seed_cell(r):
+        return f"{r['seed']} | " if several else ""
+
     for ref, title in (("truth", "against the TRUE field (true_velocity.tif)"),
                        ("fem", "against the FEM reference (mesh.slf rasterised on the stack grid)")):
         lines += [f"## All water cells, {title}", "",
-                  "| Preset | Stride | Method | EPE_phys (m/s) | EPE/mean (%) | along-flow speed ratio | "
+                  f"| Preset | {seed_head}Stride | Method | EPE_phys (m/s) | EPE/mean (%) | along-flow speed ratio | "
                   "AAE Eq. 11 (deg) | Angle (deg) | MAPE (%) | RMSE (m/s) | EPE (px) | FL (%) | Cells | Time (s) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  f"|---|{seed_rule}---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             m = r[ref]
-            lines.append(f"| {r['preset']} | {r['stride']} | {r['method']} | {fmt(m['epe_ms'])} | "
+            lines.append(f"| {r['preset']} | {seed_cell(r)}{r['stride']} | {r['method']} | {fmt(m['epe_ms'])} | "
                          f"{fmt(100 * m['epe_ms'] / r['mean_speed'], 1)} | {fmt(m.get('along'), 3)} | "
                          f"{fmt(m['aae11'], 2)} | "
                          f"{fmt(m['angle'], 2)} | {fmt(m['mape'], 1)} | {fmt(m['rmse'])} | {fmt(m['epe_px'], 2)} | "
                          f"{fmt(m['fl'], 1)} | {m['count']} | {fmt(r['seconds'], 0)} |")
         lines.append("")
     lines += ["## Slowest 15 % of reference speeds removed, against the TRUE field", "",
-              "| Preset | Stride | Method | EPE_phys (m/s) | AAE Eq. 11 (deg) | Angle (deg) | MAPE (%) | RMSE (m/s) |",
-              "|---|---|---|---|---|---|---|---|"]
+              f"| Preset | {seed_head}Stride | Method | EPE_phys (m/s) | AAE Eq. 11 (deg) | Angle (deg) | MAPE (%) | "
+              "RMSE (m/s) |",
+              f"|---|{seed_rule}---|---|---|---|---|---|---|"]
     for r in rows:
         m = r["truth"]["filtered"]
-        lines.append(f"| {r['preset']} | {r['stride']} | {r['method']} | {fmt(m['epe_ms'])} | {fmt(m['aae11'], 2)} |"
+        lines.append(f"| {r['preset']} | {seed_cell(r)}{r['stride']} | {r['method']} | {fmt(m['epe_ms'])} | "
+                     f"{fmt(m['aae11'], 2)} |"
                      f" {fmt(m['angle'], 2)} | {fmt(m['mape'], 1)} | {fmt(m['rmse'])} |")
     lines.append("")
     lines += aims(rows)
+    lines += summary(rows, labels)
     os.makedirs(os.path.dirname(os.path.abspath(output)), exist_ok=True)
-    with open(output, "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
+    write_keeping_reading(output, lines)  # a reading written by hand below the tables stays
+
+
+def summary(rows, labels):
+    """Per method, over every preset, seed and stride run: the along-flow ratio's spread and mean error
+    against the TRUE field, and the mean EPE_phys."""
+    import numpy as np
+
+    out = ["## Summary over the cases, against the TRUE field", "",
+           "| Method | cases | mean \\|along - 1\\| | along within 0.97-1.03 | lowest / highest along | "
+           "mean EPE_phys (m/s) | mean EPE/mean speed (%) |", "|---|---|---|---|---|---|---|"]
+    for label in labels:
+        mine = [r for r in rows if r["method"] == label and r["truth"].get("along") is not None]
+        if not mine:
+            continue
+        along = np.array([r["truth"]["along"] for r in mine])
+        epe = [r["truth"]["epe_ms"] for r in mine]
+        rel = [100 * r["truth"]["epe_ms"] / r["mean_speed"] for r in mine]
+        out.append(f"| {label} | {len(mine)} | {np.mean(np.abs(along - 1)):.3f} | "
+                   f"{int(np.sum((along >= 0.97) & (along <= 1.03)))} | {along.min():.3f} / {along.max():.3f} | "
+                   f"{np.mean(epe):.4f} | {np.mean(rel):.1f} |")
+    return out + [""]
 
 
 def aims(rows):
-    """The aims of issue 16, per preset and stride, against the TRUE field."""
+    """The aims of issue 16, per preset, seed and stride, against the TRUE field: of the adapted MF-RAFT
+    rows, or of the plain MF-RAFT rows (the toolbox's default for the bundled weights, whose auto
+    adaptation declines at their NETWORK_SCALE) where no adapted rows were run."""
+    judged = "MF-RAFT (adapted)" if any(r["method"] == "MF-RAFT (adapted)" for r in rows) else "MF-RAFT"
     out = ["## Aims (issue 16), per preset and stride, against the TRUE field", "",
-           "| Preset | Stride | adapted MF-RAFT along-flow ratio | within 0.97-1.03 | EPE below DIS | below "
+           f"| Preset | Seed | Stride | {judged} along-flow ratio | within 0.97-1.03 | EPE below DIS | below "
            "Farneback | below both | below unadapted MF-RAFT | time / unadapted |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|"]
     keys = sorted({(r["preset"], r["seed"], r["stride"]) for r in rows}, key=lambda k: (rows and k))
     yes = {True: "yes", False: "**no**", None: "n/a"}
-    both = cases = 0
+    both = cases = inside = 0
     for preset, seed, stride in keys:
         by = {r["method"]: r for r in rows if (r["preset"], r["seed"], r["stride"]) == (preset, seed, stride)}
-        mf = by.get("MF-RAFT (adapted)")
+        mf = by.get(judged)
         if mf is None:
             continue
         t = mf["truth"]
@@ -408,12 +441,15 @@ def aims(rows):
         two = None if better("DIS") is None or better("Farneback") is None else better("DIS") and better("Farneback")
         cases += 1
         both += bool(two)
-        plain = by.get("MF-RAFT")
+        inside += bool(within)
+        plain = by.get("MF-RAFT") if judged != "MF-RAFT" else None
         slower = (fmt(mf["seconds"] / plain["seconds"], 2) if plain and mf.get("seconds") and plain.get("seconds")
                   else "n/a")
-        out.append(f"| {preset} | {stride} | {fmt(ratio, 3)} | {yes[within]} | {yes[better('DIS')]} | "
-                   f"{yes[better('Farneback')]} | {yes[two]} | {yes[better('MF-RAFT')]} | {slower} |")
-    out += ["", f"Adapted MF-RAFT below both DIS and Farneback in {both} of {cases} cases (aim: 8 of 10).", ""]
+        out.append(f"| {preset} | {seed} | {stride} | {fmt(ratio, 3)} | {yes[within]} | {yes[better('DIS')]} | "
+                   f"{yes[better('Farneback')]} | {yes[two]} | {yes[better('MF-RAFT') if plain else None]} | "
+                   f"{slower} |")
+    out += ["", f"{judged}: along-flow ratio within 0.97-1.03 in {inside} of {cases} cases (aim: all); EPE below "
+            f"both DIS and Farneback in {both} of {cases} cases (aim: 8 of 10).", ""]
     return out
 
 

@@ -28,6 +28,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import bench_unseen_scenes as scenes  # noqa: E402  (puts the plugin's package root on sys.path)
+from markdown_results import write_keeping_reading  # noqa: E402
 
 WORK = os.path.join(os.path.dirname(HERE), "benchmarks", "_work", "stride_target")
 RESULT = os.path.join(os.path.dirname(HERE), "benchmarks", "results", "stride_target.md")
@@ -197,7 +198,7 @@ def write(rows, columns, args, real=()):
         for r in real:
             lines.append(f"| {r['target']:g} px | {r['stride']} | {r['ratio']:.3f} | {r['phase'][0]:.3f}-"
                          f"{r['phase'][1]:.3f} | {r['median']:.2f} |")
-    scenes.write_keeping_reading(args.output, lines)  # the hand-written reading stays
+    write_keeping_reading(args.output, lines)  # the hand-written reading stays
     scenes.log(f"wrote {args.output}")
 
 

@@ -36,6 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import bench_unseen_scenes as unseen  # noqa: E402  (also puts the plugin on the path as ``riverflow``)
+from markdown_results import write_keeping_reading  # noqa: E402
 import bench_heldout as heldout  # noqa: E402
 
 WORK = os.path.join(REPO, "benchmarks", "_work", "trust")
@@ -161,7 +162,7 @@ def write(rows, args, consensus_band, check_band):
               f"{100 * np.mean([abs(r['check'] - r['net']) for r in checked]):.1f} % | "
               f"{100 * max(abs(r['check'] - r['net']) for r in checked):.1f} % | {alarms(check_band)} "
               f"({check_band[0]:g}-{check_band[1]:g}) | {alarms((0.95, 1.05))} |"]
-    unseen.write_keeping_reading(args.output, lines)  # the hand-written reading below the tables survives
+    write_keeping_reading(args.output, lines)  # the hand-written reading below the tables survives
     log(f"wrote {args.output}")
 
 

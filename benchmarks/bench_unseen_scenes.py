@@ -38,13 +38,12 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 from bench_velocity import _pkgroot  # noqa: E402  (a folder whose ``riverflow`` links to this plugin)
+from markdown_results import write_keeping_reading  # noqa: E402
 
 sys.path.insert(0, _pkgroot())
 
 WORK = os.path.join(REPO, "benchmarks", "_work", "unseen")
 RESULT = os.path.join(REPO, "benchmarks", "results", "unseen_scenes.md")
-#: the heading of the hand-written reading of the results, kept when the tables are rewritten
-READING = "## Reading"
 KINDS = ("foam", "boils", "seeding", "debris")
 SPEEDS = (0.8, 2.0, 3.5)
 #: label -> (engine method, extra options); everything else the toolbox's defaults
@@ -340,19 +339,6 @@ def write(rows, args):
                      f"{100 * np.mean([r['rel'] for r in mine]):.1f} | {np.mean([r['seconds'] for r in mine]):.0f} |")
     write_keeping_reading(args.output, lines)
     log(f"wrote {args.output}")
-
-
-def write_keeping_reading(path, lines):
-    """Write the generated ``lines`` to ``path``, followed by the hand-written reading of the results
-    (from the READING heading on) that the file held before, if any."""
-    reading = ""
-    if os.path.exists(path):
-        with open(path, encoding="utf-8") as f:
-            old = f.read()
-        if READING in old:
-            reading = "\n" + old[old.index(READING):]
-    with open(path, "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n" + reading)
 
 
 if __name__ == "__main__":
