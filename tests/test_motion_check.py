@@ -200,6 +200,58 @@ def test_the_motion_warning_speaks_of_the_water_and_says_what_to_try():
     assert "does not move with the water" in warning and "FRAME_STRIDE 0 (auto)" in warning
 
 
+class _RawReadings(_Readings):
+    """A stand-in probe tile that read the frames as they are (no temporal background)."""
+
+    raw = True
+
+
+def test_a_probe_pulled_low_itself_makes_the_motion_check_a_bound():
+    """A probe on raw frames whose reading grows faster than the stride (2.0 px at stride 5, 4.6 at 10:
+    15 % faster) is pulled low itself: a result 1.30 times its reading read *up to* 30 % high, one 0.5
+    times it *at least* 50 % low. A probe that removed the background keeps its plain verdicts."""
+    pulled = MotionProbe(_RawReadings(lambda s: 0.46 * s), (5, 10), (2.0, 4.6))
+    assert pulled.pulled and pulled.scaling == pytest.approx(1.15)
+    _, high = motion_messages(1.30, pulled, 5, "DIS")
+    assert "read up to 30 % high" in high and "The probe itself reads low on these frames" in high
+    assert "grew 15 % faster than the stride" in high and "Do not use it" not in high
+    _, low = motion_messages(0.5, pulled, 5, "DIS")
+    assert "read at least 50 % low" in low
+    plain = MotionProbe(_Readings(lambda s: 0.46 * s), (5, 10), (2.0, 4.6))  # background removed
+    assert not plain.pulled
+    _, high = motion_messages(1.30, plain, 5, "DIS")
+    assert "read about 30 % high. Do not use it for a discharge" in high
+    steady = MotionProbe(_RawReadings(lambda s: 0.44 * s), (5, 10), (2.2, 4.4))  # grows with the stride
+    assert not steady.pulled
+
+
+def test_on_a_short_clip_over_a_static_bed_the_stated_bound_holds(tmp_path):
+    """0.2 px per frame east seen through a 40 % static bed, 40 frames: the pattern travels 8 px, too little
+    for the probe's temporal background, and the bed pulls the probe's raw reading (stride 15 / 30: it grows
+    faster than the stride). DIS at stride 10 after its median background reads 1.26 of the truth (the
+    median still holds part of the pattern); the check says up to 36 % high and that the probe reads low:
+    the true excess lies within the bound it states."""
+    import re
+
+    from velocity_fixtures import texture
+
+    from riverflow.engine.geotiff import read_velocity_raster
+
+    bed = texture((128, 128), seed=5, grain=2.0)
+    write_stack(tmp_path / "s.tif", moving_frames((128, 128), 40, 0.2, 0.0, seed=3, static=bed, static_weight=0.4),
+                res=0.01, fps=25.0)
+    logs = []
+    res = estimate_velocity(str(tmp_path / "s.tif"), "dis", str(tmp_path / "v.tif"), frame_stride=10,
+                            progress=Progress(info=logs.append))
+    truth = 0.2 * 0.01 * 25.0
+    excess = float(np.nanmedian(read_velocity_raster(str(tmp_path / "v.tif")).u)) / truth - 1.0
+    (warning,) = [m for m in logs if m.startswith("Warning: the result moves")]
+    assert "The probe itself reads low on these frames" in warning
+    bound = float(re.search(r"read up to (\d+) % high", warning).group(1)) / 100.0
+    assert res.motion_ratio == pytest.approx(1.0 + bound, abs=0.006)
+    assert 0.15 < excess <= bound  # it does read high, and by no more than the check says
+
+
 def test_a_texture_moving_with_the_water_passes_the_check_at_any_given_stride(tmp_path):
     """1.0 px per frame east, background none: stride 3 reads 3 px, as the probe; no warning."""
     write_stack(tmp_path / "s.tif", moving_frames((128, 128), 30, 1.0, 0.0, seed=5), res=0.01, fps=25.0)

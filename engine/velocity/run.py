@@ -675,7 +675,21 @@ def motion_messages(ratio, probe, stride, label):
     if ratio < low:
         what = ("followed something that does not move with the water (the bed seen through calm clear water, "
                 "fixed glare, what the background subtraction left, or camera motion the stabilisation missed)")
-        effect = f"its speeds read about {100 * (1 - ratio):.0f} % low"
+        # a probe pulled low itself makes the deficit a lower bound
+        effect = f"its speeds read {'at least' if probe.pulled else 'about'} {100 * (1 - ratio):.0f} % low"
+    elif probe.pulled:
+        # The probe is pulled low itself (raw frames, a reading that grows faster than the stride): the
+        # excess is then an upper bound. On the held-out calm surveys DIS read the truth (0.998-1.051) where
+        # this check found 1.30-1.37; on a short clip over a static bed it read 1.26 where the check found
+        # 1.36 (tests/test_motion_check.py): which of the two a result is, the probe cannot tell.
+        return [line, f"Warning: the result moves {found:.2f} px per stride where the quick DIS probe found about "
+                      f"{expected:.2f} px: {label} may have followed something that moves faster than the water's "
+                      f"surface pattern (waves, glints, camera motion), and read up to {100 * (ratio - 1):.0f} % "
+                      "high. The probe itself reads low on these frames (its reading grew "
+                      f"{100 * (probe.scaling - 1):.0f} % faster than the stride: something static pulls it towards "
+                      "zero, and the clip is too short for a temporal background), so part or all of the difference "
+                      "may be the probe's. Check the result against a float or a gauging before using it for a "
+                      "discharge; FRAME_STRIDE 0 (auto), a longer clip or another METHOD may agree better."]
     else:
         what = "followed something that moves faster than the water's surface pattern (waves, glints, camera motion)"
         effect = f"its speeds read about {100 * (ratio - 1):.0f} % high"

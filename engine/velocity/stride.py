@@ -61,6 +61,11 @@ PULL_LIMIT = 0.10
 #: the fast water of the probe: this percentile of the displacement over its water. FRAME_STRIDE auto keeps
 #: it within what the method reads well, as well as bringing the median near the method's target
 FAST_PERCENTILE = 90
+#: a probe on the frames as they are (no temporal background: the clip is too short) whose reading grows
+#: this much faster than the stride is itself pulled low by something static, and its surface motion is
+#: too low: against the truth of the held-out surveys it read 1.5-7 % low at scalings of 1.009-1.019 and
+#: 4-30 % low at 1.028-1.162 (benchmarks/results/motion_probe.md)
+PULLED_SCALING = 1.02
 
 
 class ProbeTile:
@@ -91,6 +96,8 @@ class ProbeTile:
         travel = self.displacement(1) * (stack.frame_count - 1)
         if stack.frame_count < preprocess.BACKGROUND_MIN_FRAMES or not travel >= PROBE_MIN_TRAVEL_PX:
             self.background = None
+        #: the probe reads the frames as they are, static bed and glare included
+        self.raw = self.background is None
 
     def displacement(self, stride):
         """Median DIS displacement (px per ``stride`` stack frames) over the water; NaN where none.
@@ -184,6 +191,12 @@ class MotionProbe:
         if not self.found_motion or not np.isfinite(fast):
             return math.nan
         return fast / self.strides[1]
+
+    @property
+    def pulled(self):
+        """The probe read the frames as they are and its reading grew faster than the stride
+        (PULLED_SCALING): something static pulls it, so the surface moves faster than it says."""
+        return bool(getattr(self._tile, "raw", False) and self.found_motion and self.scaling > PULLED_SCALING)
 
     def expected(self, stride):
         """The surface's displacement at ``stride`` (px)."""
