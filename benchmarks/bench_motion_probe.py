@@ -52,7 +52,7 @@ def probe_row(stack_path, water, true_speed, res):
             h, w = min(truth.shape[0], inside.shape[0]), min(truth.shape[1], inside.shape[1])
             true_per_frame = float(np.nanmedian(truth[:h, :w][inside[:h, :w]])) / stack.fps / res
             ratio = probe.per_frame / true_per_frame
-        return (probe.strides, "none" if probe._tile.raw else "median", probe.scaling, probe.pulled, ratio)
+        return (probe.strides, "none" if probe.raw_frames else "median", probe.scaling, probe.pulled, ratio)
     finally:
         stack.close()
 

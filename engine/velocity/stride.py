@@ -193,10 +193,15 @@ class MotionProbe:
         return fast / self.strides[1]
 
     @property
+    def raw_frames(self):
+        """The probe read the frames as they are: the clip was too short for a temporal background."""
+        return bool(getattr(self._tile, "raw", False))  # (test stand-ins say so, or remove a background)
+
+    @property
     def pulled(self):
         """The probe read the frames as they are and its reading grew faster than the stride
         (PULLED_SCALING): something static pulls it, so the surface moves faster than it says."""
-        return bool(getattr(self._tile, "raw", False) and self.found_motion and self.scaling > PULLED_SCALING)
+        return self.raw_frames and self.found_motion and self.scaling > PULLED_SCALING
 
     def expected(self, stride):
         """The surface's displacement at ``stride`` (px)."""
