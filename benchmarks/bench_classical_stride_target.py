@@ -14,8 +14,8 @@ of ``unseen_scenes.md``, which judges the choice. Scored as ``bench_unseen_scene
 the water and the along-flow speed ratio over the faster 70 % of it. On the Navizence clip (real
 footage, no truth; the stack of ``bench_real_footage.py``, when it exists) it reports the stride each
 target gives and how the median speed over the fast and the slow water changes with FRAME_STRIDE 1-4:
-the synthetic scenes' surface pattern changes slowly (a 6 s cross-fade), real white water much faster,
-and a longer stride reads such water lower.
+there every longer stride reads lower, which the synthetic scenes (their pattern cross-fades over 6 s)
+do not show; the cause is open (the reading in the result file lists what was tried).
 
 Writes ``benchmarks/results/classical_stride_target.md``; the velocity rasters go to
 ``benchmarks/_work/classical_stride_target/`` (keyed by scene, method and target only: delete the folder
@@ -41,7 +41,6 @@ RESULT = os.path.join(HERE, "results", "classical_stride_target.md")
 METHODS = (("dis", "DIS"), ("farneback", "Farneback"))
 #: seed -> where its scene stacks live (each benchmark renders its own seed's scenes)
 SEEDS = {11: networks.WORK, 7: scenes.WORK}
-CHOOSE_SEED, JUDGE_SEED = 11, 7
 
 
 def run(stack, water, out, method, target):
@@ -142,6 +141,7 @@ def write(found, real, args, targets, seeds, kinds, speeds):
     options += "" if args.seeds == "11,7" else f" --seeds {args.seeds}"
     options += "" if args.kinds == ",".join(scenes.KINDS) else f" --kinds {args.kinds}"
     options += "" if args.speeds == ",".join(str(v) for v in scenes.SPEEDS) else f" --speeds {args.speeds}"
+    options += "" if args.real else " --no-real"
     lines = ["# FRAME_STRIDE auto for DIS and Farneback: which displacement per stride to aim at", "",
              f"Command: `OMP_NUM_THREADS=2 /usr/bin/python3 benchmarks/bench_classical_stride_target.py{options}` "
              f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}); machine: {platform.machine()}, "
