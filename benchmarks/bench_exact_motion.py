@@ -157,9 +157,12 @@ def methods(weights, iterations=()):
         # read by window size and texture scale; the engine's default 1.5 for the bundled weights is the
         # scale table's x1.5 column at a window 2/3 the size
         net = NetworkFlow(path, "cpu", steps, symmetries=4, scale=1.0)
+        # weights that learnt from frames with the temporal median removed get the static layer removed,
+        # as the engine does for them (and as DIS and Farneback get it here)
+        removes_static = net.background_min_travel_px is None
 
         def run(frames, static):
-            return net(preprocess.prepare_window(frames, None, True))
+            return net(preprocess.prepare_window(frames, static if removes_static else None, True))
         return run, net.sequence_length
 
     table = {"MF-RAFT (bundled)": network(default_model_path())}

@@ -64,17 +64,20 @@ WEIGHTS_IN_USE = {}
 #: label -> (engine method, weights, preprocessing (background, contrast), orientation-averaging passes,
 #: other engine settings)
 METHODS = {
-    # the networks with the plugin's defaults for them: raw frames (as trained; SUBTRACT_BACKGROUND auto
-    # picks raw frames on these clips, whose pattern travels under 48 px; on --duration 4 clips it removes
-    # the median weighted by the local motion, which the "(median background)" row, the median removed
-    # everywhere, approximates), contrast normalisation,
+    # the networks with the plugin's defaults for them: SUBTRACT_BACKGROUND auto (weights trained on raw
+    # frames see raw frames on these clips, whose pattern travels under 48 px; on --duration 4 clips the
+    # median is removed weighted by the local motion, which the "(median background)" row, the median
+    # removed everywhere, approximates; weights trained with the median removed get it removed
+    # everywhere), contrast normalisation,
     # every window one stride apart with the 4 orientations spread over the windows, and the toolbox's
     # default self-supervised adaptation (ADAPTATION_STEPS -1) or none
-    "MF-RAFT (adapted)": ("mf-raft", BUNDLED, ("none", True), 4, {"adaptation_steps": -1}),
-    "MF-RAFT": ("mf-raft", BUNDLED, ("none", True), 4, {}),
-    "MF-RAFT (1 pass)": ("mf-raft", BUNDLED, ("none", True), 1, {}),
+    "MF-RAFT (adapted)": ("mf-raft", BUNDLED, ("auto", True), 4, {"adaptation_steps": -1}),
+    "MF-RAFT": ("mf-raft", BUNDLED, ("auto", True), 4, {}),
+    "MF-RAFT (1 pass)": ("mf-raft", BUNDLED, ("auto", True), 1, {}),
+    # SUBTRACT_BACKGROUND none whatever the weights ask for (raw frames to weights trained on them or not)
+    "MF-RAFT (no background)": ("mf-raft", BUNDLED, ("none", True), 4, {}),
     # the network on the stack's own pixels (NETWORK_SCALE 1), the default before 2026-12-22
-    "MF-RAFT (scale 1)": ("mf-raft", BUNDLED, ("none", True), 4, {"network_scale": 1.0}),
+    "MF-RAFT (scale 1)": ("mf-raft", BUNDLED, ("auto", True), 4, {"network_scale": 1.0}),
     "RAFT 2-frame (adapted)": ("raft", RAFT2, ("none", True), 4, {"adaptation_steps": -1}),
     "RAFT 2-frame (1 pass)": ("raft", RAFT2, ("none", True), 1, {}),
     "MF-RAFT (median background)": ("mf-raft", BUNDLED, ("median", True), 4, {}),

@@ -22,7 +22,8 @@ speed) and the water polygon as MASK; scored
 over the water cells against the truth: EPE_phys (m/s) and the along-flow speed ratio (median over
 the faster 70 % of the cells, the held-out table's definition). Writes
 ``benchmarks/results/unseen_scenes.md``; stacks and outputs under ``benchmarks/_work/unseen/``, the
-outputs keyed by scene and row label only: delete them after changing the engine or the weights.
+outputs keyed by scene, row label and (networks) the weights' digest: delete them after changing the
+engine.
 """
 
 import argparse
@@ -275,7 +276,8 @@ def main(argv=None):
                 f"{scene.theta:.0f} deg): stack {time.time() - began:.0f} s")
             for label in args.methods.split(","):
                 name, extra = METHODS[label]
-                out = os.path.join(WORK, f"{kind}_{umax:g}_{scene.seed}_{label.replace(' ', '_')}.tif")
+                out = os.path.join(WORK, f"{kind}_{umax:g}_{scene.seed}_{label.replace(' ', '_')}"
+                                         f"{weights_tag(name)}.tif")
                 if not os.path.exists(out):
                     began = time.time()
                     settings = dict(mask=water, frame_stride=0, background="auto", adaptation_steps=-1,
@@ -292,6 +294,16 @@ def main(argv=None):
                 log(f"  {label}: along {m['along']:.3f}, EPE {m['epe']:.3f} m/s ({100 * m['rel']:.1f} %), stride "
                     f"{m['stride']}, {m['seconds']:.0f} s")
     write(rows, args)
+
+
+def weights_tag(method):
+    """``_w<digest>`` of the weights a network row runs (new bundled weights are run anew), else ''."""
+    if method not in ("mf-raft", "raft"):
+        return ""
+    from bench_heldout import digest
+    from riverflow.models.inference import default_model_path, default_two_frame_model_path
+
+    return "_w" + digest(default_model_path() if method == "mf-raft" else default_two_frame_model_path())
 
 
 def methods_argument(methods):

@@ -26,6 +26,12 @@ within a fraction of a pixel of ``u``). The same
 photometric randomisation and square symmetries (imagery and vectors
 together) as the FEM-supported patches follow (``dataset.randomise``).
 
+Clip instances (:func:`make_clip_instance`) render a whole stack the same way and hand the network
+one window of it as the velocity engine would after removing the stack's temporal median (the static
+bed's remedy, ``engine/velocity/preprocess.py``): on short clips that median still holds a blurred
+copy of the moving pattern, which weights trained on raw frames misread (1.0-2.5 x the truth on
+the held-out 1 s clips); weights trained on clips learn to read through it.
+
 Everything is drawn from ``numpy.random.default_rng([seed, epoch, index])``:
 a given instance is the same on every run and in every worker.
 """
@@ -92,10 +98,16 @@ def surface_texture(rng, shape):
     return tex / (tex.std() + 1e-9)
 
 
-def flow_field(rng, shape):
-    """A steady flow (2, h, w) in px per stride: a uniform part with smooth variations."""
+def draw_magnitude(rng):
+    """The uniform part's displacement per stride (px), log-uniform over :data:`DISPLACEMENT_RANGE`."""
     lo, hi = DISPLACEMENT_RANGE
-    magnitude = math.exp(rng.uniform(math.log(lo), math.log(hi)))
+    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+
+def flow_field(rng, shape, magnitude=None):
+    """A steady flow (2, h, w) in px per stride: a uniform part with smooth variations."""
+    if magnitude is None:
+        magnitude = draw_magnitude(rng)
     direction = rng.uniform(0, 2 * math.pi)
     scale = float(rng.uniform(40.0, 160.0))
     gain = 1.0 + rng.uniform(0.0, 0.35) * _smooth(rng, shape, scale)
@@ -111,21 +123,21 @@ def _sample(image, x, y):
                      borderMode=cv2.BORDER_REFLECT101)
 
 
-def trajectory_origins(flow, strides, direction=-1.0):
+def trajectory_origins(flow, strides, direction=-1.0, substep=SUBSTEP):
     """For every pixel x, the point ``phi_-k(x)`` that reaches x after k strides, k = 0..strides-1.
 
-    Backward integration (midpoint rule, :data:`SUBSTEP` strides a step) of the steady field,
-    sampled bilinearly; returns a list of (x, y) coordinate arrays. ``direction`` +1: forwards,
+    Backward integration (midpoint rule, ``substep`` strides a step, 1 / an integer) of the steady
+    field, sampled bilinearly; returns a list of (x, y) coordinate arrays. ``direction`` +1: forwards,
     the points x reaches after k strides.
     """
     import cv2
 
-    step = -float(direction) * SUBSTEP
+    per = max(1, int(round(1.0 / substep)))
+    step = -float(direction) / per
 
     h, w = flow.shape[1:]
     gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
     x, y = gx.copy(), gy.copy()
-    per = int(round(1.0 / SUBSTEP))
     out = [(x.copy(), y.copy())]
     for _ in range(1, strides):
         for _ in range(per):
@@ -186,13 +198,108 @@ def make_instance(rng, size, sequence_length):
     return np.clip(frames, 0.0, 255.0).astype(np.float32), flow.astype(np.float32), valid
 
 
+#: clip instances (:func:`make_clip_instance`): the network's stride in stack frames, the stack's length
+#: (frames, drawn log-uniformly) and the most the pattern travels over it (px)
+CLIP_STRIDES = (1, 4)
+CLIP_FRAMES = (10, 60)
+CLIP_MAX_TRAVEL_PX = 200.0
+
+
+def make_clip_instance(rng, size, sequence_length, info=None):
+    """One window as the velocity engine hands it to a network after removing the stack's temporal median.
+
+    A whole stack of ``M`` frames (the network's stride ``s`` stack frames, so the pattern moves
+    ``1 / s`` of the per-stride displacement from frame to frame) is rendered exactly as in
+    :func:`make_instance` (static bed, bank, renewal), photometrically randomised as a video would be
+    (brightness, gamma, flicker, noise per frame, before any processing), then one window of
+    ``sequence_length`` frames ``s`` apart is taken from it and prepared by the engine's own
+    ``preprocess.prepare_window`` with the median of ``preprocess.background_frames(M)`` frames removed
+    and contrast normalisation, as ``engine/velocity/run.py`` does. Short stacks (little travel)
+    leave a blurred copy of the moving pattern in the median: the network learns to read through it,
+    which is what weights that always see the median removed need.
+
+    Returns frames (N, size, size) float 0..255 (prepared), flow (2, size, size) px per stride,
+    valid (size, size). ``info``, a dict, receives the draw: ``stride``, ``frames`` (M) and ``travel``
+    (px the uniform part carries the pattern over the stack).
+    """
+    from .dataset import randomise
+
+    n = int(sequence_length)
+    stride = int(rng.integers(CLIP_STRIDES[0], CLIP_STRIDES[1] + 1))
+    need = (n - 1) * stride + 1
+    lo_m, hi_m = max(need, CLIP_FRAMES[0]), max(need, CLIP_FRAMES[1])
+    frames_count = int(round(math.exp(rng.uniform(math.log(lo_m), math.log(hi_m)))))
+    # the uniform part is drawn per stride, as the network reads it; the flow integrated is per stack frame
+    magnitude = draw_magnitude(rng)
+    per_frame = magnitude / stride
+    frames_count = max(need, min(frames_count, int(CLIP_MAX_TRAVEL_PX / per_frame) + 1))
+    # the texture extends beyond the patch by the longest trajectory (as in make_instance)
+    margin = int(math.ceil(1.5 * per_frame * (frames_count - 1))) + 8
+    big = size + 2 * margin
+    flow = flow_field(rng, (big, big), magnitude) / stride
+    substep = 0.5 if per_frame > 1.0 else 1.0
+    if info is not None:
+        info.update(stride=stride, frames=frames_count, travel=per_frame * (frames_count - 1))
+    origins = trajectory_origins(flow, frames_count, substep=substep)
+    surface = surface_texture(rng, (big, big))
+    renew = rng.random() < RENEWAL_PROBABILITY
+    second = surface_texture(rng, (big, big)) if renew else None
+    rate = rng.uniform(*RENEWAL_RATE) / stride if renew else 0.0
+    sl = slice(margin, margin + size)
+    clip = np.empty((frames_count, size, size), dtype=np.float32)
+    for k, (x, y) in enumerate(origins):
+        x, y = x[sl, sl], y[sl, sl]
+        frame = _sample(surface, x, y)
+        if renew:
+            frame = math.cos(rate * k) * frame + math.sin(rate * k) * _sample(second, x, y)
+        clip[k] = frame
+    # the target: where the content moves over one network stride (s stack frames)
+    ahead = trajectory_origins(flow, stride + 1, direction=1.0, substep=substep)[stride]
+    gx, gy = np.meshgrid(np.arange(big, dtype=np.float32), np.arange(big, dtype=np.float32))
+    target = np.stack([ahead[0] - gx, ahead[1] - gy])[:, sl, sl]
+    clip *= rng.uniform(18.0, 45.0)
+    valid = np.ones((size, size), dtype=np.float32)
+    if rng.random() < BED_PROBABILITY:
+        visibility = rng.uniform(*BED_VISIBILITY)
+        bed = surface_texture(rng, (size, size)) * rng.uniform(18.0, 45.0)
+        clip = (1.0 - visibility) * clip + visibility * bed[None]
+    if rng.random() < BANK_PROBABILITY:
+        angle = rng.uniform(0, 2 * math.pi)
+        offset = rng.uniform(0.15, 0.4) * size
+        yy, xx = np.mgrid[:size, :size].astype(np.float32) - size / 2
+        bank = (xx * math.cos(angle) + yy * math.sin(angle)) > (size / 2 - offset)
+        land = surface_texture(rng, (size, size)) * rng.uniform(25.0, 60.0) + rng.uniform(-40, 40)
+        clip = np.where(bank[None], land[None], clip)
+        valid[bank] = 0.0
+        target = np.where(bank[None], 0.0, target)
+    clip = np.clip(clip + rng.uniform(90.0, 160.0), 0.0, 255.0)
+    # the camera's photometry and the square symmetries on the whole video (time reversal included)
+    clip, target, valid = randomise(clip[..., None], target.astype(np.float32), valid, rng, colour=False)
+    return window_with_median_removed(rng, np.clip(clip[..., 0], 0.0, 255.0), stride, n), target, valid
+
+
+def window_with_median_removed(rng, clip, stride, sequence_length):
+    """One window of ``sequence_length`` frames ``stride`` apart, at a random start in ``clip`` (M, h, w),
+    prepared as the engine prepares a network's frames with SUBTRACT_BACKGROUND median: the median of
+    ``preprocess.background_frames(M)`` frames removed, contrast normalised. float32 (N, h, w) 0..255."""
+    from ..engine.velocity import preprocess
+
+    need = (int(sequence_length) - 1) * int(stride) + 1
+    start = int(rng.integers(0, clip.shape[0] - need + 1))
+    window = clip[start:start + need:stride]
+    background = preprocess.temporal_background(clip[preprocess.background_frames(clip.shape[0])], "median")
+    return preprocess.prepare_window(window, background, contrast=True).astype(np.float32)
+
+
 class ExactMotionDataset:
     """``len`` instances of :func:`make_instance`, as items of :class:`models.dataset.PatchDataset`
     (frames (N, C, P, P) float 0..255, flow (2, P, P), valid (P, P) tensors)."""
 
-    def __init__(self, length, size=64, sequence_length=6, channels=3, augment=True, seed=0):
+    def __init__(self, length, size=64, sequence_length=6, channels=3, augment=True, seed=0, clips=False):
         self.length, self.size, self.sequence_length = int(length), int(size), int(sequence_length)
         self.channels, self.augment, self.seed, self.epoch = int(channels), bool(augment), int(seed), 0
+        #: windows of whole stacks with the temporal median removed (:func:`make_clip_instance`)
+        self.clips = bool(clips)
 
     def set_epoch(self, epoch):
         self.epoch = int(epoch)
@@ -206,6 +313,13 @@ class ExactMotionDataset:
         from .dataset import randomise
 
         rng = np.random.default_rng([self.seed, self.epoch, int(index)])
+        if self.clips:
+            # randomised as a video before the engine's preparation, inside make_clip_instance
+            frames, flow, valid = make_clip_instance(rng, self.size, self.sequence_length)
+            frames = np.repeat(frames[..., None], self.channels, axis=-1)
+            return {"frames": torch.from_numpy(np.ascontiguousarray(np.moveaxis(frames, -1, 1))),
+                    "flow": torch.from_numpy(np.ascontiguousarray(flow)),
+                    "valid": torch.from_numpy(np.ascontiguousarray(valid))}
         frames, flow, valid = make_instance(rng, self.size, self.sequence_length)
         frames = np.repeat(frames[..., None], self.channels, axis=-1)
         if self.augment:

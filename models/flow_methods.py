@@ -17,7 +17,6 @@ orientations of the same footage and its median speed 0.80-1.00 of the truth,
 while the 4-flip average gave 0.060 m/s (8: 0.062) whatever the orientation.
 """
 
-import math
 import os
 
 import numpy as np
@@ -243,6 +242,15 @@ class NetworkFlow(methods.WindowFlow):
                 f"MODEL {path} does not state the sequence length it was trained for (metadata: "
                 f"{sorted(weights_metadata)}). Re-export it with riverflow:trainmodel.") from err
         self.sequence_length = 2 if pairwise else self.model_sequence_length
+        from .weights import INPUT_MEDIAN_REMOVED
+
+        if weights_metadata.get("input") == INPUT_MEDIAN_REMOVED:
+            # weights that learnt from frames with the stack's temporal median removed (at every clip
+            # length, exact_motion.make_clip_instance) get it removed everywhere, at full weight
+            self.background_min_travel_px = None
+            self.background_note = ("the temporal median is removed before the network, whatever the clip's "
+                                    "length: these weights learnt from frames prepared so (their metadata: input "
+                                    f"{INPUT_MEDIAN_REMOVED}).")
         self.metadata = {"RIVERFLOW_MODEL": self.path, "RIVERFLOW_ITERATIONS": self.iterations,
                          "RIVERFLOW_SYMMETRY_PASSES": len(self.passes)}
         self._use_scale(self._scale(scale, weights_metadata))

@@ -191,3 +191,61 @@ class StreamBatches:
         return [to_batch(merged["frames"][i:i + self.batch_size], merged["flow"][i:i + self.batch_size],
                          merged["valid"][i:i + self.batch_size], self.channels)
                 for i in range(0, total, self.batch_size)]
+
+
+#: StreamClips: frames each stream world's instances are rendered with (one stack frame apart); the
+#: held-out surveys' clips are 30 frames
+CLIP_RENDER_FRAMES = 40
+#: windows drawn from each rendered instance (other strides, lengths and starts of the same clip)
+CLIP_WINDOWS_PER_INSTANCE = 2
+
+
+class StreamClips:
+    """Map-style Dataset: item ``c`` = windows of stream world ``c`` as the engine hands them to weights
+    trained with the temporal median removed (``exact_motion.make_clip_instance`` for survey imagery).
+
+    Every instance of the world is rendered as a clip of :data:`CLIP_RENDER_FRAMES` consecutive frames
+    (FEM target per frame); each window draws a network stride ``s`` (1-4 frames), a stack length
+    ``M`` (10 frames up to the clip, log-uniform) and its start, randomises the clip's photometry as a
+    video (``dataset.randomise``), removes the median of the ``M`` frames and normalises the contrast
+    (``exact_motion.window_with_median_removed``); the target is the per-frame FEM flow times ``s``
+    (steady flow). Returns ``frames`` (K, N, 1, S, S), ``flow`` (K, 2, S, S), ``valid`` (K, S, S) tensors.
+    """
+
+    def __init__(self, seed=0, sequence_length=6, patch_size=128, split="train"):
+        self.seed, self.split, self.n = int(seed), split, int(sequence_length)
+        self.sampling = stream_options(sequence_length=CLIP_RENDER_FRAMES, strides=(1,), small_strides=(1,),
+                                       patch_size=int(patch_size))
+
+    def __len__(self):
+        return 2 ** 31 - 1
+
+    def __getitem__(self, chunk):
+        import math
+
+        import torch
+
+        from ..engine.patches.synthetic import world_instances
+        from .exact_motion import CLIP_FRAMES, CLIP_STRIDES, window_with_median_removed
+
+        instances = world_instances(world_seed(self.seed, self.split, int(chunk)), self.sampling)
+        frames, flows, valids = [], [], []
+        for g, inst in enumerate(instances):
+            clip_all = inst["frames"].astype(np.float32)
+            total = clip_all.shape[0]
+            for k in range(CLIP_WINDOWS_PER_INSTANCE):
+                rng = np.random.default_rng([self.seed, SPLITS[self.split], int(chunk), g, k])
+                strides = [s for s in range(CLIP_STRIDES[0], CLIP_STRIDES[1] + 1) if (self.n - 1) * s + 1 <= total]
+                stride = int(rng.choice(strides))
+                lo = max((self.n - 1) * stride + 1, CLIP_FRAMES[0])
+                length = min(total, int(round(math.exp(rng.uniform(math.log(lo), math.log(max(lo, total)))))))
+                offset = int(rng.integers(0, total - length + 1))
+                clip = clip_all[offset:offset + length, ..., None]
+                clip, flow, valid = randomise(clip, inst["flow"] * stride, inst["valid"].astype(np.float32), rng,
+                                              colour=False)
+                window = window_with_median_removed(rng, np.clip(clip[..., 0], 0.0, 255.0), stride, self.n)
+                frames.append(window[:, None])
+                flows.append(np.ascontiguousarray(flow, dtype=np.float32))
+                valids.append(np.ascontiguousarray(valid, dtype=np.float32))
+        return {"frames": torch.from_numpy(np.stack(frames)), "flow": torch.from_numpy(np.stack(flows)),
+                "valid": torch.from_numpy(np.stack(valids))}

@@ -7,7 +7,10 @@ Starts from the bundled weights (or ``--init``), trains with the recipe's loss (
 gamma 0.8, 12 iterations, gradient clipping 1.0) on 64 px instances (``--crop``; train at the size the network is run at: the bundled
 weights' reading grows with the window, see models/README.md), AdamW with a cosine decay,
 seeded; writes a checkpoint every ``--save-every`` steps (``<output>.step<k>.safetensors``) and the
-final weights, each with the step count and the last losses in the metadata. Whether the result
+final weights, each with the step count and the last losses in the metadata. ``--clips`` trains on
+windows of whole rendered stacks prepared as the engine prepares them with the temporal median removed
+(``exact_motion.make_clip_instance``); the weights then say so in their ``input`` metadata, and the
+engine removes the median before them on every clip. Whether the result
 replaces the bundled weights is decided by ``benchmarks/bench_heldout.py --weights`` and
 ``benchmarks/bench_exact_motion.py``, never by this script's loss.
 """
@@ -41,6 +44,13 @@ def main(argv=None):
                    help="every K-th step trains on a batch of the synthetic stream (models/stream.py: rendered, "
                         "orthorectified worlds with FEM targets) at the same crop size instead of exact motion; "
                         "0: exact motion only")
+    p.add_argument("--clips", action="store_true",
+                   help="train on windows of whole rendered stacks with the stack's temporal median removed and "
+                        "the contrast normalised, as the engine prepares them (exact_motion.make_clip_instance): "
+                        "weights for SUBTRACT_BACKGROUND auto = always (their metadata says so)")
+    p.add_argument("--stream-clips", type=int, default=0, metavar="K",
+                   help="with --clips: every K-th step trains on windows of stream worlds (survey imagery with "
+                        "FEM targets, models.stream.StreamClips) prepared alike; 0: exact-motion clips only")
     p.add_argument("--relative", action="store_true",
                    help="weigh each pixel's error by 1 / (|target| + 0.5 px): a scale error costs as much at "
                         "1 px as at 8 px (the plain L1 is dominated by the large displacements)")
@@ -54,7 +64,7 @@ def main(argv=None):
     from riverflow.models.dataset import collate
     from riverflow.models.loss import flow_error_sums, flow_metrics, sequence_loss
     from riverflow.models.training import GRAD_CLIP
-    from riverflow.models.weights import BUNDLED_WEIGHTS, load_model, read_model_file, save_model
+    from riverflow.models.weights import BUNDLED_WEIGHTS, INPUT_MEDIAN_REMOVED, load_model, read_model_file, save_model
 
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
@@ -66,7 +76,8 @@ def main(argv=None):
     def exact_batches(crop, index):
         # one loader per window size, each with its own seed (instances differ between sizes)
         data = exact_motion.ExactMotionDataset(args.steps * args.batch, size=crop, sequence_length=n,
-                                               channels=model.config["in_channels"], seed=args.seed + 1000 * index)
+                                               channels=model.config["in_channels"], seed=args.seed + 1000 * index,
+                                               clips=args.clips)
         return iter(torch.utils.data.DataLoader(data, batch_size=args.batch, shuffle=False, collate_fn=collate,
                                                 num_workers=args.workers))
 
@@ -78,6 +89,24 @@ def main(argv=None):
         chunks = WorldChunks(stream_options(patch_size=max(96, args.crop)), seed=args.seed, crop_size=args.crop)
         count = args.steps // args.stream_every
         stream = StreamBatches(chunks, args.batch, model.config["in_channels"], workers=args.workers).steps(0, count)
+    clip_stream = None
+    if args.stream_clips > 0:
+        if not args.clips:
+            p.error("--stream-clips needs --clips")
+        from riverflow.models.stream import StreamClips
+
+        def clip_stream_batches():
+            data = StreamClips(seed=args.seed, sequence_length=n, patch_size=args.crop)
+            loader = torch.utils.data.DataLoader(data, batch_size=None, sampler=range(10 ** 9),
+                                                 num_workers=args.workers)
+            channels = model.config["in_channels"]
+            for world in loader:
+                for first in range(0, world["frames"].shape[0] - args.batch + 1, args.batch):
+                    sl = slice(first, first + args.batch)
+                    yield {"frames": world["frames"][sl].expand(-1, -1, channels, -1, -1).contiguous(),
+                           "flow": world["flow"][sl], "valid": world["valid"][sl]}
+
+        clip_stream = clip_stream_batches()
     optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
     model.train()
     losses, began = [], time.time()
@@ -87,16 +116,21 @@ def main(argv=None):
         model.eval()
         save_model(path, model, n, training_data=meta.get("training_data"), recipe=meta.get("recipe"),
                    metrics=meta.get("metrics"),
-                   extra={"finetuned_from": os.path.basename(init), "finetune": "exact motion (models/exact_motion.py)",
+                   extra={"finetuned_from": os.path.basename(init), "finetune": ("exact-motion clips, temporal median removed (models/exact_motion.py)" if args.clips
+                                       else "exact motion (models/exact_motion.py)"),
                           "finetune_steps": step, "finetune_lr": args.lr, "finetune_seed": args.seed,
                           "finetune_loss": "relative" if args.relative else "sequence L1",
                           "finetune_crop": args.crops or args.crop, "finetune_stream_every": args.stream_every,
-                          "finetune_loss_last100": sum(losses[-100:]) / max(1, len(losses[-100:]))})
+                          "finetune_stream_clips": args.stream_clips,
+                          "finetune_loss_last100": sum(losses[-100:]) / max(1, len(losses[-100:])),
+                          **({"input": INPUT_MEDIAN_REMOVED} if args.clips else {})})
         model.train()
 
     sums, exact_count = {}, 0
     for step in range(1, args.steps + 1):
-        if stream is not None and step % args.stream_every == 0:
+        if clip_stream is not None and step % args.stream_clips == 0:
+            batch = next(clip_stream)
+        elif stream is not None and step % args.stream_every == 0:
             batch = next(stream)
         else:
             batch = next(loaders[exact_count % len(loaders)])

@@ -79,3 +79,74 @@ def test_dataset_items_match_the_patch_dataset_layout():
     assert tuple(item["flow"].shape) == (2, 32, 32) and tuple(item["valid"].shape) == (32, 32)
     again = exact_motion.ExactMotionDataset(3, size=32, sequence_length=5, channels=3, seed=2)[1]
     assert bool((item["frames"] == again["frames"]).all())
+
+
+def _quiet_video(monkeypatch):
+    """No sensor noise, flicker or blur in the clips' photometric randomisation (brightness constancy)."""
+    from riverflow.models import dataset
+
+    for key, value in (("noise_sigma", (0.0, 0.0)), ("flicker", 0.0), ("blur_probability", 0.0)):
+        monkeypatch.setitem(dataset.AUGMENTATION, key, value)
+
+
+def _constancy(frames, flow, valid, margin=16):
+    """Mean |frame 1 sampled back along the flow - frame 0| against |frame 1 - frame 0| inside ``margin``."""
+    import cv2
+
+    size = frames.shape[-1]
+    gx, gy = np.meshgrid(np.arange(size, dtype=np.float32), np.arange(size, dtype=np.float32))
+    warped = cv2.remap(frames[1], gx + flow[0], gy + flow[1], cv2.INTER_CUBIC)
+    keep = valid > 0
+    keep[:margin], keep[-margin:], keep[:, :margin], keep[:, -margin:] = False, False, False, False
+    return np.abs(warped - frames[0])[keep].mean(), np.abs(frames[1] - frames[0])[keep].mean()
+
+
+def _clip(seed, size=96, travel_at_least=0.0, **info_wanted):
+    """The first clip instance from seeds (seed, 0, i) whose draw travels at least ``travel_at_least`` px."""
+    for i in range(200):
+        info = {}
+        out = exact_motion.make_clip_instance(np.random.default_rng([seed, 0, i]), size, 6, info)
+        if info["travel"] >= travel_at_least and all(info[k] == v for k, v in info_wanted.items()):
+            return out, info
+    raise AssertionError("no such draw in 200 seeds")
+
+
+def test_clip_windows_follow_the_target_displacement_with_the_bed_removed(monkeypatch):
+    # a whole stack over a static bed at visibility 0.6, the pattern travelling 80 px or more: its temporal
+    # median is the bed alone, so the prepared window (median removed, contrast normalised, as the engine
+    # hands it to a network) moves as the target says, bed or not
+    _quiet_video(monkeypatch)
+    monkeypatch.setattr(exact_motion, "BED_PROBABILITY", 1.0)
+    monkeypatch.setattr(exact_motion, "BED_VISIBILITY", (0.6, 0.6))
+    for name in ("BANK_PROBABILITY", "RENEWAL_PROBABILITY"):
+        monkeypatch.setattr(exact_motion, name, 0.0)
+    # (the residual is not zero: a median over a few dozen frames still holds a trace of the pattern's
+    # coarsest scales; a target one third too short leaves 0.85 x the frame difference)
+    (frames, flow, valid), info = _clip(4, travel_at_least=80.0)
+    assert frames.shape == (6, 96, 96) and flow.shape == (2, 96, 96)
+    assert 0 <= frames.min() and frames.max() <= 255
+    assert info["frames"] >= 5 * info["stride"] + 1
+    moved, still = _constancy(frames, flow, valid)
+    assert moved < 0.3 * still, (moved, still, info)
+    # the per-stride target is the stride's worth of per-frame motion: 1 to 4 frames of it
+    assert exact_motion.DISPLACEMENT_RANGE[0] * 0.3 < np.median(np.hypot(*flow)) < exact_motion.DISPLACEMENT_RANGE[1] * 2
+
+
+def test_clip_target_is_per_network_stride_not_per_stack_frame(monkeypatch):
+    # the same brightness constancy holds for a stride of 3 stack frames: the target spans all three
+    _quiet_video(monkeypatch)
+    for name in ("BED_PROBABILITY", "BANK_PROBABILITY", "RENEWAL_PROBABILITY"):
+        monkeypatch.setattr(exact_motion, name, 0.0)
+    (frames, flow, valid), info = _clip(5, travel_at_least=60.0, stride=3)
+    moved, still = _constancy(frames, flow, valid)
+    assert moved < 0.3 * still, (moved, still, info)
+
+
+def test_clip_instances_are_reproducible_and_dataset_items_keep_the_layout():
+    pytest.importorskip("torch")
+    a = exact_motion.make_clip_instance(np.random.default_rng([2, 0, 3]), 48, 6)
+    b = exact_motion.make_clip_instance(np.random.default_rng([2, 0, 3]), 48, 6)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+    item = exact_motion.ExactMotionDataset(2, size=48, sequence_length=6, channels=3, seed=2, clips=True)[1]
+    assert tuple(item["frames"].shape) == (6, 3, 48, 48) and tuple(item["flow"].shape) == (2, 48, 48)

@@ -80,3 +80,32 @@ def test_auto_keeps_raw_frames_where_nothing_moves_beside_fast_water(tmp_path):
         still[background] = np.nanmedian(per_stride[16:-16, 136:-16])
     assert moving["auto"] == pytest.approx(3.0, rel=0.05)
     assert still["auto"] < 0.9 * still["median"]
+
+
+def _median_removed_weights(tmp_path):
+    """The tests' c2 network re-saved with the metadata of weights trained on median-removed frames
+    (``input``: ``weights.INPUT_MEDIAN_REMOVED``): what the engine does with such weights, not how well
+    c2 reads them."""
+    from riverflow.models.weights import INPUT_MEDIAN_REMOVED, load_model, save_model
+
+    model, metadata = load_model(os.path.join(os.path.dirname(__file__), "data", "mfraft_c2.safetensors"))
+    path = str(tmp_path / "median_removed.safetensors")
+    save_model(path, model, int(metadata["sequence_length"]), extra={"input": INPUT_MEDIAN_REMOVED})
+    return path
+
+
+def test_weights_trained_on_median_removed_frames_get_it_removed_on_any_clip(tmp_path):
+    frames = 17  # 24 px of travel: weights trained on raw frames would see them raw (test above)
+    write_stack(tmp_path / "s.tif", moving_frames((128, 128), frames, STEP, 0.0), res=RES, fps=FPS)
+    weights = _median_removed_weights(tmp_path)
+    for background, used in (("auto", "median"), ("none", "none")):
+        lines = []
+        out = str(tmp_path / f"{background}.tif")
+        estimate_velocity(str(tmp_path / "s.tif"), "mf-raft", out, model_path=weights, frame_stride=2,
+                          background=background, adaptation_steps=0, consensus_check=False,
+                          progress=Progress(None, None, lines.append))
+        assert read_velocity_raster(out).metadata.get("RIVERFLOW_BACKGROUND") == used
+        said = [line for line in lines if "these weights learnt from frames prepared so" in line]
+        assert said, lines
+        if background == "none":  # the user's choice is kept, with a warning naming the fix
+            assert said[0].startswith("Warning: SUBTRACT_BACKGROUND=none") and "leave SUBTRACT_BACKGROUND auto" in said[0]

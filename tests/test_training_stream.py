@@ -220,3 +220,45 @@ def test_trainmodel_needs_training_folders_or_the_stream(run_alg, tmp_path):
         run_alg("riverflow:trainmodel", {"STREAM": True, "EPOCHS": 1, "OUTPUT_MODEL": str(tmp_path / "m.safetensors"),
                                          "OUTPUT_LOG": str(tmp_path / "log.csv")})
     assert not (tmp_path / "m.safetensors").exists()
+
+
+def test_stream_clip_windows_are_one_stride_apart_and_their_target_spans_the_stride(monkeypatch):
+    """StreamClips (weights trained with the median removed): every window's frames are ``s`` stack frames
+    apart and its target is ``s`` times the per-frame FEM flow. Read on the windows before the median is
+    removed (that step is proved on exact motion, tests/test_exact_motion.py), DIS between frames 0 and 1
+    over the target gives the same ratio whatever the stride: these rendered surveys keep their static bed,
+    so DIS reads them 0.4-1.3 x the target, but a target of one frame's motion would read s x that."""
+    import cv2
+
+    from riverflow.models import dataset, exact_motion
+    from riverflow.models.stream import StreamClips
+
+    strides = []
+
+    def raw_window(rng, clip, stride, n):
+        strides.append(stride)
+        start = int(rng.integers(0, clip.shape[0] - (n - 1) * stride))
+        return clip[start:start + (n - 1) * stride + 1:stride]
+
+    monkeypatch.setattr(exact_motion, "window_with_median_removed", raw_window)
+    for key, value in (("noise_sigma", (0.0, 0.0)), ("blur_probability", 0.0)):
+        monkeypatch.setitem(dataset.AUGMENTATION, key, value)
+    ratios = {}
+    for seed in (3, 4):
+        strides.clear()
+        item = StreamClips(seed=seed, sequence_length=6, patch_size=96)[0]
+        assert tuple(item["frames"].shape[1:]) == (6, 1, 96, 96) and tuple(item["flow"].shape[1:]) == (2, 96, 96)
+        for k, (frames, flow, valid) in enumerate(zip(item["frames"].numpy(), item["flow"].numpy(),
+                                                      item["valid"].numpy())):
+            sel = np.zeros(valid.shape, dtype=bool)
+            sel[24:72, 24:72] = True
+            sel &= valid > 0
+            if sel.mean() < 0.1:
+                continue
+            f0, f1 = (np.clip(frames[j, 0], 0, 255).astype(np.uint8) for j in (0, 1))
+            measured = np.median(cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM).calc(f0, f1, None)[sel],
+                                 axis=0)
+            target = np.array([np.median(flow[0][sel]), np.median(flow[1][sel])])
+            ratios.setdefault(strides[k] > 1, []).append(float(measured @ target / (target @ target)))
+    assert len(ratios.get(True, [])) >= 8, ratios
+    assert 0.35 < np.median(ratios[True]) < 1.2 and max(ratios[True]) < 1.5, ratios

@@ -36,6 +36,7 @@ class WindowFlow:
     * ``background``: SUBTRACT_BACKGROUND when ``auto``; ``background_min_travel_px``: if set, that
       background only where the surface pattern travels at least this far over the stack (the motion
       check's probe), else none (the median of a short clip still holds the moving pattern);
+      ``background_note``: a line for the log on what auto chose and why (None: nothing to say);
     * ``window_step_strides``: strides between window starts when WINDOW_STEP is 0
       (None: ``N-1``, windows that share only their end frame);
     * ``trained_displacement``: ``(low, high, target)`` px per stride the method is
@@ -54,6 +55,8 @@ class WindowFlow:
     tile_size = DEFAULT_TILE_SIZE
     background = "median"
     background_min_travel_px = None
+    #: why SUBTRACT_BACKGROUND auto is what it is for this method, for the log (None: nothing to say)
+    background_note = None
     window_step_strides = None
     trained_displacement = None
     #: dense optical flow reads a few px per stride best: sub-pixel steps lose relative precision,

@@ -546,10 +546,17 @@ def _window_field(flow, label, tile, invalid, tile_mask):
 def _background(options, estimator, stack, probe, progress):
     """SUBTRACT_BACKGROUND as run: the user's choice, else the method's own (the networks': by how far the
     surface pattern travels over the stack, ``WindowFlow.background_min_travel_px``)."""
+    note = estimator.background_note
     if options.background != "auto":
+        if note and options.background != estimator.background:
+            progress.info(f"Warning: SUBTRACT_BACKGROUND={options.background}, but by default {note} The network "
+                          "now sees frames unlike those it learnt from; leave SUBTRACT_BACKGROUND auto for these "
+                          "weights.")
         return options.background
     least = estimator.background_min_travel_px
     if least is None or estimator.background == "none":
+        if note:
+            progress.info(f"Background (SUBTRACT_BACKGROUND auto): {note}")
         return estimator.background
     travel = probe.per_frame * (stack.frame_count - 1) if probe is not None else math.nan
     if np.isfinite(travel) and travel >= least:
