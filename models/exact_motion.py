@@ -30,7 +30,8 @@ Clip instances (:func:`make_clip_instance`) render a whole stack the same way an
 one window of it as the velocity engine would after removing the stack's temporal median (the static
 bed's remedy, ``engine/velocity/preprocess.py``): on short clips that median still holds a blurred
 copy of the moving pattern, which weights trained on raw frames misread (1.0-2.5 x the truth on
-the held-out 1 s clips); weights trained on clips learn to read through it.
+the held-out 1 s clips); weights trained on clips are meant to read through it (tried on the CPU
+and not bundled: ``benchmarks/results/heldout_median_removed_not_bundled.md``).
 
 Everything is drawn from ``numpy.random.default_rng([seed, epoch, index])``:
 a given instance is the same on every run and in every worker.

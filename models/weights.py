@@ -29,11 +29,11 @@ from ..engine.errors import RiverFlowError
 
 FORMAT = "riverflow-mfraft"
 FORMAT_VERSION = 1
-#: the weights shipped with the plugin
 #: the ``input`` metadata of weights trained on frames with the stack's temporal median removed and the
 #: contrast normalised (``exact_motion.make_clip_instance``): the engine then always removes the median
 #: before them, at full weight, whatever the clip's length. Weights without it learnt from raw frames.
 INPUT_MEDIAN_REMOVED = "median-removed"
+#: the weights shipped with the plugin
 BUNDLED_WEIGHTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "mfraft_bundled.safetensors")
 
 _DTYPES = {  # safetensors name -> numpy little-endian dtype
