@@ -179,6 +179,15 @@ def make_instance(rng, size, sequence_length):
     flow = np.stack([ahead[0] - gx, ahead[1] - gy])
     sl = slice(margin, margin + size)
     frames, flow = frames[:, sl, sl], flow[:, sl, sl]
+    frames, flow, valid = _static_layers(rng, frames, flow)
+    return frames, flow, valid
+
+
+def _static_layers(rng, frames, flow):
+    """The surface texture (N, P, P; zero mean, unit std) to grey levels, with the static layers drawn
+    from ``rng``: a bed seen through the water (:data:`BED_PROBABILITY`), a bank where the target is
+    invalid (:data:`BANK_PROBABILITY`). Returns frames float32 0..255, flow (zero on the bank), valid."""
+    size = frames.shape[-1]
     frames = frames * rng.uniform(18.0, 45.0)  # surface contrast, grey levels per unit std
     valid = np.ones((size, size), dtype=np.float32)
     if rng.random() < BED_PROBABILITY:
@@ -194,7 +203,7 @@ def make_instance(rng, size, sequence_length):
         land = surface_texture(rng, (size, size)) * rng.uniform(25.0, 60.0) + rng.uniform(-40, 40)
         frames = np.where(bank[None], land[None], frames)
         valid[bank] = 0.0
-        flow = np.where(bank[None], 0.0, flow).astype(np.float32)
+        flow = np.where(bank[None], 0.0, flow)
     frames = frames + rng.uniform(90.0, 160.0)
     return np.clip(frames, 0.0, 255.0).astype(np.float32), flow.astype(np.float32), valid
 
@@ -258,24 +267,9 @@ def make_clip_instance(rng, size, sequence_length, info=None):
     ahead = trajectory_origins(flow, stride + 1, direction=1.0, substep=substep)[stride]
     gx, gy = np.meshgrid(np.arange(big, dtype=np.float32), np.arange(big, dtype=np.float32))
     target = np.stack([ahead[0] - gx, ahead[1] - gy])[:, sl, sl]
-    clip *= rng.uniform(18.0, 45.0)
-    valid = np.ones((size, size), dtype=np.float32)
-    if rng.random() < BED_PROBABILITY:
-        visibility = rng.uniform(*BED_VISIBILITY)
-        bed = surface_texture(rng, (size, size)) * rng.uniform(18.0, 45.0)
-        clip = (1.0 - visibility) * clip + visibility * bed[None]
-    if rng.random() < BANK_PROBABILITY:
-        angle = rng.uniform(0, 2 * math.pi)
-        offset = rng.uniform(0.15, 0.4) * size
-        yy, xx = np.mgrid[:size, :size].astype(np.float32) - size / 2
-        bank = (xx * math.cos(angle) + yy * math.sin(angle)) > (size / 2 - offset)
-        land = surface_texture(rng, (size, size)) * rng.uniform(25.0, 60.0) + rng.uniform(-40, 40)
-        clip = np.where(bank[None], land[None], clip)
-        valid[bank] = 0.0
-        target = np.where(bank[None], 0.0, target)
-    clip = np.clip(clip + rng.uniform(90.0, 160.0), 0.0, 255.0)
+    clip, target, valid = _static_layers(rng, clip, target)
     # the camera's photometry and the square symmetries on the whole video (time reversal included)
-    clip, target, valid = randomise(clip[..., None], target.astype(np.float32), valid, rng, colour=False)
+    clip, target, valid = randomise(clip[..., None], target, valid, rng, colour=False)
     return window_with_median_removed(rng, np.clip(clip[..., 0], 0.0, 255.0), stride, n), target, valid
 
 
