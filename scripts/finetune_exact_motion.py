@@ -93,18 +93,18 @@ def main(argv=None):
     if args.stream_clips > 0:
         if not args.clips:
             p.error("--stream-clips needs --clips")
-        from riverflow.models.stream import StreamClips
+        from riverflow.models.stream import StreamClips, to_batch
 
         def clip_stream_batches():
+            # one world's windows (StreamClips) cut into batches, worlds rendered in the loader's workers
             data = StreamClips(seed=args.seed, sequence_length=n, patch_size=args.crop)
             loader = torch.utils.data.DataLoader(data, batch_size=None, sampler=range(10 ** 9),
                                                  num_workers=args.workers)
-            channels = model.config["in_channels"]
             for world in loader:
                 for first in range(0, world["frames"].shape[0] - args.batch + 1, args.batch):
                     sl = slice(first, first + args.batch)
-                    yield {"frames": world["frames"][sl].expand(-1, -1, channels, -1, -1).contiguous(),
-                           "flow": world["flow"][sl], "valid": world["valid"][sl]}
+                    yield to_batch(world["frames"][sl], world["flow"][sl], world["valid"][sl],
+                                   model.config["in_channels"])
 
         clip_stream = clip_stream_batches()
     optimizer = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
@@ -116,8 +116,9 @@ def main(argv=None):
         model.eval()
         save_model(path, model, n, training_data=meta.get("training_data"), recipe=meta.get("recipe"),
                    metrics=meta.get("metrics"),
-                   extra={"finetuned_from": os.path.basename(init), "finetune": ("exact-motion clips, temporal median removed (models/exact_motion.py)" if args.clips
-                                       else "exact motion (models/exact_motion.py)"),
+                   extra={"finetuned_from": os.path.basename(init),
+                          "finetune": ("exact-motion clips, temporal median removed (models/exact_motion.py)"
+                                       if args.clips else "exact motion (models/exact_motion.py)"),
                           "finetune_steps": step, "finetune_lr": args.lr, "finetune_seed": args.seed,
                           "finetune_loss": "relative" if args.relative else "sequence L1",
                           "finetune_crop": args.crops or args.crop, "finetune_stream_every": args.stream_every,
