@@ -121,7 +121,7 @@ def test_clip_windows_follow_the_target_displacement_with_the_bed_removed(monkey
     for name in ("BANK_PROBABILITY", "RENEWAL_PROBABILITY"):
         monkeypatch.setattr(exact_motion, name, 0.0)
     # (the residual is not zero: a median over a few dozen frames still holds a trace of the pattern's
-    # coarsest scales; a target one third too short leaves 0.85 x the frame difference)
+    # coarsest scales; a target of one stack frame's motion at stride 3 leaves 0.85 x the frame difference)
     (frames, flow, valid), info = _clip(4, travel_at_least=80.0)
     assert frames.shape == (6, 96, 96) and flow.shape == (2, 96, 96)
     assert 0 <= frames.min() and frames.max() <= 255
