@@ -227,7 +227,8 @@ def test_stream_clip_windows_are_one_stride_apart_and_their_target_spans_the_str
     apart and its target is ``s`` times the per-frame FEM flow. Read on the windows before the median is
     removed (that step is proved on exact motion, tests/test_exact_motion.py), DIS between frames 0 and 1
     over the target gives the same ratio whatever the stride: these rendered surveys keep their static bed,
-    so DIS reads them 0.4-1.3 x the target, but a target of one frame's motion would read s x that."""
+    so DIS reads them 0.2-1.3 x the target (mostly 0.5-0.9), but a target of one frame's motion would
+    read s x that."""
     import cv2
 
     from riverflow.models import dataset, exact_motion
