@@ -176,6 +176,16 @@ def declares_nodata(stack):
     return ds is not None and ds.GetRasterBand(1).GetNoDataValue() is not None
 
 
+def weights_tag(method):
+    """``_w<digest>`` of the bundled weights a network row of ``method`` runs, else '': benchmarks that key
+    their outputs by row label add it, so that new bundled weights are run anew."""
+    if method not in ("mf-raft", "raft"):
+        return ""
+    from riverflow.models.inference import default_model_path, default_two_frame_model_path
+
+    return "_w" + digest(default_model_path() if method == "mf-raft" else default_two_frame_model_path())
+
+
 def file_digest(path):
     """SHA-256 (12 hex) of a whole file: velocity outputs are keyed by the stack they came from."""
     h = hashlib.sha256()

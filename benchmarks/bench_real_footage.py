@@ -166,12 +166,9 @@ def run_method(label, stack, key):
 
     method, kw = METHODS[label]
     tag = label.lower().replace(" ", "_").replace("(", "").replace(")", "")
-    if method in ("mf-raft", "raft"):
-        # a network's output is keyed by its weights too: new bundled weights are run anew
-        from bench_heldout import digest
-        from riverflow.models.inference import default_model_path, default_two_frame_model_path
+    from bench_heldout import weights_tag
 
-        tag += "_w" + digest(default_model_path() if method == "mf-raft" else default_two_frame_model_path())
+    tag += weights_tag(method)  # a network's output is keyed by its weights too
     out = os.path.join(WORK, f"velocity_{key}_{tag}.tif")
     timing = out + ".json"
     if not os.path.exists(out):

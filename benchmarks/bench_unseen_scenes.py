@@ -266,6 +266,8 @@ def main(argv=None):
     from riverflow.engine.velocity.run import estimate_velocity
 
     os.makedirs(WORK, exist_ok=True)
+    from bench_heldout import weights_tag
+
     rows = []
     for kind in args.kinds.split(","):
         for i, umax in enumerate(float(v) for v in args.speeds.split(",")):
@@ -294,16 +296,6 @@ def main(argv=None):
                 log(f"  {label}: along {m['along']:.3f}, EPE {m['epe']:.3f} m/s ({100 * m['rel']:.1f} %), stride "
                     f"{m['stride']}, {m['seconds']:.0f} s")
     write(rows, args)
-
-
-def weights_tag(method):
-    """``_w<digest>`` of the weights a network row runs (new bundled weights are run anew), else ''."""
-    if method not in ("mf-raft", "raft"):
-        return ""
-    from bench_heldout import digest
-    from riverflow.models.inference import default_model_path, default_two_frame_model_path
-
-    return "_w" + digest(default_model_path() if method == "mf-raft" else default_two_frame_model_path())
 
 
 def methods_argument(methods):
