@@ -73,6 +73,9 @@ METHODS = {
     # default self-supervised adaptation (ADAPTATION_STEPS -1) or none
     "MF-RAFT (adapted)": ("mf-raft", BUNDLED, ("auto", True), 4, {"adaptation_steps": -1}),
     "MF-RAFT": ("mf-raft", BUNDLED, ("auto", True), 4, {}),
+    # adaptation forced (auto does not adapt the bundled weights at their NETWORK_SCALE 1.5): what the
+    # self-supervised loss does to them
+    "MF-RAFT (adapted 60 steps)": ("mf-raft", BUNDLED, ("auto", True), 4, {"adaptation_steps": 60}),
     "MF-RAFT (1 pass)": ("mf-raft", BUNDLED, ("auto", True), 1, {}),
     # SUBTRACT_BACKGROUND none whatever the weights ask for (raw frames to weights trained on them or not)
     "MF-RAFT (no background)": ("mf-raft", BUNDLED, ("none", True), 4, {}),
@@ -122,19 +125,26 @@ def digest(path):
 
 #: --duration: clip length of the big presets (s); the small preset's is scaled by the same factor
 DURATION = {"value": HELDOUT_DURATION}
+#: --bed-visibility: every preset's bed_visibility replaced (None: the preset's own). The same survey with
+#: the bed made invisible (0) is the diagnosis of how much of a method's error the static bed causes: the
+#: seed draws the same river, flow, tracers and camera, only the bed's share of each frame changes
+BED_VISIBILITY = {"value": None}
 
 
 def overrides(preset):
     scale = DURATION["value"] / HELDOUT_DURATION
+    bed = {} if BED_VISIBILITY["value"] is None else {"bed_visibility": BED_VISIBILITY["value"]}
     if preset == "small":
-        return {"duration": SMALL_DURATION * scale}
+        return {"duration": SMALL_DURATION * scale, **bed}
     return {"image_width": recipe.CLIP["image_width"], "image_height": recipe.CLIP["image_height"],
-            "duration": DURATION["value"], "gsd": HELDOUT_GSD}
+            "duration": DURATION["value"], "gsd": HELDOUT_GSD, **bed}
 
 
 def survey_name(preset, seed):
     """Clips of another length are other surveys (their own folders and cached outputs)."""
     suffix = "" if DURATION["value"] == HELDOUT_DURATION else f"_d{DURATION['value']:g}"
+    if BED_VISIBILITY["value"] is not None:
+        suffix += f"_bed{BED_VISIBILITY['value']:g}"
     return f"heldout_{preset}_{seed}{suffix}"
 
 
@@ -284,8 +294,14 @@ def main(argv=None):
     p.add_argument("--network-tile", default=None, metavar="SIZE/OVERLAP",
                    help="the networks' TILE_SIZE and TILE_OVERLAP in stack px (default: the engine's, "
                         "the plugin's for the bundled weights)")
+    p.add_argument("--bed-visibility", type=float, default=None, metavar="V",
+                   help="every preset's bed visibility replaced by V (0..1; 0: the bed invisible, the same "
+                        "surveys otherwise), to measure what the static bed costs each method")
     args = p.parse_args(argv)
+    if args.bed_visibility is not None and not 0.0 <= args.bed_visibility <= 1.0:
+        p.error(f"--bed-visibility must lie in 0..1, got {args.bed_visibility}")
     DURATION["value"] = args.duration
+    BED_VISIBILITY["value"] = args.bed_visibility
     if args.network_tile:
         NETWORK_TILE, NETWORK_OVERLAP = (int(v) for v in args.network_tile.split("/"))
     for bundled, given in ((BUNDLED, args.weights), (RAFT2, args.two_frame_weights)):
@@ -324,6 +340,8 @@ def main(argv=None):
     results = f"results_{digest(args.weights or args.two_frame_weights)}.json" if WEIGHTS_IN_USE else "results.json"
     if args.duration != HELDOUT_DURATION:
         results = results.replace(".json", f"_d{args.duration:g}.json")
+    if args.bed_visibility is not None:
+        results = results.replace(".json", f"_bed{args.bed_visibility:g}.json")
     with open(os.path.join(WORK, results), "w", encoding="utf-8") as f:
         json.dump(rows, f, indent=1)
     write_markdown(rows, seeds, strides, labels, args.output, sys.argv[1:] if argv is None else argv)
@@ -348,7 +366,10 @@ def write_markdown(rows, seeds, strides, labels, output=RESULT, command=()):
              "Surveys: `engine.synthetic` presets at their own look (no domain randomisation), seeds never used in "
              f"training (train 101-106, validation 201), {recipe.CLIP['image_width']} x "
              f"{recipe.CLIP['image_height']} px at {HELDOUT_GSD} m/px GSD, {DURATION['value']:g} s at 30 fps "
-             f"(`small`: 256 x 160 px, {SMALL_DURATION * DURATION['value'] / HELDOUT_DURATION:g} s at 10 fps); georeferenced with "
+             f"(`small`: 256 x 160 px, {SMALL_DURATION * DURATION['value'] / HELDOUT_DURATION:g} s at 10 fps)"
+             + ("" if BED_VISIBILITY["value"] is None else
+                f", every preset's bed visibility set to {BED_VISIBILITY['value']:g} (the same surveys otherwise)")
+             + "; georeferenced with "
              "`engine.georeference.run.georeference_video` on the survey's recommended grid; velocity with "
              "`engine.velocity.run.estimate_velocity` (networks on the engine's tiles: the network sees 128 px with 32 px "
              "overlap, at NETWORK_SCALE auto 1.5 for the bundled weights (85 stack px resampled, the flow area-averaged "
