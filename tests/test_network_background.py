@@ -6,6 +6,7 @@ Known answers: a texture moving 1.5 px per frame (3 px per stride 2) seen throug
 """
 
 import os
+import re
 import sys
 
 import numpy as np
@@ -55,7 +56,15 @@ def test_auto_keeps_raw_frames_for_a_network_on_a_short_clip(tmp_path):
     write_stack(tmp_path / "s.tif", moving_frames((128, 128), frames, STEP, 0.0), res=RES, fps=FPS)
     _, used, lines = _reading(tmp_path, frames, "auto", "auto")
     assert used == "none"
-    assert any("the network sees the frames as they are" in line for line in lines)
+    line = next(line for line in lines if "the network sees the frames as they are" in line)
+    # the advice: how long a clip lets the median hold the bed alone. The pattern moves 1.5 px a frame,
+    # so 48 px of travel take 32 frame steps: 33 frames, 1.3 s at 25 fps (the probe measures the speed,
+    # hence a frame or two either way)
+    found = re.search(r"a clip of at least ([0-9.]+) s at this speed \((\d+) frames at 25 fps; this stack has 17\)",
+                      line)
+    assert found, line
+    assert 31 <= int(found.group(2)) <= 35
+    assert float(found.group(1)) == pytest.approx(int(found.group(2)) / FPS, abs=0.06)
 
 
 def test_auto_keeps_raw_frames_where_nothing_moves_beside_fast_water(tmp_path):

@@ -289,7 +289,7 @@ def _estimate(stack, output_path, options, mask, progress):
             for message in pull_messages(probe, stride, _largest_displacement(estimator)):
                 progress.info(message)
     dt = time_step(stride, fps)
-    background = _background(options, estimator, stack, probe, progress)
+    background = _background(options, estimator, stack, probe, progress, fps)
     window_step = options.window_step or (estimator.window_step_strides or 0) * stride
     windows = time_windows(stack.frame_count, n, stride, window_step)
     progress.info(f"{len(windows)} window(s) of {n} frames, stride {stride} ({frames_needed(n, stride)} stack "
@@ -543,9 +543,10 @@ def _window_field(flow, label, tile, invalid, tile_mask):
     return flow
 
 
-def _background(options, estimator, stack, probe, progress):
+def _background(options, estimator, stack, probe, progress, fps=None):
     """SUBTRACT_BACKGROUND as run: the user's choice, else the method's own (the networks': by how far the
-    surface pattern travels over the stack, ``WindowFlow.background_min_travel_px``)."""
+    surface pattern travels over the stack, ``WindowFlow.background_min_travel_px``). ``fps``: the stack's
+    frame rate, to say how long a clip would let the background be removed."""
     note = estimator.background_note
     if options.background != "auto":
         if note and options.background != estimator.background:
@@ -567,9 +568,25 @@ def _background(options, estimator, stack, probe, progress):
     what = f"only about {travel:.0f} px" if np.isfinite(travel) else "an unknown distance (no motion check)"
     progress.info(f"Background (SUBTRACT_BACKGROUND auto): the network sees the frames as they are. The surface "
                   f"pattern travels {what} over the stack (under {least:.0f} px), so its temporal "
-                  f"{estimator.background} would still hold the moving pattern. A visible static bed then pulls the "
-                  "reading down; a longer clip lets the plugin remove it.")
+                  f"{estimator.background} would still hold the moving pattern. A static bed seen through the "
+                  "water then pulls the reading down (on test surveys with exact truth, a bed at visibility "
+                  f"0.3-0.6 read 2-11 % low); {_clip_length_advice(stack, probe, least, fps)}")
     return "none"
+
+
+def _clip_length_advice(stack, probe, least, fps):
+    """How long a clip lets SUBTRACT_BACKGROUND auto remove the bed before the network, in seconds at
+    this stack's frame rate where the motion check measured the pattern's speed."""
+    per_frame = probe.per_frame if probe is not None else math.nan
+    if not (fps and np.isfinite(per_frame) and per_frame > 0):
+        return "a longer clip lets the plugin remove it."
+    frames = math.ceil(least / per_frame) + 1
+    if frames > 30 * 60 * fps:  # the pattern would need more than half an hour: no clip will do
+        return "the pattern moves too slowly for a temporal background to hold the bed alone."
+    seconds = frames / fps
+    length = f"{seconds:.1f} s" if seconds < 10 else f"{seconds:.0f} s"
+    return (f"a clip of at least {length} at this speed ({frames} frames at {fps:g} fps; this stack has "
+            f"{stack.frame_count}) lets the plugin remove it.")
 
 
 def _probe(stack, mask, progress):
