@@ -26,8 +26,8 @@ BACKGROUND_FRAMES = 60
 #: frames, 0.94 with the median removed, weighted cell by cell by the local motion,
 #: run._background_weight). On shorter clips the median still holds a blurred copy of the moving
 #: pattern, and frames minus that copy are a pattern the networks never saw: on the held-out 1 s clips
-#: (6-29 px of travel) MF-RAFT read 1.0-2.5 x the truth, on 4 s clips (60 and 115 px) 0.99
-#: (benchmarks/results/heldout_long.md).
+#: (6-29 px of travel) MF-RAFT read 1.0-2.5 x the truth, on 4 s clips (60 and 115 px) 0.99 with the
+#: median everywhere, 0.96-1.01 with it weighted by the local motion (benchmarks/results/heldout_long.md).
 NETWORK_BACKGROUND_MIN_TRAVEL_PX = 48.0
 #: below this many stack frames the background still contains the moving pattern (warned about)
 BACKGROUND_MIN_FRAMES = 30
