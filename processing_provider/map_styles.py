@@ -141,9 +141,19 @@ def map_layout(project, layers, extent, title="RiverFlow", legend_layers=None):
 
 def export_png(layout, png, dpi=120):
     """Write ``layout`` as a PNG; True when written."""
+    from osgeo import gdal
     from qgis.core import QgsLayoutExporter
 
     settings = QgsLayoutExporter.ImageExportSettings()
     settings.dpi = dpi
-    settings.exportMetadata = False  # GDAL cannot add metadata to a PNG in place (it says so on stderr)
-    return QgsLayoutExporter(layout).exportToImage(png, settings) == QgsLayoutExporter.Success
+    settings.exportMetadata = False
+    # After writing the picture, QGIS opens it with GDAL in update mode to georeference it from the
+    # layout's map. GDAL's PNG driver cannot update a file in place, so that step fails and prints
+    # "ERROR 6" on stderr, though the picture is complete. The picture needs no georeference (the project
+    # holds the layers), so GDAL is kept quiet for the export; the exporter's own result still says
+    # whether the picture was written.
+    gdal.PushErrorHandler("CPLQuietErrorHandler")
+    try:
+        return QgsLayoutExporter(layout).exportToImage(png, settings) == QgsLayoutExporter.Success
+    finally:
+        gdal.PopErrorHandler()

@@ -2,6 +2,7 @@
 .prj, the map picture with a legend and a scale bar."""
 
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -80,3 +81,35 @@ def test_the_map_picture_has_a_legend_of_its_layers_and_a_scale_bar_in_metres(qg
     assert bars[0].unitLabel() == "m"
     png = str(tmp_path / "map.png")
     assert export_png(layout, png) and os.path.getsize(png) > 1000
+
+
+_EXPORT_SCRIPT = """
+import os, sys
+sys.path.insert(0, sys.argv[1])
+from package_link import import_checkout
+import_checkout()
+from qgis.core import QgsApplication, QgsProject, QgsRasterLayer, QgsRectangle
+app = QgsApplication([], False)
+app.initQgis()
+from riverflow.processing_provider.map_styles import export_png, map_layout
+project = QgsProject.instance()
+layer = QgsRasterLayer(sys.argv[2], "velocity (m/s)")
+project.addMapLayer(layer)
+layout = map_layout(project, [layer], QgsRectangle(layer.extent()), "test")
+print("written" if export_png(layout, sys.argv[3]) and os.path.getsize(sys.argv[3]) > 1000 else "failed")
+"""
+
+
+def test_the_map_picture_is_written_without_gdal_errors_on_the_console(calm_velocity, tmp_path):
+    """A standalone QGIS, as the demo runs it, prints GDAL's errors on stderr. QGIS then tries to georeference
+    the PNG in place, which GDAL's PNG driver refuses ("ERROR 6: ... does not support update access"),
+    though the picture is complete. A user must not read an error where nothing went wrong."""
+    import subprocess
+
+    scripts = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts")
+    png = str(tmp_path / "map.png")
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+    proc = subprocess.run([sys.executable, "-c", _EXPORT_SCRIPT, scripts, calm_velocity, png], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.stdout.strip().endswith("written"), (proc.stdout, proc.stderr)
+    assert "ERROR 6" not in proc.stderr and "update access" not in proc.stderr, proc.stderr
