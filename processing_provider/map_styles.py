@@ -146,7 +146,7 @@ def export_png(layout, png, dpi=120):
 
     settings = QgsLayoutExporter.ImageExportSettings()
     settings.dpi = dpi
-    settings.exportMetadata = False
+    settings.exportMetadata = False  # GDAL cannot write metadata into a finished PNG either
     # After writing the picture, QGIS opens it with GDAL in update mode to georeference it from the
     # layout's map. GDAL's PNG driver cannot update a file in place, so that step fails and prints
     # "ERROR 6" on stderr, though the picture is complete. The picture needs no georeference (the project
