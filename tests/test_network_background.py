@@ -5,6 +5,7 @@ the temporal median of a stack over which the surface pattern travels far is tha
 Known answers: a texture moving 1.5 px per frame (3 px per stride 2) seen through a 40 % static bed.
 """
 
+import math
 import os
 import re
 import sys
@@ -60,10 +61,11 @@ def test_auto_keeps_raw_frames_for_a_network_on_a_short_clip(tmp_path):
     # the advice: how long a clip lets the median hold the bed alone. The pattern moves 1.5 px a frame,
     # so 48 px of travel take 32 frame steps: 33 frames, 1.3 s at 25 fps (the probe measures the speed,
     # hence a frame or two either way)
+    needed = math.ceil(NETWORK_BACKGROUND_MIN_TRAVEL_PX / STEP) + 1
     found = re.search(r"a clip of at least ([0-9.]+) s at this speed \((\d+) frames at 25 fps; this stack has 17\)",
                       line)
     assert found, line
-    assert 31 <= int(found.group(2)) <= 35
+    assert abs(int(found.group(2)) - needed) <= 2
     assert float(found.group(1)) == pytest.approx(int(found.group(2)) / FPS, abs=0.06)
 
 
